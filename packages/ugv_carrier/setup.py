@@ -1,0 +1,9 @@
+"""colcon / ament_python entry point; all metadata lives in pyproject.toml."""
+from setuptools import setup
+
+setup(
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/ugv_carrier"]),
+        ("share/ugv_carrier", ["package.xml"]),
+    ],
+)

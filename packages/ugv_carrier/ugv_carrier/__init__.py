@@ -1,0 +1,1 @@
+"""The UGV carrier: differential drive, wheel odometry, reel mount and pose composition."""

@@ -1,0 +1,26 @@
+"""Shared test fixtures.
+
+ROS isolation (see shared CONVENTIONS): every test that starts ROS gets its own ``ROS_DOMAIN_ID``
+and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, so parallel runs never cross-talk.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+
+import pytest
+
+from marsupial.ros_env import isolated_ros_env
+
+
+@pytest.fixture
+def ros_env(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
+    """An environment dict with a private ROS domain; also applied to this test process."""
+    env = isolated_ros_env(seed=random.SystemRandom().randrange(1 << 30))
+    for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION", "ROS_LOCALHOST_ONLY"):
+        if key in env:
+            monkeypatch.setenv(key, env[key])
+        else:
+            monkeypatch.delenv(key, raising=False)
+    return env
