@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "marsupial_sim.cli",
     "tether_planner.cli",
     "marsupial.mission_cli",
+    "marsupial.paper_experiment.cli",
 )
 
 
