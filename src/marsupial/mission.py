@@ -1,0 +1,385 @@
+"""Mission files: what ``marsupial mission run`` executes, validated fully before anything starts.
+
+A mission is a YAML mapping. All lengths in metres, angles in radians, times in seconds of
+simulated time, rates in Hz. Unknown fields are errors (a typo must not be silently ignored).
+
+Schema::
+
+    name: short_hover                 # required, short identifier
+    description: free text            # optional
+    world: studio                     # required: built-in world name or a path to a world YAML
+                                      #   (relative paths are relative to the mission file)
+    duration: 12.0                    # required, > 0 [s sim time]; the mission ends then
+    seed: 0                           # optional int (default 0): sensor-noise seed of the sim
+    sim:                              # optional
+      physics_rate: 240.0             #   physics steps per simulated second [Hz] (default 240)
+      sensor_rate: 50.0               #   tether / IMU / wheel / ground-truth publish rate [Hz] (50)
+      clock_rate: 100.0               #   /clock publish rate [Hz] (default 100)
+    noise:                            # optional, 1-sigma sensor noise used by the sim AND given to
+      length: 0.005                   #   the localizer as its noise model (defaults shown) [m]
+      elevation: 0.01                 #   [rad]
+      azimuth: 0.01                   #   [rad]
+      tension: 0.05                   #   [N]
+      attitude: 0.005                 #   IMU orientation noise [rad]
+    localizer:                        # optional
+      method: catenary                #   straight | paper | catenary (default catenary)
+      max_skew: 0.05                  #   max stamp difference when pairing tether and IMU [s]
+      stale_timeout: 0.5              #   input older than this -> diagnostic, no pose [s]
+    reel_mount:                       # optional: base_link -> reel transform (default below)
+      xyz: [0.0, 0.0, 0.3]            #   [m]
+      rpy: [0.0, 0.0, 0.0]            #   [rad]
+    ugv:                              # optional
+      max_speed: 0.2                  #   [m/s] (default 0.2)
+      max_turn_rate: 0.8              #   [rad/s] (default 0.8)
+      route:                          #   waypoints in ``map``, driven in order (default: stay)
+        - {x: 0.4, y: 0.0}
+    uav:                              # required
+      targets:                        #   at least one; each held until the next one's ``t``
+        - t: 0.0                      #   start time [s], strictly increasing, first must be 0
+          position: [0.6, 0.0, 1.0]   #   set point [m]
+          frame: reel                 #   map | odom | reel (default reel: moves with the carrier)
+    tether:                           # optional: how the executor commands the reel
+      mode: length                    #   length: length_cmd = |reel->target| * (1 + slack) + extra
+      slack: 0.05                     #   fraction (default 0.05), >= 0
+      extra: 0.0                      #   [m] (default 0)
+    limits:                           # optional: launcher bounds
+      startup_timeout: 60.0           #   wall seconds for every node to come up (default 60)
+      wall_timeout: 0.0               #   wall seconds for the whole run; 0 = automatic
+
+A malformed file raises :class:`MissionError` whose message names the file and the field
+(``short_hover.yaml: uav.targets[1].position[2]: expected a finite number, got 'x'``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+METHODS = ("straight", "paper", "catenary")
+TARGET_FRAMES = ("map", "odom", "reel")
+TETHER_MODES = ("length",)
+
+
+class MissionError(ValueError):
+    """A mission file that cannot be run; the message names the file and the offending field."""
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Simulation rates [Hz]."""
+
+    physics_rate: float = 240.0
+    sensor_rate: float = 50.0
+    clock_rate: float = 100.0
+
+
+@dataclass(frozen=True)
+class NoiseSettings:
+    """1-sigma sensor noise: length [m], elevation/azimuth/attitude [rad], tension [N]."""
+
+    length: float = 0.005
+    elevation: float = 0.01
+    azimuth: float = 0.01
+    tension: float = 0.05
+    attitude: float = 0.005
+
+
+@dataclass(frozen=True)
+class LocalizerSettings:
+    """Localizer node settings: ``method``, pairing ``max_skew`` [s], ``stale_timeout`` [s]."""
+
+    method: str = "catenary"
+    max_skew: float = 0.05
+    stale_timeout: float = 0.5
+
+
+@dataclass(frozen=True)
+class ReelMountSettings:
+    """``base_link`` -> ``reel`` transform: ``xyz`` [m], ``rpy`` [rad]."""
+
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.3)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class UgvSettings:
+    """Carrier route (``map`` waypoints [m]) and speed limits [m/s], [rad/s]."""
+
+    route: tuple[tuple[float, float], ...] = ()
+    max_speed: float = 0.2
+    max_turn_rate: float = 0.8
+
+
+@dataclass(frozen=True)
+class UavTarget:
+    """A UAV position set point held from ``t`` [s] on, in ``frame`` (map | odom | reel) [m]."""
+
+    t: float
+    position: tuple[float, float, float]
+    frame: str = "reel"
+
+
+@dataclass(frozen=True)
+class TetherSettings:
+    """Reel command policy: ``length = |reel -> target| * (1 + slack) + extra`` [m]."""
+
+    mode: str = "length"
+    slack: float = 0.05
+    extra: float = 0.0
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Launcher bounds in wall-clock seconds (``wall_timeout`` 0 = automatic)."""
+
+    startup_timeout: float = 60.0
+    wall_timeout: float = 0.0
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A validated mission (see the module docstring for the file schema)."""
+
+    name: str
+    world: str
+    duration: float
+    targets: tuple[UavTarget, ...]
+    description: str = ""
+    seed: int = 0
+    sim: SimSettings = field(default_factory=SimSettings)
+    noise: NoiseSettings = field(default_factory=NoiseSettings)
+    localizer: LocalizerSettings = field(default_factory=LocalizerSettings)
+    reel_mount: ReelMountSettings = field(default_factory=ReelMountSettings)
+    ugv: UgvSettings = field(default_factory=UgvSettings)
+    tether: TetherSettings = field(default_factory=TetherSettings)
+    limits: Limits = field(default_factory=Limits)
+    source: str = ""
+
+    def target_at(self, t: float) -> UavTarget:
+        """The target active at sim time ``t`` [s]."""
+        active = self.targets[0]
+        for target in self.targets:
+            if target.t <= t:
+                active = target
+        return active
+
+
+# --------------------------------------------------------------------------- validation helpers
+
+
+def _number(value: Any, where: str, *, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise MissionError(f"{where}: expected a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise MissionError(f"{where}: expected a number > 0, got {value!r}")
+    if nonneg and value < 0:
+        raise MissionError(f"{where}: expected a number >= 0, got {value!r}")
+    return float(value)
+
+
+def _vec(value: Any, where: str, n: int) -> tuple[float, ...]:
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise MissionError(f"{where}: expected a list of {n} numbers, got {value!r}")
+    return tuple(_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+
+
+def _mapping(value: Any, where: str, known: set[str], required: set[str] = frozenset()) -> dict:
+    if value is None:
+        value = {}
+    if not isinstance(value, dict):
+        raise MissionError(f"{where}: expected a mapping, got {type(value).__name__}")
+    unknown = sorted(str(k) for k in set(value) - known)
+    if unknown:
+        raise MissionError(f"{where}: unknown field(s) {unknown}; known: {sorted(known)}")
+    for key in sorted(required):
+        if key not in value:
+            raise MissionError(f"{where}.{key}: required" if where else f"{key}: required")
+    return value
+
+
+def _numbers_section(raw: Any, where: str, cls: type, *, positive: bool = False,
+                     nonneg: bool = False) -> Any:
+    defaults = cls()
+    known = set(defaults.__dataclass_fields__)
+    data = _mapping(raw, where, known)
+    return cls(**{k: _number(v, f"{where}.{k}", positive=positive, nonneg=nonneg) for k, v in data.items()})
+
+
+def _choice(value: Any, where: str, options: tuple[str, ...]) -> str:
+    if value not in options:
+        raise MissionError(f"{where}: expected one of {list(options)}, got {value!r}")
+    return str(value)
+
+
+def _resolve_world(world: str, base: Path | None, where: str):
+    """Load the world (built-in name or path) and return (string to pass on, World)."""
+    from marsupial_sim.world_file import WorldFileError, load_world
+
+    candidate = Path(world)
+    if base is not None and not candidate.is_absolute() and candidate.suffix in (".yaml", ".yml"):
+        candidate = base / candidate
+        world = str(candidate)
+    try:
+        return world, load_world(world)
+    except WorldFileError as exc:
+        raise MissionError(f"{where}: {exc}") from exc
+
+
+def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = None,
+                  check_world: bool = True) -> Mission:
+    """Validate a parsed YAML mapping and build a :class:`Mission`.
+
+    Args:
+        data: the object ``yaml.safe_load`` returned.
+        source: file name used in error messages.
+        base_dir: folder that relative world paths are resolved against.
+        check_world: load the world file and check waypoints and map-frame targets against its
+            bounds (needs ``marsupial_sim``).
+
+    Raises:
+        MissionError: naming ``source`` and the field that is wrong.
+    """
+    top = {"name", "description", "world", "duration", "seed", "sim", "noise", "localizer",
+           "reel_mount", "ugv", "uav", "tether", "limits"}
+    if not isinstance(data, dict):
+        raise MissionError(f"{source}: top level must be a mapping, got {type(data).__name__}")
+    data = _mapping(data, source, top, {"name", "world", "duration", "uav"})
+    s = f"{source}: "
+
+    name = data["name"]
+    if not isinstance(name, str) or not name.strip():
+        raise MissionError(f"{s}name: required non-empty string")
+    description = data.get("description", "") or ""
+    if not isinstance(description, str):
+        raise MissionError(f"{s}description: expected a string")
+    world = data["world"]
+    if not isinstance(world, str) or not world.strip():
+        raise MissionError(f"{s}world: expected a world name or a path, got {world!r}")
+    duration = _number(data["duration"], f"{s}duration", positive=True)
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise MissionError(f"{s}seed: expected a non-negative integer, got {seed!r}")
+
+    sim = _numbers_section(data.get("sim"), f"{s}sim", SimSettings, positive=True)
+    if sim.sensor_rate > sim.physics_rate:
+        raise MissionError(f"{s}sim.sensor_rate: {sim.sensor_rate} Hz exceeds physics_rate "
+                           f"{sim.physics_rate} Hz")
+    noise = _numbers_section(data.get("noise"), f"{s}noise", NoiseSettings, nonneg=True)
+
+    loc_raw = _mapping(data.get("localizer"), f"{s}localizer", {"method", "max_skew", "stale_timeout"})
+    localizer = LocalizerSettings(
+        method=_choice(loc_raw.get("method", "catenary"), f"{s}localizer.method", METHODS),
+        max_skew=_number(loc_raw.get("max_skew", 0.05), f"{s}localizer.max_skew", positive=True),
+        stale_timeout=_number(loc_raw.get("stale_timeout", 0.5), f"{s}localizer.stale_timeout",
+                              positive=True),
+    )
+
+    mount_raw = _mapping(data.get("reel_mount"), f"{s}reel_mount", {"xyz", "rpy"})
+    reel_mount = ReelMountSettings(
+        xyz=_vec(mount_raw.get("xyz", [0.0, 0.0, 0.3]), f"{s}reel_mount.xyz", 3),
+        rpy=_vec(mount_raw.get("rpy", [0.0, 0.0, 0.0]), f"{s}reel_mount.rpy", 3),
+    )
+
+    ugv_raw = _mapping(data.get("ugv"), f"{s}ugv", {"route", "max_speed", "max_turn_rate"})
+    route_raw = ugv_raw.get("route", []) or []
+    if not isinstance(route_raw, list):
+        raise MissionError(f"{s}ugv.route: expected a list of {{x, y}} waypoints")
+    route = []
+    for i, wp in enumerate(route_raw):
+        where = f"{s}ugv.route[{i}]"
+        wp = _mapping(wp, where, {"x", "y"}, {"x", "y"})
+        route.append((_number(wp["x"], f"{where}.x"), _number(wp["y"], f"{where}.y")))
+    ugv = UgvSettings(
+        route=tuple(route),
+        max_speed=_number(ugv_raw.get("max_speed", 0.2), f"{s}ugv.max_speed", positive=True),
+        max_turn_rate=_number(ugv_raw.get("max_turn_rate", 0.8), f"{s}ugv.max_turn_rate", positive=True),
+    )
+
+    uav_raw = _mapping(data["uav"], f"{s}uav", {"targets"}, {"targets"})
+    targets_raw = uav_raw["targets"]
+    if not isinstance(targets_raw, list) or not targets_raw:
+        raise MissionError(f"{s}uav.targets: expected a non-empty list")
+    targets: list[UavTarget] = []
+    for i, tr in enumerate(targets_raw):
+        where = f"{s}uav.targets[{i}]"
+        tr = _mapping(tr, where, {"t", "position", "frame"}, {"t", "position"})
+        t = _number(tr["t"], f"{where}.t", nonneg=True)
+        if i == 0 and t != 0.0:
+            raise MissionError(f"{where}.t: the first target must start at t = 0, got {t}")
+        if targets and t <= targets[-1].t:
+            raise MissionError(f"{where}.t: must be greater than the previous target's t "
+                               f"({targets[-1].t}), got {t}")
+        if t >= duration:
+            raise MissionError(f"{where}.t: {t} s is not before the mission's duration {duration} s")
+        frame = _choice(tr.get("frame", "reel"), f"{where}.frame", TARGET_FRAMES)
+        pos = _vec(tr["position"], f"{where}.position", 3)
+        if frame == "reel" and pos[2] <= 0.0:
+            raise MissionError(f"{where}.position[2]: a reel-frame target must be above the reel (> 0), "
+                               f"got {pos[2]}")
+        targets.append(UavTarget(t=t, position=pos, frame=frame))
+
+    tether_raw = _mapping(data.get("tether"), f"{s}tether", {"mode", "slack", "extra"})
+    tether = TetherSettings(
+        mode=_choice(tether_raw.get("mode", "length"), f"{s}tether.mode", TETHER_MODES),
+        slack=_number(tether_raw.get("slack", 0.05), f"{s}tether.slack", nonneg=True),
+        extra=_number(tether_raw.get("extra", 0.0), f"{s}tether.extra"),
+    )
+    limits = _numbers_section(data.get("limits"), f"{s}limits", Limits, nonneg=True)
+    if limits.startup_timeout <= 0:
+        raise MissionError(f"{s}limits.startup_timeout: expected a number > 0")
+
+    if check_world:
+        world, w = _resolve_world(world, base_dir, f"{s}world")
+        lo, hi = w.bounds_min, w.bounds_max
+        for i, (x, y) in enumerate(route):
+            if not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]):
+                raise MissionError(f"{s}ugv.route[{i}]: ({x}, {y}) is outside world {w.name!r} bounds "
+                                   f"x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]}")
+        for i, tgt in enumerate(targets):
+            if tgt.frame == "map" and not all(lo[k] <= tgt.position[k] <= hi[k] for k in range(3)):
+                raise MissionError(f"{s}uav.targets[{i}].position: {list(tgt.position)} is outside world "
+                                   f"{w.name!r} bounds {list(lo)}..{list(hi)}")
+
+    return Mission(name=name, description=description, world=world, duration=duration, seed=seed,
+                   sim=sim, noise=noise, localizer=localizer, reel_mount=reel_mount, ugv=ugv,
+                   targets=tuple(targets), tether=tether, limits=limits, source=source)
+
+
+def builtin_mission_names() -> list[str]:
+    """Names of the missions shipped in ``marsupial/missions`` (without ``.yaml``)."""
+    folder = resources.files("marsupial") / "missions"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_mission(name_or_path: str | Path, check_world: bool = True) -> Mission:
+    """Load and fully validate a mission by built-in name (``"short_hover"``) or by path.
+
+    Raises:
+        MissionError: unreadable, unparsable or invalid file, or unknown built-in name.
+    """
+    path = Path(name_or_path)
+    base_dir: Path | None
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        source = str(path)
+        base_dir = path.parent
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise MissionError(f"{source}: cannot read: {exc.strerror}") from exc
+    else:
+        resource = resources.files("marsupial") / "missions" / f"{name_or_path}.yaml"
+        if not resource.is_file():
+            raise MissionError(f"unknown mission {str(name_or_path)!r}; built-in: {builtin_mission_names()}")
+        source = f"{name_or_path}.yaml"
+        base_dir = None
+        text = resource.read_text()
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise MissionError(f"{source}: not valid YAML: {exc}") from exc
+    return parse_mission(data, source, base_dir, check_world=check_world)
