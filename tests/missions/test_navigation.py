@@ -1,0 +1,174 @@
+"""Navigation cores without ROS: PID, Eq. 21 navigator, position mode, path followers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from marsupial.navigation import (PID, PIDGains, PurePursuit, PurePursuitParams, SetpointCorrector,
+                                  SetpointCorrectorParams, TetherNavigator, TetherNavParams,
+                                  UavPathTracker, desired_arc_length, general_arc_length,
+                                  paper_arc_length, point_from_spherical, spherical_from_point)
+
+
+def test_pid_proportional_and_limits():
+    pid = PID(PIDGains(kp=2.0, out_min=-1.0, out_max=1.0))
+    assert pid.update(0.25, 0.0) == pytest.approx(0.5)
+    assert pid.update(5.0, 0.1) == 1.0
+    assert pid.saturated
+    assert pid.update(-5.0, 0.2) == -1.0
+
+
+def test_pid_integral_uses_stamp_difference():
+    pid = PID(PIDGains(kp=0.0, ki=1.0))
+    pid.update(1.0, 10.0)          # first call: no dt yet
+    assert pid.update(1.0, 10.25) == pytest.approx(0.25)
+    assert pid.update(1.0, 10.75) == pytest.approx(0.75)
+
+
+def test_pid_anti_windup_recovers_immediately():
+    pid = PID(PIDGains(kp=0.0, ki=1.0, out_min=-0.5, out_max=0.5))
+    t = 0.0
+    for _ in range(1000):           # long saturation
+        t += 0.1
+        pid.update(1.0, t)
+    assert pid.integral <= 0.5 + 1e-12
+    t += 0.1
+    out = pid.update(-1.0, t)       # reversal acts at once, no wound-up integral to unwind
+    assert out < 0.5
+
+
+def test_pid_bad_samples_hold_output():
+    pid = PID(PIDGains(kp=1.0, ki=1.0))
+    pid.update(1.0, 0.0)
+    out = pid.update(1.0, 0.1)
+    assert pid.update(math.nan, 0.2) == out and "non-finite" in pid.last_status
+    assert pid.update(1.0, 0.05) == out and "stamp" in pid.last_status
+    pid.update(1.0, 100.0)          # a gap integrates at most max_dt
+    assert pid.integral <= 0.1 + 0.5 + 1e-9
+
+
+def test_pid_rejects_bad_gains():
+    with pytest.raises(ValueError, match="kp"):
+        PIDGains(kp=-1.0)
+    with pytest.raises(ValueError, match="out_min"):
+        PIDGains(out_min=1.0, out_max=0.0)
+
+
+def test_spherical_roundtrip_rep103():
+    p = np.array([1.0, -1.0, 1.0])
+    r, th, ph = spherical_from_point(p)
+    assert ph == pytest.approx(-math.pi / 4)          # −45° azimuth: +x toward −y
+    assert th == pytest.approx(math.asin(1 / math.sqrt(3)))
+    np.testing.assert_allclose(point_from_spherical(r, th, ph), p, atol=1e-12)
+    assert spherical_from_point(np.zeros(3)) == (0.0, 0.0, 0.0)
+
+
+def test_arc_lengths():
+    assert general_arc_length(3.0, 4.0, math.inf) == pytest.approx(5.0)
+    assert general_arc_length(3.0, 4.0, 1e12) == pytest.approx(5.0, abs=1e-12)
+    s = general_arc_length(3.0, 1.0, 5.0)
+    # independent: catenary through (0,0) and (3,1) with a = 5, numeric integration
+    x0 = None
+    # find x0 such that a(cosh((3-x0)/a) - cosh(-x0/a)) = 1
+    lo, hi = -50.0, 50.0
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        if 5 * (math.cosh((3 - mid) / 5) - math.cosh(-mid / 5)) > 1:
+            lo = mid
+        else:
+            hi = mid
+    x0 = (lo + hi) / 2
+    s_ref = 5 * (math.sinh((3 - x0) / 5) - math.sinh(-x0 / 5))
+    assert s == pytest.approx(s_ref, rel=1e-9)
+    # paper model: vertex at the reel
+    sp = paper_arc_length(2.0, 1.0)
+    assert sp > math.hypot(2.0, 1.0)
+    assert paper_arc_length(2.0, 0.0) == pytest.approx(2.0)       # not describable: chord
+    assert desired_arc_length(np.array([1.0, 0, 1.0]), "straight") == pytest.approx(math.sqrt(2))
+    with pytest.raises(ValueError):
+        desired_arc_length(np.ones(3), "bogus")
+
+
+def test_tether_navigator_drives_biased_estimate_to_target():
+    # The "localizer" reads the UAV 0.3 m high and 0.1 rad off in azimuth (a sagging tether).
+    nav = TetherNavigator(TetherNavParams(horizontal_tension=1.0))
+    target = np.array([1.5, -1.5, 1.0])
+    truth = np.zeros(3) + np.array([0.3, 0.0, 0.5])
+    dt = 0.02
+    for k in range(2000):
+        r, th, ph = spherical_from_point(truth)
+        est = point_from_spherical(r * 1.05, th + 0.15, ph + 0.1)
+        cmd = nav.update(k * dt, target, est)
+        truth += (cmd.setpoint_reel - truth) * min(1.0, dt / 0.3)   # first-order position control
+    r, th, ph = spherical_from_point(truth)
+    est = point_from_spherical(r * 1.05, th + 0.15, ph + 0.1)
+    np.testing.assert_allclose(est, target, atol=5e-3)
+    assert cmd.reel_length_cmd > np.linalg.norm(cmd.setpoint_reel)   # sag needs more than the chord
+    held = nav.update(2000 * dt, target, np.full(3, np.nan))
+    assert "held" in held.status and np.all(np.isfinite(held.setpoint_reel))
+
+
+def test_setpoint_corrector_closes_on_estimate_and_clamps():
+    params = SetpointCorrectorParams(ki=1.0, bounds_min=(-1.25, -1.25, 0.0), bounds_max=(1.25, 1.25, 2.5))
+    ctl = SetpointCorrector(params)
+    target = np.array([0.5, -0.5, 1.5])
+    truth = np.array([0.0, 0.0, 0.5])
+    bias = np.array([0.0, 0.05, 0.3])     # estimate reads high
+    dt = 0.02
+    for k in range(1500):
+        cmd = ctl.update(k * dt, target, truth + bias)
+        truth += (cmd.setpoint - truth) * min(1.0, dt / 0.3)
+    np.testing.assert_allclose(truth + bias, target, atol=1e-3)
+    np.testing.assert_allclose(truth, target - bias, atol=1e-3)
+    # a diverging estimate: set point stays inside the bounds minus margin
+    ctl.reset()
+    for k in range(500):
+        cmd = ctl.update(k * dt, target, np.array([0.5, -0.5, -50.0 - k]))
+    assert cmd.clamped and cmd.setpoint[2] <= 2.5 - params.margin + 1e-12
+    held = ctl.update(501 * dt, target, np.array([np.nan, 0, 0]))
+    assert "held" in held.status and np.all(np.isfinite(held.setpoint))
+
+
+def _drive(pp: PurePursuit, x, y, yaw, steps=3000, dt=0.05):
+    for _ in range(steps):
+        cmd = pp.update(x, y, yaw)
+        if cmd.done:
+            return x, y, True
+        x += cmd.linear * math.cos(yaw) * dt
+        y += cmd.linear * math.sin(yaw) * dt
+        yaw += cmd.angular * dt
+    return x, y, False
+
+
+def test_pure_pursuit_follows_an_l_path():
+    pp = PurePursuit(PurePursuitParams(lookahead=0.4, max_linear=0.5))
+    assert pp.update(0, 0, 0).status == "no path"
+    pp.set_path(np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 0.0], [2.0, 2.0]]))
+    x, y, done = _drive(pp, 0.0, 0.0, 0.0)
+    assert done and math.hypot(x - 2.0, y - 2.0) < 0.2
+    assert pp.update(math.nan, 0, 0).status.startswith("invalid")
+    with pytest.raises(ValueError):
+        pp.set_path(np.array([[0.0, math.nan]]))
+
+
+def test_uav_path_tracker_with_length_schedule():
+    tr = UavPathTracker()
+    path = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.5]])
+    tr.set_path(path, lengths=np.array([1.0, 1.6, 2.2]))
+    uav = path[0].copy()
+    dt = 0.05
+    done = False
+    for k in range(400):
+        cmd = tr.update(k * dt, uav)
+        uav += (cmd.setpoint - uav) * min(1.0, dt / 0.3)
+        assert cmd.length_cmd == pytest.approx(cmd.length_cmd)  # finite
+        assert 1.0 - 1e-9 <= cmd.length_cmd <= 2.2 + 1e-9
+        if cmd.done:
+            done = True
+            break
+    assert done and cmd.length_cmd == pytest.approx(2.2)
+    with pytest.raises(ValueError, match="schedule"):
+        tr.set_path(path, lengths=np.array([1.0]))
