@@ -1,0 +1,138 @@
+"""The public entry point: :func:`estimate` for one reading or arrays of readings."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from tether_localizer.catenary import catenary_scalar, catenary_vec
+from tether_localizer.paper import paper_scalar, paper_vec
+from tether_localizer.params import LocalizerParams, SensorNoise
+from tether_localizer.status import status_words
+from tether_localizer.straight import straight_scalar, straight_vec
+
+#: Method names accepted by :func:`estimate`.
+METHODS: tuple[str, ...] = ("straight", "paper", "catenary")
+
+_DEFAULT_PARAMS = LocalizerParams()
+_DEFAULT_NOISE = SensorNoise()
+_NAN_COV = ((math.nan,) * 3,) * 3
+
+
+class Estimate(NamedTuple):
+    """Result of :func:`estimate`.
+
+    Attributes:
+        position: UAV position in the reel frame [m], shape (3,) or (N, 3); NaN when no estimate.
+        covariance: position covariance [m^2], shape (3, 3) or (N, 3, 3); NaN with the position.
+        status: :class:`~tether_localizer.status.Status` bits, an ``int`` or an (N,) int array.
+    """
+
+    position: np.ndarray
+    covariance: np.ndarray
+    status: int | np.ndarray
+
+    def status_words(self) -> list[str] | str:
+        """Short words for the status: ``'ok'`` / ``'bad_quaternion+fallback_straight'`` ... (a
+        str for one reading, a list for arrays)."""
+        return status_words(self.status)
+
+    @property
+    def valid(self) -> bool | np.ndarray:
+        """True where the position is finite (an estimate exists, possibly a fallback)."""
+        return np.isfinite(self.position).all(axis=-1)
+
+
+def _is_scalar(x) -> bool:
+    return isinstance(x, (float, int)) and not isinstance(x, bool)
+
+
+def estimate(method: str, length, elevation, azimuth, quat_xyzw=None, tension=None,
+             params: LocalizerParams | None = None, noise: SensorNoise | None = None) -> Estimate:
+    """Localize the UAV in the reel frame (REP-103, z up) from tether readings.
+
+    Args:
+        method: ``"straight"`` (Eq. 1), ``"paper"`` (published catenary, Eqs. 2-20) or
+            ``"catenary"`` (general catenary through the reel, tension fused).
+        length: paid-out tether length [m], scalar or (N,).
+        elevation: tether elevation at the UAV end above the reel's x-y plane [rad], tangent
+            oriented from the reel toward the UAV; scalar or (N,).
+        azimuth: tether azimuth from reel +x toward +y [rad]; scalar or (N,).
+        quat_xyzw: UAV attitude quaternion (x, y, z, w) in the level reel frame, (4,) or (N, 4);
+            unused by ``straight``; None counts as a bad quaternion for the others.
+        tension: reel tension [N] (``catenary`` only), None, a scalar or (N,); NaN = not measured.
+        params: physical constants (default :class:`LocalizerParams`, the paper's).
+        noise: one-sigma sensor noise for the covariance (default :class:`SensorNoise`).
+
+    Returns:
+        :class:`Estimate`; scalar inputs give position (3,), covariance (3, 3) and an int status,
+        arrays give (N, 3), (N, 3, 3), (N,). Bad input never raises: it gets a status and a NaN
+        (or, for ``catenary``, a fallback) position.
+
+    Raises:
+        ValueError: unknown method or array shapes that do not broadcast (programming errors).
+    """
+    p = params or _DEFAULT_PARAMS
+    nz = noise or _DEFAULT_NOISE
+    if _is_scalar(length) and _is_scalar(elevation) and _is_scalar(azimuth) and (
+            tension is None or _is_scalar(tension)) and (
+            quat_xyzw is None or (len(quat_xyzw) == 4 and np.ndim(quat_xyzw) == 1)):
+        return _estimate_scalar(method, float(length), float(elevation), float(azimuth),
+                                quat_xyzw, tension, p, nz)
+    return _estimate_vec(method, length, elevation, azimuth, quat_xyzw, tension, p, nz)
+
+
+def _estimate_scalar(method, length, elevation, azimuth, quat, tension, p, nz) -> Estimate:
+    if quat is not None:
+        try:
+            quat = (float(quat[0]), float(quat[1]), float(quat[2]), float(quat[3]))
+        except (TypeError, ValueError):
+            quat = None
+    if method == "catenary":
+        pos, cov, st = catenary_scalar(length, elevation, azimuth, quat,
+                                       None if tension is None else float(tension), p, nz)
+    elif method == "straight":
+        pos, cov, st = straight_scalar(length, elevation, azimuth, nz)
+    elif method == "paper":
+        pos, cov, st = paper_scalar(length, elevation, azimuth,
+                                    quat if quat is not None else (math.nan,) * 4, p, nz)
+    else:
+        raise ValueError(f"unknown method {method!r}; expected one of {METHODS}")
+    return Estimate(np.array(pos), np.array(cov if cov is not None else _NAN_COV), st)
+
+
+def _estimate_vec(method, length, elevation, azimuth, quat, tension, p, nz) -> Estimate:
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {METHODS}")
+    arrays = [np.asarray(length, dtype=float), np.asarray(elevation, dtype=float),
+              np.asarray(azimuth, dtype=float)]
+    if tension is not None:
+        arrays.append(np.asarray(tension, dtype=float))
+    q = None
+    if quat is not None:
+        q = np.asarray(quat, dtype=float)
+        if q.shape[-1:] != (4,):
+            raise ValueError(f"quat_xyzw must have shape (4,) or (N, 4), got {q.shape}")
+        arrays.append(q[..., 0])
+    bshape = np.broadcast_shapes(*(a.shape for a in arrays))
+    if len(bshape) > 1:
+        raise ValueError(f"readings must be scalars or 1-D arrays, got shape {bshape}")
+    scalar_out = bshape == ()
+    n = 1 if scalar_out else bshape[0]
+    L, th, ph = (np.ascontiguousarray(np.broadcast_to(a, (n,))) for a in arrays[:3])
+    T = None if tension is None else np.ascontiguousarray(np.broadcast_to(arrays[3], (n,)))
+    if q is not None:
+        q = np.ascontiguousarray(np.broadcast_to(q, (n, 4)))
+    if method == "catenary":
+        pos, cov, st = catenary_vec(L, th, ph, q, T, p, nz)
+    elif method == "straight":
+        pos, cov, st = straight_vec(L, th, ph, nz)
+    else:
+        if q is None:
+            q = np.full((n, 4), np.nan)
+        pos, cov, st = paper_vec(L, th, ph, q, p, nz)
+    if scalar_out:
+        return Estimate(pos[0], cov[0], int(st[0]))
+    return Estimate(pos, cov, st)

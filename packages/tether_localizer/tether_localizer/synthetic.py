@@ -1,0 +1,126 @@
+"""Synthetic tether readings from known catenary geometry (for tests, benchmarks and the demo).
+
+A tether of uniform weight hangs as a catenary ``z = a cosh((x - x0) / a) + const`` in the vertical
+plane through the reel and the UAV. Given the UAV's horizontal span ``X`` and rise ``Z`` from the
+reel and the horizontal tension ``H`` (so ``a = H / (rho g)``), the vertex form gives everything:
+
+    L  = sqrt(Z^2 + (2 a sinh(X / 2a))^2)             arc length
+    x0 = X / 2 - a atanh(Z / L)                        vertex abscissa
+    u0 = sinh(-x0 / a),  u1 = sinh((X - x0) / a)       slopes at reel and UAV
+
+This is an independent construction (vertex form, hyperbolic functions of positions), not the
+estimator's asinh-difference form. The UAV's attitude follows the hover force balance (Eqs. 2-3):
+thrust axis in the tether plane, tilted away from the reel, ``tan(beta) = (H u1 + G) / H``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from tether_localizer.params import LocalizerParams, SensorNoise
+
+
+@dataclass(frozen=True)
+class SyntheticReadings:
+    """Readings of N hovering UAVs on true catenaries (all arrays (N,) unless noted).
+
+    Attributes:
+        length: arc length reel -> UAV [m].
+        elevation: tether tangent elevation at the UAV, oriented reel -> UAV [rad].
+        azimuth: azimuth of the tether plane [rad].
+        quat: UAV attitude (x, y, z, w), (N, 4).
+        tension: tension at the reel [N].
+        position: true UAV position in the reel frame [m], (N, 3).
+        h_tension: true horizontal tension [N].
+        lean: true lean angle beta [rad].
+    """
+
+    length: np.ndarray
+    elevation: np.ndarray
+    azimuth: np.ndarray
+    quat: np.ndarray
+    tension: np.ndarray
+    position: np.ndarray
+    h_tension: np.ndarray
+    lean: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.length.shape[0])
+
+
+def lean_quaternion(lean, azimuth, yaw=0.0) -> np.ndarray:
+    """Quaternions (x, y, z, w), (N, 4), whose body z axis is tilted from vertical toward
+    ``azimuth`` [rad] so that its elevation is ``lean`` [rad], after a body yaw ``yaw`` [rad]."""
+    lean, azimuth, yaw = np.broadcast_arrays(np.asarray(lean, float), np.asarray(azimuth, float),
+                                             np.asarray(yaw, float))
+    half = 0.5 * (0.5 * np.pi - lean)
+    sa, ca = np.sin(half), np.cos(half)
+    tx, ty, tw = -np.sin(azimuth) * sa, np.cos(azimuth) * sa, ca  # tilt about (-sin, cos, 0)
+    yz, yw = np.sin(0.5 * yaw), np.cos(0.5 * yaw)
+    # q = q_tilt * q_yaw  (q_tilt has tz = 0, q_yaw has only z, w)
+    return np.stack([tx * yw + ty * yz, ty * yw - tx * yz, tw * yz, tw * yw], axis=-1)
+
+
+def readings_from_geometry(span, rise, azimuth, h_tension, params: LocalizerParams | None = None,
+                           yaw=0.0) -> SyntheticReadings:
+    """Exact readings of a UAV at horizontal ``span`` [m] (> 0) and ``rise`` [m] from the reel,
+    in the vertical plane at ``azimuth`` [rad], with horizontal tether tension ``h_tension`` [N]."""
+    p = params or LocalizerParams()
+    span, rise, azimuth, h, yaw = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in
+                                                        (span, rise, azimuth, h_tension, yaw)))
+    a = h / p.weight_per_length
+    half = span / (2.0 * a)
+    length = np.hypot(rise, 2.0 * a * np.sinh(half))
+    m = np.arctanh(rise / length)
+    u1 = np.sinh(half + m)
+    u0 = np.sinh(m - half)
+    elevation = np.arctan(u1)
+    tension = h * np.sqrt(1.0 + u0 * u0)
+    lean = np.arctan2(h * u1 + p.uav_weight_n, h)
+    position = np.stack([span * np.cos(azimuth), span * np.sin(azimuth), rise], axis=-1)
+    return SyntheticReadings(length=length, elevation=elevation, azimuth=azimuth,
+                             quat=lean_quaternion(lean, azimuth, yaw), tension=tension,
+                             position=position, h_tension=h, lean=lean)
+
+
+def _quat_mul(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    px, py, pz, pw = np.moveaxis(p, -1, 0)
+    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
+    return np.stack([pw * qx + px * qw + py * qz - pz * qy,
+                     pw * qy - px * qz + py * qw + pz * qx,
+                     pw * qz + px * qy - py * qx + pz * qw,
+                     pw * qw - px * qx - py * qy - pz * qz], axis=-1)
+
+
+def add_noise(readings: SyntheticReadings, noise: SensorNoise,
+              rng: np.random.Generator) -> SyntheticReadings:
+    """A copy with Gaussian sensor noise of the given one-sigmas: length, elevation, azimuth,
+    reel tension, and a small random world-frame rotation of the attitude (each axis
+    ``lean_rad``). Positions and true tensions stay the true ones."""
+    n = len(readings)
+    rot = rng.normal(0.0, noise.lean_rad, size=(n, 3))
+    ang = np.linalg.norm(rot, axis=1)
+    axis = rot / np.where(ang > 0, ang, 1.0)[:, None]
+    dq = np.concatenate([axis * np.sin(0.5 * ang)[:, None], np.cos(0.5 * ang)[:, None]], axis=1)
+    quat = _quat_mul(dq, readings.quat)
+    return replace(readings,
+                   length=readings.length + rng.normal(0.0, noise.length_m, n),
+                   elevation=readings.elevation + rng.normal(0.0, noise.elevation_rad, n),
+                   azimuth=readings.azimuth + rng.normal(0.0, noise.azimuth_rad, n),
+                   tension=readings.tension + rng.normal(0.0, noise.tension_n, n),
+                   quat=quat)
+
+
+def studio_readings(n: int, rng: np.random.Generator, params: LocalizerParams | None = None,
+                    span=(0.3, 2.5), rise=(0.3, 2.5), h_tension=(0.2, 3.0)) -> SyntheticReadings:
+    """``n`` exact readings over a studio-like range (the paper's 2.5 m cube): span and rise
+    uniform in the given ranges [m], azimuth uniform, horizontal tension log-uniform [N], random
+    body yaw."""
+    span_v = rng.uniform(*span, n)
+    rise_v = rng.uniform(*rise, n)
+    az = rng.uniform(-np.pi, np.pi, n)
+    h = np.exp(rng.uniform(np.log(h_tension[0]), np.log(h_tension[1]), n))
+    yaw = rng.uniform(-np.pi, np.pi, n)
+    return readings_from_geometry(span_v, rise_v, az, h, params, yaw)
