@@ -1,0 +1,191 @@
+"""Pure geometric collision checks against the boxes of a world file (no PyBullet).
+
+Obstacles are boxes with a yaw about z (:class:`marsupial_sim.world_file.Box`). All tests are
+numpy-vectorized over many query points or footprints and all boxes at once. Units: metres,
+radians, ``map`` frame, z up.
+
+- :meth:`BoxSet.distance` — exact Euclidean distance from points to the nearest box (0 inside).
+- :meth:`BoxSet.points_clear` — points (spheres of radius ``clearance``) free of every box.
+- :meth:`BoxSet.segments_clear` — straight segments sampled at a resolution.
+- :meth:`BoxSet.footprints_clear` — oriented rectangles (a ground robot's footprint, extruded to a
+  height) against every box, separating-axis test in the plane plus a z-interval overlap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from marsupial_sim.world_file import Box, World
+
+
+@dataclass(frozen=True)
+class BoxSet:
+    """Boxes as arrays, for vectorized tests.
+
+    Attributes:
+        centers: ``(N, 3)`` box centres [m].
+        half: ``(N, 3)`` half extents along each box's own axes [m].
+        cos_yaw, sin_yaw: ``(N,)`` of each box's yaw.
+        names: box names, for messages.
+    """
+
+    centers: NDArray[np.float64]
+    half: NDArray[np.float64]
+    cos_yaw: NDArray[np.float64]
+    sin_yaw: NDArray[np.float64]
+    names: tuple[str, ...]
+
+    @classmethod
+    def from_boxes(cls, boxes: tuple[Box, ...] | list[Box]) -> "BoxSet":
+        """Build from world-file boxes."""
+        if not boxes:
+            z = np.zeros((0, 3))
+            return cls(z, z.copy(), np.zeros(0), np.zeros(0), ())
+        centers = np.array([b.center for b in boxes], dtype=float)
+        half = np.array([b.half_extents for b in boxes], dtype=float)
+        yaw = np.array([b.yaw for b in boxes], dtype=float)
+        return cls(centers, half, np.cos(yaw), np.sin(yaw), tuple(b.name for b in boxes))
+
+    @classmethod
+    def from_world(cls, world: World) -> "BoxSet":
+        """All obstacles of ``world``."""
+        return cls.from_boxes(world.obstacles)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def _local(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(M, N, 3)`` coordinates of ``(M, 3)`` points in each box's frame."""
+        d = points[:, None, :] - self.centers[None, :, :]
+        c, s = self.cos_yaw[None, :], self.sin_yaw[None, :]
+        out = np.empty_like(d)
+        out[..., 0] = c * d[..., 0] + s * d[..., 1]
+        out[..., 1] = -s * d[..., 0] + c * d[..., 1]
+        out[..., 2] = d[..., 2]
+        return out
+
+    def distance(self, points: ArrayLike) -> NDArray[np.float64]:
+        """Distance from each point to the nearest box [m] (0 inside a box, inf with no boxes).
+
+        Args:
+            points: ``(M, 3)`` or ``(3,)`` points [m].
+        """
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        if len(self) == 0:
+            return np.full(p.shape[0], np.inf)
+        q = np.maximum(np.abs(self._local(p)) - self.half[None, :, :], 0.0)
+        return np.sqrt((q * q).sum(axis=2)).min(axis=1)
+
+    def points_clear(self, points: ArrayLike, clearance: float = 0.0) -> NDArray[np.bool_]:
+        """True for each point farther than ``clearance`` [m] from every box; NaN points are not clear.
+
+        Args:
+            points: ``(..., 3)`` points [m]; the result has shape ``(...)``.
+            clearance: margin [m] (a sphere of this radius around each point must be free).
+        """
+        p = np.asarray(points, dtype=float)
+        shape = p.shape[:-1]
+        flat = p.reshape(-1, 3)
+        finite = np.isfinite(flat).all(axis=1)
+        if len(self) == 0:
+            return finite.reshape(shape)
+        local = self._local(np.where(finite[:, None], flat, 0.0))
+        q = np.maximum(np.abs(local) - self.half[None, :, :], 0.0)
+        hit = ((q * q).sum(axis=2) <= clearance * clearance).any(axis=1)
+        return (~hit & finite).reshape(shape)
+
+    def first_hit(self, points: ArrayLike, clearance: float = 0.0) -> str | None:
+        """Name of a box within ``clearance`` of some point, or None (for diagnostics)."""
+        p = np.atleast_2d(np.asarray(points, dtype=float)).reshape(-1, 3)
+        if len(self) == 0:
+            return None
+        q = np.maximum(np.abs(self._local(np.nan_to_num(p))) - self.half[None, :, :], 0.0)
+        hits = ((q * q).sum(axis=2) <= clearance * clearance).any(axis=0)
+        idx = np.flatnonzero(hits)
+        return self.names[int(idx[0])] if idx.size else None
+
+    def segments_clear(self, a: ArrayLike, b: ArrayLike, clearance: float = 0.0,
+                       resolution: float = 0.02) -> NDArray[np.bool_]:
+        """True for each straight segment ``a -> b`` whose samples (spacing <= ``resolution`` [m])
+        are all farther than ``clearance`` [m] from every box.
+
+        Every point of the segment is then at least ``clearance - resolution / 2`` from the boxes.
+
+        Args:
+            a, b: ``(K, 3)`` or ``(3,)`` end points [m].
+        """
+        a2 = np.atleast_2d(np.asarray(a, dtype=float))
+        b2 = np.atleast_2d(np.asarray(b, dtype=float))
+        a2, b2 = np.broadcast_arrays(a2, b2)
+        longest = float(np.nanmax(np.linalg.norm(b2 - a2, axis=1))) if a2.size else 0.0
+        n = max(2, int(np.ceil(longest / max(resolution, 1e-6))) + 1)
+        t = np.linspace(0.0, 1.0, n)[None, :, None]
+        pts = a2[:, None, :] + (b2 - a2)[:, None, :] * t
+        return self.points_clear(pts, clearance).all(axis=1)
+
+    def footprints_clear(self, poses: ArrayLike, length: float, width: float, height: float,
+                         clearance: float = 0.0, z0: float = 0.0) -> NDArray[np.bool_]:
+        """True for each footprint that overlaps no box.
+
+        A footprint is a rectangle ``length x width`` [m] centred on ``(x, y)`` with heading
+        ``yaw`` [rad], grown by ``clearance`` [m] on every side, extruded from ``z0`` to
+        ``z0 + height`` [m]. Separating-axis test in the plane (4 axes) plus z-interval overlap.
+
+        Args:
+            poses: ``(K, 3)`` or ``(3,)`` rows ``x, y, yaw``.
+        """
+        P = np.atleast_2d(np.asarray(poses, dtype=float))
+        finite = np.isfinite(P).all(axis=1)
+        if len(self) == 0:
+            return finite
+        P0 = np.where(finite[:, None], P, 0.0)
+        hl = np.array([length / 2.0 + clearance, width / 2.0 + clearance])
+        cr, sr = np.cos(P0[:, 2]), np.sin(P0[:, 2])
+        # axes (K or N, 2): robot x, robot y, box x, box y
+        r_ax = np.stack([np.stack([cr, sr], 1), np.stack([-sr, cr], 1)], 1)            # (K, 2, 2)
+        b_ax = np.stack([np.stack([self.cos_yaw, self.sin_yaw], 1),
+                         np.stack([-self.sin_yaw, self.cos_yaw], 1)], 1)              # (N, 2, 2)
+        d = self.centers[None, :, :2] - P0[:, None, :2]                               # (K, N, 2)
+        bh = self.half[:, :2]                                                          # (N, 2)
+        separated = np.zeros(d.shape[:2], dtype=bool)
+        # robot axes
+        for i in range(2):
+            ax = r_ax[:, i, :][:, None, :]                                             # (K, 1, 2)
+            proj_d = np.abs((d * ax).sum(-1))
+            proj_b = (bh[None, :, 0] * np.abs((ax * b_ax[None, :, 0, :]).sum(-1))
+                      + bh[None, :, 1] * np.abs((ax * b_ax[None, :, 1, :]).sum(-1)))
+            separated |= proj_d > hl[i] + proj_b
+        # box axes
+        for j in range(2):
+            ax = b_ax[:, j, :][None, :, :]                                             # (1, N, 2)
+            proj_d = np.abs((d * ax).sum(-1))
+            proj_r = (hl[0] * np.abs((ax * r_ax[:, None, 0, :]).sum(-1))
+                      + hl[1] * np.abs((ax * r_ax[:, None, 1, :]).sum(-1)))
+            separated |= proj_d > bh[None, :, j] + proj_r
+        zlo = self.centers[:, 2] - self.half[:, 2]
+        zhi = self.centers[:, 2] + self.half[:, 2]
+        z_sep = (zhi < z0 - clearance) | (zlo > z0 + height + clearance)
+        separated |= z_sep[None, :]
+        return separated.all(axis=1) & finite
+
+
+def in_bounds(points: ArrayLike, lo: ArrayLike, hi: ArrayLike, margin: float = 0.0) -> NDArray[np.bool_]:
+    """True for each ``(..., d)`` point inside ``[lo + margin, hi - margin]`` on every axis [m]."""
+    p = np.asarray(points, dtype=float)
+    lo_a = np.asarray(lo, dtype=float) + margin
+    hi_a = np.asarray(hi, dtype=float) - margin
+    with np.errstate(invalid="ignore"):
+        return ((p >= lo_a) & (p <= hi_a)).all(axis=-1)
+
+
+def footprint_corners(poses: ArrayLike, length: float, width: float) -> NDArray[np.float64]:
+    """``(K, 4, 2)`` corners of rectangles ``length x width`` [m] at poses ``(K, 3)`` ``x, y, yaw``."""
+    P = np.atleast_2d(np.asarray(poses, dtype=float))
+    local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]], dtype=float) * [length / 2.0, width / 2.0]
+    c, s = np.cos(P[:, 2])[:, None], np.sin(P[:, 2])[:, None]
+    x = P[:, 0:1] + c * local[None, :, 0] - s * local[None, :, 1]
+    y = P[:, 1:2] + s * local[None, :, 0] + c * local[None, :, 1]
+    return np.stack([x, y], axis=-1)

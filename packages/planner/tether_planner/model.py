@@ -1,0 +1,365 @@
+"""The marsupial team as the planner sees it: UGV footprint, reel mount, UAV sphere, tether rules.
+
+Options are dataclasses with documented units and defaults. :class:`TeamChecker` decides whether
+states (UGV pose ``x, y, yaw`` + UAV position ``x, y, z``, ``map`` frame) and straight motions
+between them are valid, vectorized over many states. It is the single source of truth for the
+OMPL validity checker and motion validator (:mod:`tether_planner.ompl_setup`); the independent
+dense re-check lives in :mod:`tether_planner.revalidate`.
+
+Validity rules of a state (tether-aware):
+  1. UGV footprint (``length x width``, extruded to ``height``) grown by ``UgvModel.clearance``
+     inside the world bounds (x-y) and overlapping no box.
+  2. UAV sphere of radius ``UavModel.radius + UavModel.clearance`` inside the bounds, off the
+     floor, clear of every box and of the UGV body.
+  3. Tether from the reel (UGV pose composed with ``UgvModel.reel_offset``) to the UAV, of length
+     ``tether_length(chord)`` (the slack rule ``max(min_length, chord * (1 + slack))``), with
+     ``length <= max_length``; its curve (catenary, or straight with ``model="straight"``),
+     sampled every ``TetherOptions.resolution`` metres, clear of every box by
+     ``TetherOptions.clearance`` and not below ``TetherOptions.ground_margin`` above the floor.
+Tether-unaware (baseline) checking applies only rules 1 and 2.
+
+A motion is checked at interpolated states no farther apart than ``motion_resolution`` metres for
+any point of the robots (UAV, reel, footprint corners), so the swept tether surface is sampled on a
+grid no coarser than ``max(motion_resolution, TetherOptions.resolution)``: a thin obstacle between
+two valid states is caught when that is at most twice the tether clearance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from marsupial_sim.world_file import World
+
+from tether_planner.geometry import BoxSet, footprint_corners, in_bounds
+from tether_planner.tether_shape import TetherShapes, catenary_shapes, straight_shapes
+
+
+class Reason(IntEnum):
+    """Why a state is invalid (0 = valid)."""
+
+    OK = 0
+    NOT_FINITE = 1
+    UGV_OUT_OF_BOUNDS = 2
+    UGV_COLLISION = 3
+    UAV_OUT_OF_BOUNDS = 4
+    UAV_COLLISION = 5
+    UAV_HITS_UGV = 6
+    TETHER_TOO_LONG = 7
+    TETHER_COLLISION = 8
+    TETHER_BELOW_FLOOR = 9
+    TETHER_SHAPE = 10
+
+
+REASON_TEXT = {
+    Reason.OK: "valid",
+    Reason.NOT_FINITE: "state is not finite (NaN or inf)",
+    Reason.UGV_OUT_OF_BOUNDS: "UGV footprint outside the world bounds",
+    Reason.UGV_COLLISION: "UGV footprint in collision",
+    Reason.UAV_OUT_OF_BOUNDS: "UAV outside the world bounds",
+    Reason.UAV_COLLISION: "UAV in collision",
+    Reason.UAV_HITS_UGV: "UAV inside the UGV body",
+    Reason.TETHER_TOO_LONG: "out of tether reach (needed length exceeds the maximum paid-out length)",
+    Reason.TETHER_COLLISION: "tether in collision",
+    Reason.TETHER_BELOW_FLOOR: "tether would sag onto the floor",
+    Reason.TETHER_SHAPE: "tether shape cannot be computed",
+}
+
+
+@dataclass(frozen=True)
+class UgvModel:
+    """The ground robot (a Husky-sized base by default).
+
+    Attributes:
+        length: footprint along the robot's x [m].
+        width: footprint along the robot's y [m].
+        height: body height above the floor [m].
+        reel_offset: reel tether exit in ``base_link`` (x forward, y left, z up) [m].
+        clearance: margin around the footprint [m].
+    """
+
+    length: float = 1.0
+    width: float = 0.7
+    height: float = 0.4
+    reel_offset: tuple[float, float, float] = (0.0, 0.0, 0.45)
+    clearance: float = 0.05
+
+
+@dataclass(frozen=True)
+class UavModel:
+    """The drone as a sphere.
+
+    Attributes:
+        radius: bounding-sphere radius [m].
+        clearance: extra margin around the sphere [m].
+    """
+
+    radius: float = 0.2
+    clearance: float = 0.05
+
+
+@dataclass(frozen=True)
+class TetherOptions:
+    """Tether model and limits.
+
+    Attributes:
+        model: ``"catenary"`` (hanging curve of the planned length) or ``"straight"`` (taut chord).
+        slack: planned length is ``chord * (1 + slack)`` (dimensionless, >= 0).
+        min_length: shortest paid-out length [m] (the reel never pays out less).
+        max_length: longest paid-out length [m]; farther UAV positions are out of reach.
+        clearance: margin between the tether curve and any box [m].
+        resolution: spacing of the check points along the tether [m].
+        ground_margin: lowest allowed tether height above the floor [m] (with a floor).
+        max_points: cap on check points per tether (long tethers get a coarser spacing).
+    """
+
+    model: str = "catenary"
+    slack: float = 0.05
+    min_length: float = 0.3
+    max_length: float = 10.0
+    clearance: float = 0.05
+    resolution: float = 0.05
+    ground_margin: float = 0.02
+    max_points: int = 400
+
+    def __post_init__(self) -> None:
+        if self.model not in ("catenary", "straight"):
+            raise ValueError(f"TetherOptions.model: expected 'catenary' or 'straight', got {self.model!r}")
+        for name in ("slack", "min_length", "max_length", "clearance", "resolution"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"TetherOptions.{name}: expected a finite number >= 0, got {v!r}")
+        if self.resolution <= 0:
+            raise ValueError("TetherOptions.resolution: must be > 0")
+        if self.max_length <= self.min_length:
+            raise ValueError(f"TetherOptions.max_length ({self.max_length}) must exceed min_length ({self.min_length})")
+
+
+@dataclass(frozen=True)
+class TeamModel:
+    """Everything about the robots the checker needs.
+
+    Attributes:
+        ugv: ground robot.
+        uav: drone.
+        tether: tether model and limits.
+        motion_resolution: largest displacement of any robot point between checked states along a
+            motion [m].
+    """
+
+    ugv: UgvModel = field(default_factory=UgvModel)
+    uav: UavModel = field(default_factory=UavModel)
+    tether: TetherOptions = field(default_factory=TetherOptions)
+    motion_resolution: float = 0.05
+
+
+def wrap_angle(a: ArrayLike) -> NDArray[np.float64]:
+    """Angles wrapped to ``[-pi, pi)`` [rad]."""
+    return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def interpolate_states(ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
+                       t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """States along the straight motion ``a -> b`` at fractions ``t`` (as OMPL interpolates SE(2) x R^3).
+
+    Args:
+        ugv_a, ugv_b: ``(3,)`` UGV poses ``x, y, yaw`` [m, rad]; yaw takes the shorter way round.
+        uav_a, uav_b: ``(3,)`` UAV positions [m].
+        t: ``(K,)`` fractions in ``[0, 1]``.
+
+    Returns:
+        ``(K, 3)`` UGV poses and ``(K, 3)`` UAV positions.
+    """
+    t = np.asarray(t, dtype=float)[:, None]
+    ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
+    ua, ub = np.asarray(uav_a, dtype=float), np.asarray(uav_b, dtype=float)
+    dyaw = wrap_angle(gb[2] - ga[2])
+    ugv = np.empty((t.shape[0], 3))
+    ugv[:, :2] = ga[None, :2] + (gb[:2] - ga[:2])[None, :] * t
+    ugv[:, 2] = wrap_angle(ga[2] + dyaw * t[:, 0])
+    uav = ua[None, :] + (ub - ua)[None, :] * t
+    return ugv, uav
+
+
+class TeamChecker:
+    """Validity of team states and motions in one world (see the module docstring for the rules).
+
+    Args:
+        world: the scene (boxes and bounds from the world file).
+        model: robots and tether.
+        tether_aware: False for the baseline, which ignores the tether entirely.
+        check_ugv: False when the UGV is parked (UAV-only problems): its footprint is then not
+            re-checked at every state.
+    """
+
+    def __init__(self, world: World, model: TeamModel | None = None, tether_aware: bool = True,
+                 check_ugv: bool = True) -> None:
+        self.world = world
+        self.model = model or TeamModel()
+        self.tether_aware = tether_aware
+        self.check_ugv = check_ugv
+        self.boxes = BoxSet.from_world(world)
+        self.bounds_min = np.asarray(world.bounds_min, dtype=float)
+        self.bounds_max = np.asarray(world.bounds_max, dtype=float)
+        self._offset = np.asarray(self.model.ugv.reel_offset, dtype=float)
+
+    # --- geometry of the team ---------------------------------------------------------------
+    def reel_positions(self, ugv: ArrayLike) -> NDArray[np.float64]:
+        """``(K, 3)`` reel exit points in ``map`` [m] for UGV poses ``(K, 3)`` ``x, y, yaw``."""
+        g = np.atleast_2d(np.asarray(ugv, dtype=float))
+        c, s = np.cos(g[:, 2]), np.sin(g[:, 2])
+        ox, oy, oz = self._offset
+        return np.stack([g[:, 0] + c * ox - s * oy, g[:, 1] + s * ox + c * oy, np.full(len(g), oz)], axis=1)
+
+    def tether_lengths(self, reel: ArrayLike, uav: ArrayLike) -> NDArray[np.float64]:
+        """Planned paid-out length [m] by the slack rule ``max(min_length, chord * (1 + slack))``."""
+        t = self.model.tether
+        chord = np.linalg.norm(np.atleast_2d(uav) - np.atleast_2d(reel), axis=1)
+        if t.model == "straight":
+            return np.maximum(chord, t.min_length)
+        return np.maximum(chord * (1.0 + t.slack), t.min_length)
+
+    def tether_shapes(self, reel: ArrayLike, uav: ArrayLike, resolution: float | None = None,
+                      lengths: ArrayLike | None = None) -> TetherShapes:
+        """Tether curves from ``reel`` to ``uav`` (``(K, 3)`` each) at the planned lengths.
+
+        Args:
+            resolution: spacing of the returned points [m] (default ``TetherOptions.resolution``).
+            lengths: override the slack rule with explicit lengths [m].
+        """
+        t = self.model.tether
+        res = t.resolution if resolution is None else resolution
+        L = self.tether_lengths(reel, uav) if lengths is None else np.asarray(lengths, dtype=float)
+        finite_L = L[np.isfinite(L)]
+        longest = float(finite_L.max()) if finite_L.size else 0.0
+        n = int(min(max(2, math.ceil(longest / res) + 1), t.max_points))
+        if t.model == "straight":
+            return straight_shapes(reel, uav, n)
+        return catenary_shapes(reel, uav, L, n)
+
+    # --- state validity ---------------------------------------------------------------------
+    def reasons(self, ugv: ArrayLike, uav: ArrayLike, with_tether: bool | None = None) -> NDArray[np.int_]:
+        """Per-state :class:`Reason` code (0 = valid), first failing rule wins.
+
+        Args:
+            ugv: ``(K, 3)`` or ``(3,)`` UGV poses ``x, y, yaw`` [m, rad].
+            uav: ``(K, 3)`` or ``(3,)`` UAV positions [m].
+            with_tether: check the tether rules (default: ``tether_aware``).
+        """
+        g = np.atleast_2d(np.asarray(ugv, dtype=float))
+        u = np.atleast_2d(np.asarray(uav, dtype=float))
+        g, u = np.broadcast_arrays(g, u)
+        k = g.shape[0]
+        code = np.zeros(k, dtype=int)
+
+        def mark(mask: NDArray[np.bool_], reason: Reason) -> None:
+            code[(code == 0) & mask] = int(reason)
+
+        finite = np.isfinite(g).all(axis=1) & np.isfinite(u).all(axis=1)
+        mark(~finite, Reason.NOT_FINITE)
+        g = np.where(finite[:, None], g, 0.0)
+        u = np.where(finite[:, None], u, 0.0)
+        m = self.model
+        if self.check_ugv:
+            corners = footprint_corners(g, m.ugv.length + 2 * m.ugv.clearance, m.ugv.width + 2 * m.ugv.clearance)
+            mark(~in_bounds(corners, self.bounds_min[:2], self.bounds_max[:2]).all(axis=1), Reason.UGV_OUT_OF_BOUNDS)
+            mark(~self.boxes.footprints_clear(g, m.ugv.length, m.ugv.width, m.ugv.height, m.ugv.clearance),
+                 Reason.UGV_COLLISION)
+        r_uav = m.uav.radius + m.uav.clearance
+        mark(~in_bounds(u, self.bounds_min, self.bounds_max, r_uav), Reason.UAV_OUT_OF_BOUNDS)
+        mark(~self.boxes.points_clear(u, r_uav), Reason.UAV_COLLISION)
+        mark(self._uav_hits_ugv(g, u, r_uav), Reason.UAV_HITS_UGV)
+        if not (self.tether_aware if with_tether is None else with_tether):
+            return code
+        todo = np.flatnonzero(code == 0)
+        if todo.size == 0:
+            return code
+        reel = self.reel_positions(g[todo])
+        L = self.tether_lengths(reel, u[todo])
+        too_long = L > m.tether.max_length
+        sub = np.zeros(todo.size, dtype=int)
+        sub[too_long] = int(Reason.TETHER_TOO_LONG)
+        ok = ~too_long
+        if ok.any():
+            idx = np.flatnonzero(ok)
+            shapes = self.tether_shapes(reel[idx], u[todo][idx], lengths=L[idx])
+            s2 = np.zeros(idx.size, dtype=int)
+            s2[~shapes.valid] = int(Reason.TETHER_SHAPE)
+            if self.world.ground:
+                s2[(s2 == 0) & (shapes.lowest_z < m.tether.ground_margin)] = int(Reason.TETHER_BELOW_FLOOR)
+            clear = self.boxes.points_clear(shapes.points, m.tether.clearance).all(axis=1)
+            s2[(s2 == 0) & ~clear] = int(Reason.TETHER_COLLISION)
+            sub[idx] = s2
+        code[todo] = sub
+        return code
+
+    def valid(self, ugv: ArrayLike, uav: ArrayLike) -> NDArray[np.bool_]:
+        """Per-state validity (see :meth:`reasons`)."""
+        return self.reasons(ugv, uav) == 0
+
+    def explain(self, ugv: ArrayLike, uav: ArrayLike) -> str:
+        """A human-readable reason for one state (``"valid"`` when it is), naming the box hit."""
+        code = Reason(int(self.reasons(ugv, uav)[0]))
+        text = REASON_TEXT[code]
+        g = np.atleast_2d(np.asarray(ugv, dtype=float))
+        u = np.atleast_2d(np.asarray(uav, dtype=float))
+        if code == Reason.UAV_COLLISION:
+            hit = self.boxes.first_hit(u, self.model.uav.radius + self.model.uav.clearance)
+            text += f" with {hit!r}" if hit else ""
+        elif code == Reason.TETHER_COLLISION:
+            reel = self.reel_positions(g)
+            shapes = self.tether_shapes(reel, u)
+            hit = self.boxes.first_hit(shapes.points[0], self.model.tether.clearance)
+            text += f" with {hit!r}" if hit else ""
+        elif code == Reason.TETHER_TOO_LONG:
+            reel = self.reel_positions(g)
+            L = float(self.tether_lengths(reel, u)[0])
+            text += f": needs {L:.2f} m, max {self.model.tether.max_length:.2f} m"
+        return text
+
+    def _uav_hits_ugv(self, g: NDArray[np.float64], u: NDArray[np.float64], r: float) -> NDArray[np.bool_]:
+        ugv = self.model.ugv
+        c, s = np.cos(g[:, 2]), np.sin(g[:, 2])
+        dx, dy = u[:, 0] - g[:, 0], u[:, 1] - g[:, 1]
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        q = np.stack([np.maximum(np.abs(lx) - ugv.length / 2, 0.0), np.maximum(np.abs(ly) - ugv.width / 2, 0.0),
+                      np.maximum(np.abs(u[:, 2] - ugv.height / 2) - ugv.height / 2, 0.0)], axis=1)
+        return (q * q).sum(axis=1) <= r * r
+
+    # --- motions ----------------------------------------------------------------------------
+    def motion_steps(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
+                     resolution: float | None = None) -> int:
+        """Number of segments a motion is split into so no robot point moves more than
+        ``resolution`` [m] (default ``TeamModel.motion_resolution``) between checked states."""
+        res = self.model.motion_resolution if resolution is None else resolution
+        ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
+        d_uav = float(np.linalg.norm(np.asarray(uav_b, dtype=float) - np.asarray(uav_a, dtype=float)))
+        d_xy = float(np.hypot(gb[0] - ga[0], gb[1] - ga[1]))
+        dyaw = abs(float(wrap_angle(gb[2] - ga[2])))
+        u = self.model.ugv
+        radius = max(math.hypot(u.length / 2 + u.clearance, u.width / 2 + u.clearance),
+                     math.hypot(u.reel_offset[0], u.reel_offset[1]))
+        d = max(d_uav, d_xy + radius * dyaw)
+        if not math.isfinite(d):
+            return -1
+        return max(1, math.ceil(d / max(res, 1e-6)))
+
+    def motion_valid(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
+                     resolution: float | None = None) -> bool:
+        """True if every interpolated state of ``a -> b`` is valid, the end state included.
+
+        The start state is assumed valid (OMPL only asks from valid states); it is not re-checked.
+        """
+        n = self.motion_steps(ugv_a, uav_a, ugv_b, uav_b, resolution)
+        if n < 0:
+            return False
+        t = np.arange(1, n + 1, dtype=float) / n
+        ugv, uav = interpolate_states(ugv_a, uav_a, ugv_b, uav_b, t)
+        # Cheap rules first on every state, the tether only if those all pass.
+        if self.tether_aware and not bool((self.reasons(ugv, uav, with_tether=False) == 0).all()):
+            return False
+        return bool((self.reasons(ugv, uav) == 0).all())

@@ -1,0 +1,186 @@
+"""OMPL state spaces, validity checker and tether-aware motion validator (OMPL 2.x nanobind API).
+
+Two problems:
+
+``"uav"``
+    UAV only, reel fixed (UGV parked at its start pose). State space ``R^3`` (UAV position in
+    ``map`` [m]), bounded by the world bounds shrunk by the UAV radius and clearance.
+``"marsupial"``
+    UGV and UAV together: compound space ``SE(2) x R^3`` (UGV ``x, y, yaw`` + UAV position),
+    subspace weights 1 and 1. The tether joins them at every state and along every motion.
+
+The tether length is not a state dimension: it follows from each state by the slack rule of
+:class:`~tether_planner.model.TetherOptions` (so a path's length schedule is a function of its states).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tether_planner.model import TeamChecker
+
+LOG = logging.getLogger(__name__)
+
+#: Planner names accepted everywhere (OMPL geometric planners).
+PLANNER_NAMES: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar", "InformedRRTstar", "RRT", "PRM")
+DEFAULT_PLANNERS: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar")
+PROBLEM_KINDS: tuple[str, ...] = ("uav", "marsupial")
+
+
+def quiet_ompl() -> None:
+    """Limit OMPL's console output to errors."""
+    import ompl.util as ou
+
+    ou.setLogLevel(ou.LogLevel.LOG_ERROR)
+
+
+def make_planner(name: str, si):
+    """Allocate the OMPL geometric planner ``name`` (one of :data:`PLANNER_NAMES`) on ``si``."""
+    import ompl.geometric as og
+
+    if name not in PLANNER_NAMES:
+        raise ValueError(f"unknown planner {name!r}; known: {', '.join(PLANNER_NAMES)}")
+    return getattr(og, name)(si)
+
+
+@dataclass
+class SetupBundle:
+    """An OMPL SimpleSetup with the objects that must outlive it (callbacks hold Python state)."""
+
+    ss: object
+    space: object
+    si: object
+    kind: str
+    checker: TeamChecker
+    parked_ugv: NDArray[np.float64]
+    motion_validator: object
+    validity: object
+
+    def to_arrays(self, state) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """UGV pose ``(3,)`` and UAV position ``(3,)`` of an OMPL state."""
+        if self.kind == "uav":
+            return self.parked_ugv, np.array([state[0], state[1], state[2]])
+        se2, r3 = state[0], state[1]
+        return (np.array([se2.getX(), se2.getY(), se2.getYaw()]), np.array([r3[0], r3[1], r3[2]]))
+
+    def alloc(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]):
+        """A new OMPL state for UGV pose ``ugv`` and UAV position ``uav``."""
+        st = self.space.allocState()
+        if self.kind == "uav":
+            st[0], st[1], st[2] = float(uav[0]), float(uav[1]), float(uav[2])
+        else:
+            st[0].setX(float(ugv[0]))
+            st[0].setY(float(ugv[1]))
+            st[0].setYaw(float(ugv[2]))
+            r3 = st[1]
+            r3[0], r3[1], r3[2] = float(uav[0]), float(uav[1]), float(uav[2])
+        return st
+
+
+def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> SetupBundle:
+    """Build a SimpleSetup for problem ``kind`` (``"uav"`` or ``"marsupial"``) over ``checker``.
+
+    Args:
+        checker: validity rules (tether-aware or baseline) and the world.
+        kind: problem kind, see the module docstring.
+        parked_ugv: UGV pose ``x, y, yaw`` [m, rad] for ``"uav"`` problems.
+    """
+    import ompl.base as ob
+    import ompl.geometric as og
+
+    if kind not in PROBLEM_KINDS:
+        raise ValueError(f"unknown problem kind {kind!r}; known: {PROBLEM_KINDS}")
+    quiet_ompl()
+    world = checker.world
+    m = checker.model
+    r_uav = m.uav.radius + m.uav.clearance
+    lo = np.asarray(world.bounds_min, dtype=float) + r_uav
+    hi = np.asarray(world.bounds_max, dtype=float) - r_uav
+    if np.any(hi <= lo):
+        raise ValueError(f"world {world.name!r} is too small for the UAV (radius + clearance {r_uav} m)")
+    r3 = ob.RealVectorStateSpace(3)
+    b3 = ob.RealVectorBounds(3)
+    for i in range(3):
+        b3.setLow(i, float(lo[i]))
+        b3.setHigh(i, float(hi[i]))
+    r3.setBounds(b3)
+    parked = np.asarray(parked_ugv, dtype=float)
+    if kind == "uav":
+        space = r3
+    else:
+        se2 = ob.SE2StateSpace()
+        b2 = ob.RealVectorBounds(2)
+        margin = min(m.ugv.length, m.ugv.width) / 2.0
+        for i in range(2):
+            b2.setLow(i, float(world.bounds_min[i] + margin))
+            b2.setHigh(i, float(world.bounds_max[i] - margin))
+        se2.setBounds(b2)
+        space = ob.CompoundStateSpace()
+        space.addSubspace(se2, 1.0)
+        space.addSubspace(r3, 1.0)
+    ss = og.SimpleSetup(space)
+    si = ss.getSpaceInformation()
+    bundle = SetupBundle(ss=ss, space=space, si=si, kind=kind, checker=checker, parked_ugv=parked,
+                         motion_validator=None, validity=None)
+
+    def is_valid(state) -> bool:
+        try:
+            g, u = bundle.to_arrays(state)
+            return bool(checker.reasons(g, u)[0] == 0)
+        except Exception:  # never let an exception cross into C++; an unknown state is invalid
+            LOG.exception("state validity check failed")
+            return False
+
+    class TetherMotionValidator(ob.MotionValidator):
+        """Checks interpolated states of each motion, tether included (see ``TeamChecker.motion_valid``)."""
+
+        def checkMotion(self, s1, s2, *last_valid) -> bool:  # noqa: N802 (OMPL's name)
+            try:
+                ga, ua = bundle.to_arrays(s1)
+                gb, ub = bundle.to_arrays(s2)
+                return checker.motion_valid(ga, ua, gb, ub)
+            except Exception:
+                LOG.exception("motion check failed")
+                return False
+
+    mv = TetherMotionValidator(si)
+    ss.setStateValidityChecker(is_valid)
+    si.setMotionValidator(mv)
+    bundle.motion_validator = mv
+    bundle.validity = is_valid
+    return bundle
+
+
+def path_length_objective(si, compound: bool, first_solution: bool = True):
+    """Path-length objective; with ``first_solution`` any solution satisfies it, so optimizing
+    planners (RRT*, BIT*, PRM*) stop at their first one.
+
+    On a compound space OMPL's direct informed sampler for path length is unavailable, so the
+    objective is wrapped in a MultiOptimizationObjective, whose informed sampler is rejection-based
+    and works on any space (BIT* and Informed RRT* need one).
+    """
+    import ompl.base as ob
+
+    obj = ob.PathLengthOptimizationObjective(si)
+    if compound:
+        multi = ob.MultiOptimizationObjective(si)
+        multi.addObjective(obj, 1.0)
+        multi.lock()
+        obj = multi
+    if first_solution:
+        obj.setCostThreshold(ob.Cost(float("inf")))
+    return obj
+
+
+def path_states(bundle: SetupBundle, path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(W, 3)`` UGV poses and ``(W, 3)`` UAV positions of an OMPL PathGeometric."""
+    ugv, uav = [], []
+    for st in path.getStates():
+        g, u = bundle.to_arrays(st)
+        ugv.append(g)
+        uav.append(u)
+    return np.array(ugv).reshape(-1, 3), np.array(uav).reshape(-1, 3)

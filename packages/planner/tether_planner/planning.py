@@ -1,0 +1,317 @@
+"""Plan a tethered UAV (and its carrier) from a start to a goal: the planner's main entry point.
+
+``plan(world, request)`` checks the start and the goal, picks the UGV goal pose when only the UAV
+goal is given (marsupial problems), runs an OMPL planner for a time budget, simplifies the path with
+the same tether-aware motion validator, and returns waypoints with tether lengths. Failures come
+back as a :class:`PlanResult` with ``status`` and a human-readable ``reason``, never as exceptions.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from marsupial_sim.world_file import World
+
+from tether_planner.model import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
+from tether_planner.ompl_setup import (PLANNER_NAMES, PROBLEM_KINDS, build_setup, path_length_objective,
+                                       make_planner, path_states)
+
+LOG = logging.getLogger(__name__)
+
+MODES: tuple[str, ...] = ("tether-aware", "baseline")
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """One planning query.
+
+    Attributes:
+        uav_start: UAV start position in ``map`` [m].
+        uav_goal: UAV goal position in ``map`` [m].
+        ugv_start: UGV start pose ``x, y, yaw`` [m, rad] (parked there for ``kind="uav"``).
+        ugv_goal: UGV goal pose; None lets :func:`choose_ugv_goal` pick one (marsupial only).
+        kind: ``"uav"`` (reel fixed) or ``"marsupial"`` (UGV and UAV planned together).
+        planner: OMPL planner name (see :data:`~tether_planner.ompl_setup.PLANNER_NAMES`).
+        time_budget: planning time limit [s].
+        mode: ``"tether-aware"`` or ``"baseline"`` (tether ignored while planning, checked after).
+        simplify: shortcut the path (tether-aware motion checks keep it valid).
+        simplify_time: time limit for simplification [s].
+        optimize: False stops optimizing planners at their first solution (time to first solution);
+            True lets them use the whole budget.
+        seed: RNG seed for the UGV goal choice.
+    """
+
+    uav_start: tuple[float, float, float]
+    uav_goal: tuple[float, float, float]
+    ugv_start: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ugv_goal: tuple[float, float, float] | None = None
+    kind: str = "marsupial"
+    planner: str = "RRTConnect"
+    time_budget: float = 1.0
+    mode: str = "tether-aware"
+    simplify: bool = True
+    simplify_time: float = 0.2
+    optimize: bool = False
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """One path vertex: UGV pose [m, rad], UAV position [m], planned paid-out tether length [m]."""
+
+    ugv: tuple[float, float, float]
+    uav: tuple[float, float, float]
+    tether_length: float
+
+
+@dataclass
+class PlanResult:
+    """Outcome of :func:`plan`.
+
+    Attributes:
+        status: ``"solved"``, ``"no_solution"`` (none within the budget), ``"invalid_start"``,
+            ``"invalid_goal"``, ``"goal_out_of_reach"``, ``"tether_invalid"`` (baseline path whose
+            tether fails the check) or ``"error"`` (bad request).
+        reason: human-readable explanation (names the rule and the box that failed).
+        waypoints: path vertices with tether lengths (empty unless a path was found).
+        planner, mode, kind: what was run.
+        solve_time: time to the planner's solution [s] (NaN without one).
+        path_length: UAV path length [m] (NaN without a path).
+        max_tether_length: largest tether length along the path [m].
+        ugv_goal: the UGV goal pose used.
+    """
+
+    status: str
+    reason: str
+    waypoints: list[Waypoint] = field(default_factory=list)
+    planner: str = ""
+    mode: str = ""
+    kind: str = ""
+    solve_time: float = float("nan")
+    path_length: float = float("nan")
+    max_tether_length: float = float("nan")
+    ugv_goal: tuple[float, float, float] | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when a tether-valid path was found."""
+        return self.status == "solved"
+
+    def to_dict(self) -> dict:
+        """JSON-friendly dictionary."""
+        return {
+            "status": self.status, "reason": self.reason, "planner": self.planner, "mode": self.mode,
+            "kind": self.kind, "solve_time_s": _nan_none(self.solve_time),
+            "path_length_m": _nan_none(self.path_length),
+            "max_tether_length_m": _nan_none(self.max_tether_length),
+            "ugv_goal": list(self.ugv_goal) if self.ugv_goal is not None else None,
+            "waypoints": [{"ugv": list(w.ugv), "uav": list(w.uav), "tether_length": w.tether_length}
+                          for w in self.waypoints],
+        }
+
+
+def _nan_none(x: float) -> float | None:
+    return None if not math.isfinite(x) else float(x)
+
+
+def _vec(v: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
+    a = np.asarray(v, dtype=float).reshape(-1)
+    if a.shape != (n,):
+        raise ValueError(f"{name}: expected {n} numbers, got {list(a)}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name}: expected finite numbers, got {list(a)}")
+    return a
+
+
+def choose_ugv_goal(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayLike,
+                    samples: int = 400, seed: int = 0) -> tuple[NDArray[np.float64] | None, int]:
+    """Pick a UGV goal pose from which the UAV goal is valid (tether included).
+
+    Candidates: the UGV start pose first (no driving), then poses sampled on discs around the UAV
+    goal's ground projection (radius up to the tether reach), headed from the start toward the
+    candidate. The valid candidate nearest to the UGV start wins.
+
+    Returns:
+        ``(pose or None, reason code of the start-pose candidate)``; None when no candidate is valid.
+    """
+    g0 = np.asarray(ugv_start, dtype=float)
+    goal = np.asarray(uav_goal, dtype=float)
+    rng = np.random.default_rng(seed)
+    reach = checker.model.tether.max_length
+    height = max(goal[2] - checker.model.ugv.reel_offset[2], 0.0)
+    r_max = math.sqrt(max(reach / (1.0 + checker.model.tether.slack), 0.0) ** 2 - height ** 2) \
+        if reach / (1.0 + checker.model.tether.slack) > height else 0.0
+    r = r_max * np.sqrt(rng.uniform(0.0, 1.0, samples))
+    phi = rng.uniform(-math.pi, math.pi, samples)
+    cand = np.empty((samples + 1, 3))
+    cand[0] = g0
+    cand[1:, 0] = goal[0] + r * np.cos(phi)
+    cand[1:, 1] = goal[1] + r * np.sin(phi)
+    cand[1:, 2] = np.arctan2(cand[1:, 1] - g0[1], cand[1:, 0] - g0[0])
+    codes = checker.reasons(cand, np.broadcast_to(goal, cand.shape))
+    ok = np.flatnonzero(codes == 0)
+    if ok.size == 0:
+        return None, int(codes[0])
+    dist = np.hypot(cand[ok, 0] - g0[0], cand[ok, 1] - g0[1])
+    return cand[ok[int(np.argmin(dist))]].copy(), int(codes[0])
+
+
+def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> PlanResult:
+    """Plan ``request`` in ``world``; see the module docstring.
+
+    Args:
+        world: the scene.
+        request: the query (units in :class:`PlanRequest`).
+        model: robots and tether (defaults of :class:`~tether_planner.model.TeamModel`).
+
+    Returns:
+        A :class:`PlanResult`; ``status`` says whether and why it failed.
+    """
+    base = PlanResult(status="error", reason="", planner=request.planner, mode=request.mode, kind=request.kind)
+    try:
+        uav_start = _vec(request.uav_start, 3, "uav_start")
+        uav_goal = _vec(request.uav_goal, 3, "uav_goal")
+        ugv_start = _vec(request.ugv_start, 3, "ugv_start")
+        ugv_goal_req = None if request.ugv_goal is None else _vec(request.ugv_goal, 3, "ugv_goal")
+        if request.planner not in PLANNER_NAMES:
+            raise ValueError(f"planner: unknown {request.planner!r}; known: {', '.join(PLANNER_NAMES)}")
+        if request.kind not in PROBLEM_KINDS:
+            raise ValueError(f"kind: expected one of {PROBLEM_KINDS}, got {request.kind!r}")
+        if request.mode not in MODES:
+            raise ValueError(f"mode: expected one of {MODES}, got {request.mode!r}")
+        if not (math.isfinite(request.time_budget) and request.time_budget > 0):
+            raise ValueError(f"time_budget: expected a positive number of seconds, got {request.time_budget!r}")
+    except ValueError as exc:
+        base.reason = str(exc)
+        return base
+    model = model or TeamModel()
+    aware = TeamChecker(world, model, tether_aware=True, check_ugv=request.kind == "marsupial")
+    full = TeamChecker(world, model, tether_aware=True, check_ugv=True)
+    # --- start ---
+    code = Reason(int(full.reasons(ugv_start, uav_start)[0]))
+    if code != Reason.OK and (request.mode == "tether-aware" or code < Reason.TETHER_TOO_LONG):
+        base.status = "invalid_start"
+        base.reason = "start in collision: " + full.explain(ugv_start, uav_start)
+        return base
+    # --- goal ---
+    if request.kind == "uav":
+        ugv_goal = ugv_start
+    elif ugv_goal_req is not None:
+        ugv_goal = ugv_goal_req
+    else:
+        # The goal pose is part of the query, not of the planner: both modes use the tether-aware choice.
+        picked, _ = choose_ugv_goal(full, ugv_start, uav_goal, seed=request.seed)
+        if picked is None:
+            # say why: the UAV goal itself, or the tether from every candidate pose
+            uav_only = TeamChecker(world, model, tether_aware=False, check_ugv=False)
+            ucode = Reason(int(uav_only.reasons(ugv_start, uav_goal)[0]))
+            if ucode != Reason.OK:
+                base.status = "invalid_goal"
+                base.reason = "goal in collision: " + REASON_TEXT[ucode]
+            else:
+                base.status = "goal_out_of_reach"
+                base.reason = ("goal out of tether reach: no UGV pose within reach keeps the tether valid "
+                               f"(max length {model.tether.max_length:.2f} m)")
+            return base
+        ugv_goal = picked
+    base.ugv_goal = tuple(float(x) for x in ugv_goal)
+    gcode = Reason(int(aware.reasons(ugv_goal, uav_goal)[0]))
+    if gcode != Reason.OK and (request.mode == "tether-aware" or gcode < Reason.TETHER_TOO_LONG):
+        base.status = "goal_out_of_reach" if gcode == Reason.TETHER_TOO_LONG else "invalid_goal"
+        prefix = "goal out of tether reach: " if gcode == Reason.TETHER_TOO_LONG else "goal invalid: "
+        base.reason = prefix + aware.explain(ugv_goal, uav_goal)
+        return base
+    # --- plan ---
+    checker = aware if request.mode == "tether-aware" else \
+        TeamChecker(world, model, tether_aware=False, check_ugv=request.kind == "marsupial")
+    bundle = build_setup(checker, request.kind, parked_ugv=ugv_start)
+    ss, si = bundle.ss, bundle.si
+    ss.setStartAndGoalStates(bundle.alloc(ugv_start, uav_start), bundle.alloc(ugv_goal, uav_goal))
+    ss.setOptimizationObjective(path_length_objective(si, request.kind == "marsupial",
+                                                      first_solution=not request.optimize))
+    ss.setPlanner(make_planner(request.planner, si))
+    t0 = time.perf_counter()
+    try:
+        ss.solve(float(request.time_budget))
+    except RuntimeError as exc:  # OMPL reports setup problems as exceptions
+        base.reason = f"OMPL error in {request.planner}: {exc}"
+        return base
+    wall = time.perf_counter() - t0
+    if not ss.haveExactSolutionPath():
+        base.status = "no_solution"
+        base.reason = f"no solution within the {request.time_budget:g} s budget ({request.planner}, {request.mode})"
+        base.solve_time = float("nan")
+        return base
+    base.solve_time = float(ss.getLastPlanComputationTime() or wall)
+    raw_ugv, raw_uav = path_states(bundle, ss.getSolutionPath())
+    if request.simplify:
+        ss.simplifySolution(float(request.simplify_time))
+    ugv_path, uav_path = path_states(bundle, ss.getSolutionPath())
+    if request.simplify and not path_valid(checker, ugv_path, uav_path):
+        LOG.warning("simplified path failed the motion check; keeping the raw path")
+        ugv_path, uav_path = raw_ugv, raw_uav
+    base.waypoints = make_waypoints(full, ugv_path, uav_path)
+    base.path_length = float(np.linalg.norm(np.diff(uav_path, axis=0), axis=1).sum())
+    base.max_tether_length = max((w.tether_length for w in base.waypoints), default=float("nan"))
+    base.status = "solved"
+    base.reason = f"solved by {request.planner} in {base.solve_time:.3f} s"
+    if request.mode == "baseline" and not path_valid(full, ugv_path, uav_path):
+        base.status = "tether_invalid"
+        base.reason = "baseline path found but its tether is invalid: " + first_failure(full, ugv_path, uav_path)
+    return base
+
+
+def path_valid(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64],
+               resolution: float | None = None) -> bool:
+    """True if every vertex and every motion of the path is valid for ``checker``."""
+    if len(ugv) == 0 or not bool(checker.valid(ugv[:1], uav[:1])[0]):
+        return False
+    return all(checker.motion_valid(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution)
+               for i in range(len(ugv) - 1))
+
+
+def first_failure(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> str:
+    """Describe the first invalid state along a path (for messages)."""
+    for i in range(len(ugv) - 1):
+        n = checker.motion_steps(ugv[i], uav[i], ugv[i + 1], uav[i + 1])
+        t = np.arange(0, n + 1, dtype=float) / max(n, 1)
+        g, u = interpolate_states(ugv[i], uav[i], ugv[i + 1], uav[i + 1], t)
+        codes = checker.reasons(g, u)
+        bad = np.flatnonzero(codes != 0)
+        if bad.size:
+            j = int(bad[0])
+            return (f"segment {i} at {t[j]:.2f} (UAV at {np.round(u[j], 2).tolist()}): "
+                    + checker.explain(g[j], u[j]))
+    return "none"
+
+
+def make_waypoints(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> list[Waypoint]:
+    """Waypoints with the planned tether length of each state [m]."""
+    lengths = checker.tether_lengths(checker.reel_positions(ugv), uav)
+    return [Waypoint(tuple(float(x) for x in g), tuple(float(x) for x in u), float(L))
+            for g, u, L in zip(ugv, uav, lengths)]
+
+
+def densify(checker: TeamChecker, waypoints: list[Waypoint], step: float = 0.25) -> list[Waypoint]:
+    """Insert states along each segment so consecutive waypoints are at most ``step`` apart [m].
+
+    The inserted states lie on the planned (checked) motions; their tether lengths follow the rule.
+    """
+    if len(waypoints) < 2:
+        return list(waypoints)
+    ugv = np.array([w.ugv for w in waypoints])
+    uav = np.array([w.uav for w in waypoints])
+    out_g, out_u = [ugv[:1]], [uav[:1]]
+    for i in range(len(waypoints) - 1):
+        n = checker.motion_steps(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution=step)
+        t = np.arange(1, max(n, 1) + 1, dtype=float) / max(n, 1)
+        g, u = interpolate_states(ugv[i], uav[i], ugv[i + 1], uav[i + 1], t)
+        out_g.append(g)
+        out_u.append(u)
+    return make_waypoints(checker, np.vstack(out_g), np.vstack(out_u))

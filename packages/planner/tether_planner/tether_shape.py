@@ -1,0 +1,220 @@
+"""Shape of a tether between two points: a catenary of given length, or a straight segment.
+
+Pure numpy, vectorized over many tethers at once. Frames: any right-handed frame with z up
+(the planner uses ``map``). All lengths in metres.
+
+The catenary through ``p0`` (reel exit) and ``p1`` (UAV attachment) with arc length ``L`` lies
+in the vertical plane through both points. With horizontal span ``h``, rise ``v = z1 - z0`` and
+``A = h / (2 a)`` the shape parameter solves ``sinh(A) / A = sqrt(L^2 - v^2) / h``; the vertex sits
+at horizontal distance ``s_m = h/2 - a atanh(v / L)`` from ``p0``. Points are returned uniformly
+spaced in arc length, so a dense collision check of them has a known resolution ``L / (n - 1)``.
+
+Degenerate input is handled, never crashes: a tether shorter than (or equal to) the chord is
+returned straight and flagged ``taut``; a nearly vertical one uses a floored span ``MIN_SPAN``
+(the U shape of a slack tether hanging below the higher point); non-finite input gives NaN
+points and ``valid = False``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: Smallest horizontal span used by the solver [m]; closer-to-vertical tethers use it.
+MIN_SPAN = 1e-4
+#: Relative slack ``L / chord - 1`` under which a tether is treated as straight.
+TAUT_SLACK = 1e-9
+_NEWTON_ITERATIONS = 80
+_POLISH_ITERATIONS = 3
+
+
+@dataclass(frozen=True)
+class TetherShapes:
+    """A batch of tether curves.
+
+    Attributes:
+        points: ``(K, n, 3)`` points from ``p0`` to ``p1`` along each tether [m], uniform in arc length.
+        length: ``(K,)`` arc length of each tether [m] (the chord where ``taut``).
+        taut: ``(K,)`` True where the requested length did not exceed the chord (straight shape).
+        valid: ``(K,)`` False where input was non-finite or the solver could not represent the shape.
+        lowest_z: ``(K,)`` lowest height of each curve [m].
+    """
+
+    points: NDArray[np.float64]
+    length: NDArray[np.float64]
+    taut: NDArray[np.bool_]
+    valid: NDArray[np.bool_]
+    lowest_z: NDArray[np.float64]
+
+
+def solve_catenary_parameter(ratio: ArrayLike) -> NDArray[np.float64]:
+    """Solve ``sinh(A) / A = ratio`` for ``A >= 0`` (vectorized).
+
+    Args:
+        ratio: values ``>= 1`` (``sqrt(L^2 - v^2) / h``, dimensionless). Values ``<= 1`` give 0.
+
+    Returns:
+        ``A`` (dimensionless); NaN where ``ratio`` is NaN.
+
+    Newton's method on the convex increasing ``f(A) = ln(sinh A / A) - ln(ratio)`` started from an
+    upper bound of the root converges monotonically, so a fixed iteration count is safe.
+    """
+    r = np.asarray(ratio, dtype=float)
+    r_safe = np.where(np.isfinite(r) & (r > 1.0), r, 1.0 + 1e-12)
+    x = np.log(r_safe - 1.0)
+    a = np.interp(x, _TABLE_X, _TABLE_A)
+    log_r = np.log(r_safe)
+    for _ in range(_POLISH_ITERATIONS):
+        a = np.maximum(a, 1e-12)
+        f = _log_sinhc(a) - log_r
+        df = np.where(a < 1e-4, a / 3.0, 1.0 / np.tanh(a) - 1.0 / a)
+        a = a - f / np.maximum(df, 1e-300)
+    a = np.where(r > 1.0, np.maximum(a, 0.0), 0.0)
+    return np.where(np.isnan(r), np.nan, a)
+
+
+def _newton_from_upper_bound(ratio: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Reference solver: Newton on the convex increasing ``f(A) = ln(sinh A / A) - ln(ratio)``.
+
+    Started from an upper bound of the root it converges monotonically, so a fixed iteration count
+    is safe. Used to build the lookup table that :func:`solve_catenary_parameter` polishes.
+    """
+    r = np.asarray(ratio, dtype=float)
+    # Both are upper bounds of the root: sinh(A)/A >= 1 + A^2/6, and for B = 2 ln(2r) + 1,
+    # sinh(B)/B >= e^B / (4B) >= r.
+    a = np.minimum(np.sqrt(6.0 * (r - 1.0)), 2.0 * np.log(2.0 * r) + 1.0)
+    log_r = np.log(r)
+    for _ in range(_NEWTON_ITERATIONS):
+        a = np.maximum(a, 1e-12)
+        f = _log_sinhc(a) - log_r
+        df = np.where(a < 1e-4, a / 3.0, 1.0 / np.tanh(a) - 1.0 / a)
+        a = a - f / np.maximum(df, 1e-300)
+    return a
+
+
+def _log_sinhc(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``ln(sinh(a) / a)`` for ``a > 0``, stable for small and large ``a``."""
+    small = a < 1e-3
+    a_big = np.where(small, 1.0, a)
+    big = a_big + np.log1p(-np.exp(-2.0 * a_big)) - np.log(2.0) - np.log(a_big)
+    a2 = a * a
+    series = a2 / 6.0 - a2 * a2 / 180.0
+    return np.where(small, series, big)
+
+
+def straight_shapes(p0: ArrayLike, p1: ArrayLike, n: int) -> TetherShapes:
+    """Straight tethers from ``p0`` to ``p1``.
+
+    Args:
+        p0: ``(K, 3)`` or ``(3,)`` start points [m].
+        p1: ``(K, 3)`` or ``(3,)`` end points [m].
+        n: points per tether (>= 2).
+    """
+    p0a, p1a = _pair(p0, p1)
+    n = max(int(n), 2)
+    t = np.linspace(0.0, 1.0, n)
+    pts = p0a[:, None, :] + (p1a - p0a)[:, None, :] * t[None, :, None]
+    chord = np.linalg.norm(p1a - p0a, axis=1)
+    valid = np.isfinite(pts).all(axis=(1, 2))
+    return TetherShapes(points=pts, length=chord, taut=np.ones(len(chord), bool), valid=valid,
+                        lowest_z=np.minimum(p0a[:, 2], p1a[:, 2]))
+
+
+def catenary_shapes(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> TetherShapes:
+    """Catenaries of arc length ``length`` from ``p0`` to ``p1``, sampled at ``n`` points each.
+
+    Args:
+        p0: ``(K, 3)`` or ``(3,)`` reel exit points [m].
+        p1: ``(K, 3)`` or ``(3,)`` UAV attachment points [m].
+        length: ``(K,)`` or scalar tether arc lengths [m]; where ``length <= chord`` the tether is
+            straight (``taut`` set, ``length`` reported as the chord).
+        n: points per tether (>= 2).
+
+    Returns:
+        :class:`TetherShapes` with points uniform in arc length.
+    """
+    p0a, p1a = _pair(p0, p1)
+    k = p0a.shape[0]
+    n = max(int(n), 2)
+    lengths = np.broadcast_to(np.asarray(length, dtype=float), (k,))
+    d = p1a - p0a
+    chord = np.sqrt((d * d).sum(axis=1))
+    finite = np.isfinite(chord) & np.isfinite(lengths)
+    taut = ~(lengths > chord * (1.0 + TAUT_SLACK))
+    t = _unit_grid(n)
+    if taut.all():
+        out = straight_shapes(p0a, p1a, n)
+        return TetherShapes(out.points, out.length, taut, out.valid & finite, out.lowest_z)
+    old = np.seterr(all="ignore")
+    try:
+        h_true = np.hypot(d[:, 0], d[:, 1])
+        h = np.maximum(h_true, MIN_SPAN)
+        v = d[:, 2]
+        L = np.where(taut, chord * (1.0 + 1e-6) + 1e-9, lengths)
+        A = np.maximum(solve_catenary_parameter(np.sqrt(np.maximum(L * L - v * v, 0.0)) / h), 1e-12)
+        a = h / (2.0 * A)
+        s_m = h / 2.0 - a * np.arctanh(np.clip(v / L, -1.0 + 1e-15, 1.0 - 1e-15))
+        cm = np.cosh(s_m / a)
+        # arc length measured from the vertex; the curve runs from sigma0 to sigma0 + L
+        sigma = a * np.sinh(-s_m / a)
+        sigma = sigma[:, None] + L[:, None] * t[None, :]
+        ac = a[:, None]
+        sa = sigma / ac
+        s = (s_m[:, None] + ac * np.arcsinh(sa)) * (h_true / h)[:, None]
+        z = ac * (np.sqrt(1.0 + sa * sa) - cm[:, None])
+        safe_h = np.where(h_true > 0, h_true, 1.0)
+        ux = np.where(h_true > 0, d[:, 0] / safe_h, 1.0)
+        uy = np.where(h_true > 0, d[:, 1] / safe_h, 0.0)
+        pts = np.empty((k, n, 3))
+        pts[:, :, 0] = p0a[:, None, 0] + ux[:, None] * s
+        pts[:, :, 1] = p0a[:, None, 1] + uy[:, None] * s
+        pts[:, :, 2] = p0a[:, None, 2] + z
+        pts[:, -1, :] = p1a
+        pts[:, 0, :] = p0a
+        inside = (s_m > 0) & (s_m < h)
+        lowest = np.where(inside, p0a[:, 2] + a * (1.0 - cm), np.minimum(p0a[:, 2], p1a[:, 2]))
+    finally:
+        np.seterr(**old)
+    if taut.any():
+        st = p0a[:, None, :] + d[:, None, :] * t[None, :, None]
+        pts = np.where(taut[:, None, None], st, pts)
+        lowest = np.where(taut, np.minimum(p0a[:, 2], p1a[:, 2]), lowest)
+    out_len = np.where(taut, chord, lengths)
+    valid = finite & np.isfinite(pts).all(axis=(1, 2)) & np.isfinite(lowest)
+    if not valid.all():
+        pts = np.where(valid[:, None, None], pts, np.nan)
+    return TetherShapes(points=pts, length=out_len, taut=taut, valid=valid, lowest_z=lowest)
+
+
+_GRIDS: dict[int, NDArray[np.float64]] = {}
+
+
+def _unit_grid(n: int) -> NDArray[np.float64]:
+    grid = _GRIDS.get(n)
+    if grid is None:
+        grid = np.linspace(0.0, 1.0, n)
+        if len(_GRIDS) < 512:
+            _GRIDS[n] = grid
+    return grid
+
+
+# Lookup table of the root over x = ln(ratio - 1), polished by Newton steps at run time.
+_TABLE_X = np.linspace(-30.0, 32.0, 4000)
+_TABLE_A = _newton_from_upper_bound(1.0 + np.exp(_TABLE_X))
+
+
+def polyline_length(points: ArrayLike) -> NDArray[np.float64]:
+    """Length of each polyline in ``(K, n, 3)`` points [m] (for checks of a shape's arc length)."""
+    p = np.asarray(points, dtype=float)
+    return np.linalg.norm(np.diff(p, axis=-2), axis=-1).sum(axis=-1)
+
+
+def _pair(p0: ArrayLike, p1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    a = np.atleast_2d(np.asarray(p0, dtype=float))
+    b = np.atleast_2d(np.asarray(p1, dtype=float))
+    if a.shape[-1] != 3 or b.shape[-1] != 3:
+        raise ValueError(f"tether end points must have 3 coordinates, got shapes {a.shape} and {b.shape}")
+    a, b = np.broadcast_arrays(a, b)
+    return np.ascontiguousarray(a), np.ascontiguousarray(b)
