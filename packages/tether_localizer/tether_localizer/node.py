@@ -88,17 +88,18 @@ class StampBuffer:
 @dataclass(frozen=True)
 class TetherReading:
     """One tether reading: ``stamp`` [s], ``length`` [m], ``elevation``/``azimuth`` [rad],
-    ``tension`` [N] (NaN = not measured)."""
+    ``tension`` [N] (NaN = not measured); ``stamp_ns`` the exact stamp [ns] (copied to the poses)."""
 
     stamp: float
     length: float
     elevation: float
     azimuth: float
     tension: float = math.nan
+    stamp_ns: int | None = None
 
 
 def parse_tether_state(names: list[str], position: list[float], effort: list[float],
-                       stamp: float) -> TetherReading:
+                       stamp: float, stamp_ns: int | None = None) -> TetherReading:
     """Read a ``JointState`` by joint name (order-free). Raises ValueError naming what is missing."""
     index = {n: i for i, n in enumerate(names)}
     values = []
@@ -110,7 +111,8 @@ def parse_tether_state(names: list[str], position: list[float], effort: list[flo
             raise ValueError(f"JointState position has no entry for {n!r}")
         values.append(float(position[i]))
     tension = float(effort[0]) if len(effort) > 0 else math.nan
-    return TetherReading(stamp, values[0], values[1], values[2], tension)
+    return TetherReading(stamp, values[0], values[1], values[2], tension,
+                         int(round(stamp * 1e9)) if stamp_ns is None else stamp_ns)
 
 
 def quat_multiply(a, b) -> np.ndarray:
@@ -200,19 +202,23 @@ class LocalizerCore:
                 self.pending.popleft()
                 self.counters.stale += 1
                 continue
+            # a sample at or after the reading's stamp may still come and match it better: wait
+            # for it, but never longer than max_skew past the stamp on the node's clock
+            settled = now >= r.stamp + self.max_skew
             q_imu = None
             if self.needs_imu:
                 q_imu = self.imu.nearest(r.stamp, self.max_skew)
-                if q_imu is None:
-                    if self.imu.newest > r.stamp + self.max_skew:
-                        self.pending.popleft()  # no later IMU sample can match any more
+                if q_imu is None or (self.imu.newest < r.stamp and not settled):
+                    if q_imu is None and (self.imu.newest > r.stamp + self.max_skew or settled):
+                        self.pending.popleft()  # no IMU sample can match any more
                         self.counters.unpaired_imu += 1
                         continue
-                    break  # wait for the IMU (bounded by stale_timeout)
+                    if q_imu is None or not settled:
+                        break  # wait for the IMU
             odom = self.odom.nearest(r.stamp, self.max_skew)
-            if odom is None and self.odom.received and self.odom.newest <= r.stamp + self.max_skew \
-                    and now - self.odom.last_arrival <= self.stale_timeout:
-                break  # odometry is flowing and may still come for this stamp
+            odom_flowing = self.odom.received and now - self.odom.last_arrival <= self.stale_timeout
+            if odom_flowing and self.odom.newest < r.stamp and not settled:
+                break  # odometry is flowing and a better sample may still come for this stamp
             self.pending.popleft()
             q_reel = self._attitude_in_reel(q_imu, odom)
             if self.needs_imu and q_reel is None:
@@ -229,7 +235,7 @@ class LocalizerCore:
             c = np.asarray(est.covariance, dtype=float)
             rot_var = UNKNOWN_ROTATION_VARIANCE if q_reel is None else self.noise.lean_rad ** 2
             q_out = np.array([0.0, 0.0, 0.0, 1.0]) if q_reel is None else q_reel
-            out.append({"frame": "reel", "stamp": r.stamp, "position": p, "quaternion": q_out,
+            out.append({"frame": "reel", "stamp": r.stamp, "stamp_ns": r.stamp_ns, "position": p, "quaternion": q_out,
                         "cov_position": c, "rot_var": rot_var})
             self.counters.published_reel += 1
             if odom is None:
@@ -237,7 +243,8 @@ class LocalizerCore:
                 continue
             p_odom, c_odom = compose_position(odom, self.mount, p, c)
             q_odom = quat_multiply(quat_multiply(odom.quaternion, self.mount.quaternion), q_out)
-            out.append({"frame": "odom", "stamp": r.stamp, "position": np.asarray(p_odom),
+            out.append({"frame": "odom", "stamp": r.stamp, "stamp_ns": r.stamp_ns,
+                        "position": np.asarray(p_odom),
                         "quaternion": q_odom, "cov_position": np.asarray(c_odom),
                         "rot_var": rot_var, "odom_frame": self.odom_frame})
             self.counters.published_odom += 1
@@ -329,8 +336,9 @@ def main(args: list[str] | None = None) -> int:
         # ------------------------------------------------------------------ inputs
         def on_tether(self, msg) -> None:
             try:
+                st = msg.header.stamp
                 reading = parse_tether_state(list(msg.name), list(msg.position), list(msg.effort),
-                                             _stamp_s(msg.header.stamp))
+                                             _stamp_s(st), int(st.sec) * 1_000_000_000 + int(st.nanosec))
             except ValueError as exc:
                 self.core.counters.bad_message += 1
                 self.get_logger().warning(f"/tether/state: {exc}", throttle_duration_sec=5.0)
@@ -373,8 +381,8 @@ def main(args: list[str] | None = None) -> int:
         def flush(self) -> None:
             for pose in self.core.process(self.now_s()):
                 msg = self._msg_cls()
-                sec = math.floor(pose["stamp"])
-                msg.header.stamp = Time(seconds=sec, nanoseconds=int(round((pose["stamp"] - sec) * 1e9))).to_msg()
+                ns = pose["stamp_ns"] if pose["stamp_ns"] is not None else int(round(pose["stamp"] * 1e9))
+                msg.header.stamp = Time(nanoseconds=ns).to_msg()
                 msg.header.frame_id = pose.get("odom_frame", "reel")
                 pos, q = pose["position"], pose["quaternion"]
                 msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = map(float, pos)
