@@ -13,20 +13,24 @@ Schema::
     seed: 0                           # optional int (default 0): sensor-noise seed of the sim
     sim:                              # optional
       physics_rate: 240.0             #   physics steps per simulated second [Hz] (default 240)
-      sensor_rate: 50.0               #   tether / IMU / wheel / ground-truth publish rate [Hz] (50)
-      clock_rate: 100.0               #   /clock publish rate [Hz] (default 100)
-    noise:                            # optional, 1-sigma sensor noise used by the sim AND given to
-      length: 0.005                   #   the localizer as its noise model (defaults shown) [m]
-      elevation: 0.01                 #   [rad]
-      azimuth: 0.01                   #   [rad]
-      tension: 0.05                   #   [N]
-      attitude: 0.005                 #   IMU orientation noise [rad]
+      control_rate: 120.0             #   sim step = UAV control period; /clock rate [Hz] (default 120);
+                                      #   must divide physics_rate
+      sensor_rate: 40.0               #   tether / IMU / wheel / ground-truth publish rate [Hz] (40);
+                                      #   must divide control_rate
+    noise:                            # optional, 1-sigma sensor noise of the sim; the localizer is
+      length: 0.001                   #   given the same figures as its noise model. Reel encoder [m]
+      angle: 0.005                    #   tether elevation and azimuth [rad]
+      tension: 0.02                   #   reel tension [N]
+      attitude: 0.0035                #   IMU orientation, per axis [rad]
+    wind:                             # optional: gusts on the UAV (default: none)
+      mean: [0.0, 0.0, 0.0]           #   steady wind in map [m/s]
+      turbulence: 0.0                 #   turbulence std per axis [m/s]
     localizer:                        # optional
       method: catenary                #   straight | paper | catenary (default catenary)
       max_skew: 0.05                  #   max stamp difference when pairing tether and IMU [s]
       stale_timeout: 0.5              #   input older than this -> diagnostic, no pose [s]
     reel_mount:                       # optional: base_link -> reel transform (default below)
-      xyz: [0.0, 0.0, 0.3]            #   [m]
+      xyz: [0.0, 0.0, 0.45]           #   [m]
       rpy: [0.0, 0.0, 0.0]            #   [rad]
     ugv:                              # optional
       max_speed: 0.2                  #   [m/s] (default 0.2)
@@ -39,9 +43,11 @@ Schema::
           position: [0.6, 0.0, 1.0]   #   set point [m]
           frame: reel                 #   map | odom | reel (default reel: moves with the carrier)
     tether:                           # optional: how the executor commands the reel
-      mode: length                    #   length: length_cmd = |reel->target| * (1 + slack) + extra
+      mode: length                    #   length: /tether/length_cmd = |reel->target| (1 + slack) + extra
+                                      #   tension: /tether/tension_cmd = tension (constant-tension winch)
       slack: 0.05                     #   fraction (default 0.05), >= 0
       extra: 0.0                      #   [m] (default 0)
+      tension: 0.5                    #   [N] set point of the tension mode (default 0.5), > 0
     limits:                           # optional: launcher bounds
       startup_timeout: 60.0           #   wall seconds for every node to come up (default 60)
       wall_timeout: 0.0               #   wall seconds for the whole run; 0 = automatic
@@ -62,7 +68,7 @@ import yaml
 
 METHODS = ("straight", "paper", "catenary")
 TARGET_FRAMES = ("map", "odom", "reel")
-TETHER_MODES = ("length",)
+TETHER_MODES = ("length", "tension")
 
 
 class MissionError(ValueError):
@@ -71,22 +77,34 @@ class MissionError(ValueError):
 
 @dataclass(frozen=True)
 class SimSettings:
-    """Simulation rates [Hz]."""
+    """Simulation rates [Hz]: physics, control (one sim step, one /clock tick), sensors."""
 
     physics_rate: float = 240.0
-    sensor_rate: float = 50.0
-    clock_rate: float = 100.0
+    control_rate: float = 120.0
+    sensor_rate: float = 40.0
 
 
 @dataclass(frozen=True)
 class NoiseSettings:
-    """1-sigma sensor noise: length [m], elevation/azimuth/attitude [rad], tension [N]."""
+    """1-sigma sensor noise: reel ``length`` [m], tether ``angle`` [rad], ``tension`` [N],
+    IMU ``attitude`` [rad] (defaults: the sim's)."""
 
-    length: float = 0.005
-    elevation: float = 0.01
-    azimuth: float = 0.01
-    tension: float = 0.05
-    attitude: float = 0.005
+    length: float = 0.001
+    angle: float = 0.005
+    tension: float = 0.02
+    attitude: float = 0.0035
+
+
+@dataclass(frozen=True)
+class WindSettings:
+    """Gusts on the UAV: steady ``mean`` wind in map [m/s], ``turbulence`` std [m/s]."""
+
+    mean: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    turbulence: float = 0.0
+
+    @property
+    def enabled(self) -> bool:
+        return any(v != 0.0 for v in self.mean) or self.turbulence > 0.0
 
 
 @dataclass(frozen=True)
@@ -102,7 +120,7 @@ class LocalizerSettings:
 class ReelMountSettings:
     """``base_link`` -> ``reel`` transform: ``xyz`` [m], ``rpy`` [rad]."""
 
-    xyz: tuple[float, float, float] = (0.0, 0.0, 0.3)
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.45)
     rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
@@ -126,11 +144,13 @@ class UavTarget:
 
 @dataclass(frozen=True)
 class TetherSettings:
-    """Reel command policy: ``length = |reel -> target| * (1 + slack) + extra`` [m]."""
+    """Reel command policy: ``length = |reel -> target| * (1 + slack) + extra`` [m] in ``length``
+    mode, a constant ``tension`` [N] in ``tension`` mode."""
 
     mode: str = "length"
     slack: float = 0.05
     extra: float = 0.0
+    tension: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -153,6 +173,7 @@ class Mission:
     seed: int = 0
     sim: SimSettings = field(default_factory=SimSettings)
     noise: NoiseSettings = field(default_factory=NoiseSettings)
+    wind: WindSettings = field(default_factory=WindSettings)
     localizer: LocalizerSettings = field(default_factory=LocalizerSettings)
     reel_mount: ReelMountSettings = field(default_factory=ReelMountSettings)
     ugv: UgvSettings = field(default_factory=UgvSettings)
@@ -244,7 +265,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     Raises:
         MissionError: naming ``source`` and the field that is wrong.
     """
-    top = {"name", "description", "world", "duration", "seed", "sim", "noise", "localizer",
+    top = {"name", "description", "world", "duration", "seed", "sim", "noise", "wind", "localizer",
            "reel_mount", "ugv", "uav", "tether", "limits"}
     if not isinstance(data, dict):
         raise MissionError(f"{source}: top level must be a mapping, got {type(data).__name__}")
@@ -266,10 +287,16 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
         raise MissionError(f"{s}seed: expected a non-negative integer, got {seed!r}")
 
     sim = _numbers_section(data.get("sim"), f"{s}sim", SimSettings, positive=True)
-    if sim.sensor_rate > sim.physics_rate:
-        raise MissionError(f"{s}sim.sensor_rate: {sim.sensor_rate} Hz exceeds physics_rate "
-                           f"{sim.physics_rate} Hz")
+    for fast, slow in (("physics_rate", "control_rate"), ("control_rate", "sensor_rate")):
+        ratio = getattr(sim, fast) / getattr(sim, slow)
+        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+            raise MissionError(f"{s}sim.{slow}: {getattr(sim, slow)} Hz must divide {fast} "
+                               f"{getattr(sim, fast)} Hz")
     noise = _numbers_section(data.get("noise"), f"{s}noise", NoiseSettings, nonneg=True)
+    wind_raw = _mapping(data.get("wind"), f"{s}wind", {"mean", "turbulence"})
+    wind = WindSettings(mean=_vec(wind_raw.get("mean", [0.0, 0.0, 0.0]), f"{s}wind.mean", 3),
+                        turbulence=_number(wind_raw.get("turbulence", 0.0), f"{s}wind.turbulence",
+                                           nonneg=True))
 
     loc_raw = _mapping(data.get("localizer"), f"{s}localizer", {"method", "max_skew", "stale_timeout"})
     localizer = LocalizerSettings(
@@ -281,7 +308,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
 
     mount_raw = _mapping(data.get("reel_mount"), f"{s}reel_mount", {"xyz", "rpy"})
     reel_mount = ReelMountSettings(
-        xyz=_vec(mount_raw.get("xyz", [0.0, 0.0, 0.3]), f"{s}reel_mount.xyz", 3),
+        xyz=_vec(mount_raw.get("xyz", [0.0, 0.0, 0.45]), f"{s}reel_mount.xyz", 3),
         rpy=_vec(mount_raw.get("rpy", [0.0, 0.0, 0.0]), f"{s}reel_mount.rpy", 3),
     )
 
@@ -323,11 +350,12 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                                f"got {pos[2]}")
         targets.append(UavTarget(t=t, position=pos, frame=frame))
 
-    tether_raw = _mapping(data.get("tether"), f"{s}tether", {"mode", "slack", "extra"})
+    tether_raw = _mapping(data.get("tether"), f"{s}tether", {"mode", "slack", "extra", "tension"})
     tether = TetherSettings(
         mode=_choice(tether_raw.get("mode", "length"), f"{s}tether.mode", TETHER_MODES),
         slack=_number(tether_raw.get("slack", 0.05), f"{s}tether.slack", nonneg=True),
         extra=_number(tether_raw.get("extra", 0.0), f"{s}tether.extra"),
+        tension=_number(tether_raw.get("tension", 0.5), f"{s}tether.tension", positive=True),
     )
     limits = _numbers_section(data.get("limits"), f"{s}limits", Limits, nonneg=True)
     if limits.startup_timeout <= 0:
@@ -346,7 +374,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                                    f"{w.name!r} bounds {list(lo)}..{list(hi)}")
 
     return Mission(name=name, description=description, world=world, duration=duration, seed=seed,
-                   sim=sim, noise=noise, localizer=localizer, reel_mount=reel_mount, ugv=ugv,
+                   sim=sim, noise=noise, wind=wind, localizer=localizer, reel_mount=reel_mount, ugv=ugv,
                    targets=tuple(targets), tether=tether, limits=limits, source=source)
 
 
