@@ -56,8 +56,8 @@ def check_vec(length, elevation, azimuth):
     values so later arithmetic raises no warnings). Returns ``status, bad, L, th, ph``."""
     finite = np.isfinite(length) & np.isfinite(elevation) & np.isfinite(azimuth)
     with np.errstate(invalid="ignore"):
-        neg = length < 0.0
-        oor = np.abs(elevation) > HALF_PI
+        neg = finite & (length < 0.0)
+        oor = finite & (np.abs(elevation) > HALF_PI)
     status = flag(~finite, NAN_INPUT) | flag(neg, NEGATIVE_LENGTH) | flag(oor, ELEVATION_OUT_OF_RANGE)
     bad = status != 0
     if bad.any():
@@ -69,9 +69,9 @@ def check_vec(length, elevation, azimuth):
 
 def check_scalar(length: float, elevation: float, azimuth: float) -> int:
     """Status bits of one reading's length and angles (0 when usable)."""
-    st = 0
     if not (math.isfinite(length) and math.isfinite(elevation) and math.isfinite(azimuth)):
-        st |= NAN_INPUT
+        return NAN_INPUT
+    st = 0
     if length < 0.0:
         st |= NEGATIVE_LENGTH
     if abs(elevation) > HALF_PI:

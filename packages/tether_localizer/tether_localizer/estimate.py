@@ -125,14 +125,16 @@ def _estimate_vec(method, length, elevation, azimuth, quat, tension, p, nz) -> E
     T = None if tension is None else np.ascontiguousarray(np.broadcast_to(arrays[3], (n,)))
     if q is not None:
         q = np.ascontiguousarray(np.broadcast_to(q, (n, 4)))
-    if method == "catenary":
-        pos, cov, st = catenary_vec(L, th, ph, q, T, p, nz)
-    elif method == "straight":
-        pos, cov, st = straight_vec(L, th, ph, nz)
-    else:
-        if q is None:
-            q = np.full((n, 4), np.nan)
-        pos, cov, st = paper_vec(L, th, ph, q, p, nz)
+    # bad readings are expected: they get a status, not a floating-point warning
+    with np.errstate(all="ignore"):
+        if method == "catenary":
+            pos, cov, st = catenary_vec(L, th, ph, q, T, p, nz)
+        elif method == "straight":
+            pos, cov, st = straight_vec(L, th, ph, nz)
+        else:
+            if q is None:
+                q = np.full((n, 4), np.nan)
+            pos, cov, st = paper_vec(L, th, ph, q, p, nz)
     if scalar_out:
         return Estimate(pos[0], cov[0], int(st[0]))
     return Estimate(pos, cov, st)

@@ -66,10 +66,11 @@ def lean_quaternion(lean, azimuth, yaw=0.0) -> np.ndarray:
 def readings_from_geometry(span, rise, azimuth, h_tension, params: LocalizerParams | None = None,
                            yaw=0.0) -> SyntheticReadings:
     """Exact readings of a UAV at horizontal ``span`` [m] (> 0) and ``rise`` [m] from the reel,
-    in the vertical plane at ``azimuth`` [rad], with horizontal tether tension ``h_tension`` [N]."""
+    in the vertical plane at ``azimuth`` [rad], with horizontal tether tension ``h_tension`` [N].
+    Arguments broadcast; the result's arrays are at least 1-D."""
     p = params or LocalizerParams()
-    span, rise, azimuth, h, yaw = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in
-                                                        (span, rise, azimuth, h_tension, yaw)))
+    span, rise, azimuth, h, yaw = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float))
+                                                        for v in (span, rise, azimuth, h_tension, yaw)))
     a = h / p.weight_per_length
     half = span / (2.0 * a)
     length = np.hypot(rise, 2.0 * a * np.sinh(half))
