@@ -1,0 +1,172 @@
+"""The paper-grid experiment end to end: closed-loop flights per method, offline comparison on
+identical data, and the reel-tension sweep. Returns one JSON-able result dictionary.
+
+See ``runner.py`` for the trial loop and ``report.py`` for the files written from the result.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from marsupial.navigation.position_mode import SetpointCorrectorParams
+from marsupial.paper_experiment.grid import GridSpec, grid_targets, select_points
+from marsupial.paper_experiment.runner import (METHODS, TRUTH, EstimateFn, SimFactory, TrialSettings,
+                                               fly_grid)
+from marsupial.paper_experiment.stats import (PAPER_TABLE_I, improvement_pct, summarize_closed_loop,
+                                              summarize_offline)
+
+log = logging.getLogger(__name__)
+
+#: Default reel tension [N] in constant-tension mode: the paper's regime (see README): a light
+#: tether that visibly sags, the straight localizer off by decimetres at 3-4 m of tether.
+DEFAULT_TENSION_N = 0.5
+#: Default tension sweep [N].
+DEFAULT_SWEEP_N = (0.25, 0.5, 1.0, 2.0, 4.0)
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """Options of the paper-grid experiment.
+
+    Attributes:
+        methods: localizers flown in the loop (and compared offline).
+        tension_n: reel tension of the main (Table I) run [N], constant-tension reel mode.
+        sweep_tensions_n: reel tensions of the sweep [N]; empty = no sweep.
+        points: number of grid targets (None = all 24); spread over the tether lengths.
+        sweep_points: targets per sweep tension (None = same as ``points``).
+        seed: sim noise seed.
+        trial: timing and tolerances (hover 5 s after settling, as the paper).
+        corrector: the set-point correction loop closed on the estimate.
+        grid: the target grid.
+        park_margin_m: the grid stays this far inside the world's walls [m].
+    """
+
+    methods: tuple[str, ...] = METHODS
+    tension_n: float = DEFAULT_TENSION_N
+    sweep_tensions_n: tuple[float, ...] = DEFAULT_SWEEP_N
+    points: int | None = None
+    sweep_points: int | None = None
+    seed: int = 0
+    trial: TrialSettings = field(default_factory=TrialSettings)
+    corrector: SetpointCorrectorParams = field(default_factory=lambda: SetpointCorrectorParams(
+        kp=0.0, ki=0.8, max_correction=1.5, margin=0.1))
+    grid: GridSpec = field(default_factory=GridSpec)
+    park_margin_m: float = 0.15
+
+    def __post_init__(self) -> None:
+        bad = [m for m in self.methods if m not in METHODS]
+        if bad or not self.methods:
+            raise ValueError(f"methods must be a non-empty subset of {METHODS}, got {self.methods}")
+        for t in (self.tension_n, *self.sweep_tensions_n):
+            if not (math.isfinite(t) and t > 0):
+                raise ValueError(f"tensions must be finite and > 0 N, got {t!r}")
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: EstimateFn,
+                   targets_reel: np.ndarray, *, localizer_params: Any = None, localizer_noise: Any = None,
+                   setup: dict | None = None,
+                   progress: Callable[[str], None] | None = None) -> dict:
+    """Run the whole experiment and return the result dictionary (JSON-able, NaN as None).
+
+    Args:
+        config: experiment options.
+        make_sim: ``make_sim(tension [N], seed) -> SimHandle`` (a fresh parked-UGV studio sim).
+        estimate_fn: the localizer's ``estimate`` function.
+        targets_reel: the full grid ``(N, 3)`` in the reel frame [m] (see ``grid.grid_targets``).
+        localizer_params: ``LocalizerParams`` matching the simulated UAV and tether.
+        localizer_noise: ``SensorNoise`` matching the simulated sensors.
+        setup: free-form description of the setup (park pose, reel height, sim settings) to keep
+            in the result.
+        progress: called with one line per trial.
+    """
+    t_start = time.monotonic()
+    idx = select_points(targets_reel, config.points)
+    sweep_idx = select_points(targets_reel, config.sweep_points if config.sweep_points is not None
+                              else config.points)
+    common = dict(estimate_fn=estimate_fn, seed=config.seed, corrector=config.corrector,
+                  settings=config.trial, localizer_params=localizer_params,
+                  localizer_noise=localizer_noise, offline_methods=config.methods, progress=progress)
+
+    trials: list[dict] = []
+    methods_out: dict[str, dict] = {}
+    for m in config.methods:
+        recs = fly_grid(make_sim, m, targets_reel, idx, tension=config.tension_n, **common)
+        dicts = [r.to_dict() for r in recs]
+        trials.extend(dicts)
+        methods_out[m] = summarize_closed_loop(dicts)
+
+    offline_main = summarize_offline(trials, config.methods)
+    for m in config.methods:
+        methods_out[m]["offline_loc_err_mean_m"] = offline_main[m]["loc_err_mean_m"]
+        methods_out[m]["offline_loc_err_max_m"] = offline_main[m]["loc_err_max_m"]
+
+    sweep: list[dict] = []
+    for tension in config.sweep_tensions_n:
+        recs = fly_grid(make_sim, TRUTH, targets_reel, sweep_idx, tension=tension, **common)
+        dicts = [r.to_dict() for r in recs]
+        trials.extend(dicts)
+        entry = {"tension_n": tension, "n_trials": len(dicts),
+                 "n_failed": sum(1 for d in dicts if d["failed"]),
+                 "tether_length_mean_m": float(np.nanmean([d["tether_length_m"] for d in dicts]))
+                 if dicts else math.nan,
+                 "offline": summarize_offline(dicts, config.methods)}
+        sweep.append(entry)
+
+    base = methods_out.get("straight", {}).get("loc_err_mean_m", math.nan)
+    improvements = {f"{m}_vs_straight_pct": improvement_pct(base, methods_out[m]["loc_err_mean_m"])
+                    for m in config.methods if m != "straight"}
+    off_base = offline_main.get("straight", {}).get("loc_err_mean_m", math.nan)
+    improvements.update({f"offline_{m}_vs_straight_pct": improvement_pct(off_base, offline_main[m]["loc_err_mean_m"])
+                         for m in config.methods if m != "straight"})
+    checks: dict[str, Any] = {}
+    if "catenary" in config.methods and "straight" in config.methods:
+        checks["catenary_cut_ge_60pct"] = bool(improvements.get("catenary_vs_straight_pct", math.nan) >= 60.0)
+        worst = -math.inf
+        for e in sweep:
+            c = e["offline"]["catenary"]["loc_err_mean_m"]
+            s = e["offline"]["straight"]["loc_err_mean_m"]
+            if math.isfinite(c) and math.isfinite(s):
+                worst = max(worst, c - s)
+        checks["catenary_minus_straight_worst_in_sweep_m"] = worst if math.isfinite(worst) else math.nan
+        checks["catenary_never_worse_than_straight_by_1cm"] = bool(math.isfinite(worst) and worst <= 0.01) \
+            if sweep else None
+
+    result = {
+        "experiment": "paper-grid",
+        "in_process": True,
+        "config": asdict(config),
+        "setup": setup or {},
+        "paper_table_i": PAPER_TABLE_I,
+        "methods": methods_out,
+        "offline": offline_main,
+        "improvement": improvements,
+        "sweep": sweep,
+        "checks": checks,
+        "targets_reel": targets_reel.tolist(),
+        "selected_indices": idx.tolist(),
+        "trials": trials,
+        "wall_time_s": time.monotonic() - t_start,
+    }
+    return _jsonable(result)

@@ -1,0 +1,123 @@
+"""Figures of the paper-grid experiment (matplotlib, Agg backend, PNG files)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+COLORS = {"straight": "tab:red", "paper": "tab:orange", "catenary": "tab:green", "truth": "tab:gray"}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _nan(v):
+    return math.nan if v is None else float(v)
+
+
+def plot_error_vs_length(result: dict, path: Path) -> Path:
+    """Fig. 7 style: localization error against tether length, with a linear fit per method."""
+    plt = _plt()
+    methods = list(result["methods"])
+    main_t = result["config"]["tension_n"]
+    trials = [t for t in result["trials"] if t["method"] in methods]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    panels = (("closed loop: each method flies on its own estimate", None),
+              ("offline: every estimator on the same recorded streams", "offline"))
+    for ax, (title, mode) in zip(axes, panels):
+        for m in methods:
+            if mode is None:
+                rows = [t for t in trials if t["method"] == m]
+                ys = [_nan(t["loc_err_m"]) for t in rows]
+                fit = result["methods"][m]["loc_err_vs_length_fit"]
+            else:
+                rows = trials
+                ys = [_nan(t["offline_loc_err_m"].get(m)) for t in rows]
+                fit = result["offline"][m]["loc_err_vs_length_fit"]
+            xs = [_nan(t["tether_length_m"]) for t in rows]
+            ax.scatter(xs, ys, s=18, color=COLORS.get(m), alpha=0.8, label=m)
+            slope, icpt = _nan(fit.get("slope")), _nan(fit.get("intercept"))
+            finite_x = [x for x in xs if math.isfinite(x)]
+            if math.isfinite(slope) and finite_x:
+                gx = np.linspace(min(finite_x), max(finite_x), 10)
+                ax.plot(gx, slope * gx + icpt, color=COLORS.get(m), lw=1.5,
+                        label=f"{m} fit: {slope:+.3f} m/m")
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("tether length [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("localization error [m]")
+    fig.suptitle(f"Localization error vs tether length (reel tension {main_t:g} N)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_tension_sweep(result: dict, path: Path) -> Path | None:
+    """Mean (and max) offline localization error per estimator against reel tension."""
+    sweep = result.get("sweep") or []
+    if not sweep:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    tensions = [e["tension_n"] for e in sweep]
+    for m in result["offline"]:
+        mean = [_nan(e["offline"][m]["loc_err_mean_m"]) for e in sweep]
+        mx = [_nan(e["offline"][m]["loc_err_max_m"]) for e in sweep]
+        ax.plot(tensions, mean, "o-", color=COLORS.get(m), label=f"{m} mean")
+        ax.plot(tensions, mx, ":", color=COLORS.get(m), alpha=0.7, label=f"{m} max")
+    ax.axvline(result["config"]["tension_n"], color="k", lw=0.8, ls="--", label="default tension")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("reel tension [N] (constant-tension reel)")
+    ax.set_ylabel("localization error [m]")
+    ax.set_title("Estimators on identical recorded data, over reel tension", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_grid_plane(result: dict, path: Path) -> Path:
+    """Fig. 6b style: the −45° plane, targets vs where each method hovered and thought it was."""
+    plt = _plt()
+    methods = list(result["methods"])
+    fig, axes = plt.subplots(1, len(methods), figsize=(4.2 * len(methods), 4), sharey=True, squeeze=False)
+    sel = [result["targets_reel"][i] for i in result["selected_indices"]]
+    for ax, m in zip(axes[0], methods):
+        rows = [t for t in result["trials"] if t["method"] == m]
+        reel_z = result.get("setup", {}).get("reel_height_m", 0.0) or 0.0
+        ax.scatter([math.hypot(p[0], p[1]) for p in sel], [p[2] + reel_z for p in sel], c="tab:blue",
+                   marker="x", label="target")
+        for t in rows:
+            tgt = t["target_map"]
+            tr = t["truth_mean"]
+            if None in tgt or None in tr:
+                continue
+            p0 = np.asarray(result["setup"].get("reel_map", [0, 0, 0]), float)
+            d_t = math.hypot(tgt[0] - p0[0], tgt[1] - p0[1])
+            d_h = math.hypot(tr[0] - p0[0], tr[1] - p0[1])
+            ax.plot([d_t, d_h], [tgt[2], tr[2]], color=COLORS.get(m), lw=1)
+            ax.scatter([d_h], [tr[2]], color=COLORS.get(m), s=14,
+                       marker="o" if not t["failed"] else "s")
+        ax.set_title(f"{m}: true hover position", fontsize=10)
+        ax.set_xlabel("horizontal distance from the reel [m]")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("height above the floor [m]")
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

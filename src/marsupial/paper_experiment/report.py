@@ -1,0 +1,126 @@
+"""Files written by the paper-grid experiment: results.json, trials.csv, report.md and PNG figures."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+from marsupial.paper_experiment.plots import plot_error_vs_length, plot_grid_plane, plot_tension_sweep
+
+
+def _f(v, digits: int = 3) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "n/a"
+    return f"{v:.{digits}f}"
+
+
+def _pct(v) -> str:
+    return "n/a" if v is None else f"{v:.1f} %"
+
+
+def render_markdown(result: dict, command: str = "") -> str:
+    """The experiment's Markdown report (figures referenced by relative file name)."""
+    cfg = result["config"]
+    paper = result["paper_table_i"]
+    lines = ["# Paper-grid experiment (Xiao et al., SSRR 2018, Sec. V) in simulation", ""]
+    if command:
+        lines += [f"Command: `{command}`", ""]
+    setup = result.get("setup", {})
+    lines += [
+        "In-process run: the PyBullet sim and the controller stepped directly in Python (no ROS), "
+        "deterministic for a seed. Each target is flown once per localizer with the UAV's set point "
+        "corrected until the localizer's estimate (mapped to `map`) sits on the target; after "
+        f"settling, {cfg['trial']['hover_s']:g} s of hover are recorded. Errors use the hover means: "
+        "localization = |mean estimate − mean truth|, hover = |mean truth − target|.",
+        "",
+        f"- reel tension (constant-tension reel): **{cfg['tension_n']:g} N**; seed {cfg['seed']}",
+        f"- targets: {len(result['selected_indices'])} of {len(result['targets_reel'])} grid points "
+        "(−45° azimuth plane, 0.5 m grid)",
+    ]
+    for k, v in setup.items():
+        lines.append(f"- {k}: {v}")
+    lines += ["", "## Table I: closed loop (each method flies on its own estimate)", "",
+              "| method | loc. err mean [m] | loc. err max [m] | hover err mean [m] | hover err max [m] "
+              "| failed | paper (Table I) [m] |",
+              "|---|---|---|---|---|---|---|"]
+    paper_ref = {"straight": paper["straight_m"], "paper": paper["proposed_m"]}
+    for m, s in result["methods"].items():
+        lines.append(f"| {m} | {_f(s['loc_err_mean_m'])} | {_f(s['loc_err_max_m'])} | "
+                     f"{_f(s['hover_err_mean_m'])} | {_f(s['hover_err_max_m'])} | {s['n_failed']}/{s['n_trials']} | "
+                     f"{_f(paper_ref.get(m), 4)} |")
+    imp = result["improvement"]
+    lines += ["", "Improvement on `straight` (mean localization error): "
+              + ", ".join(f"{k.replace('_vs_straight_pct', '')} {_pct(v)}" for k, v in imp.items())
+              + f" (paper: proposed {paper['improvement_pct']} %).", ""]
+    lines += ["## The same recorded data through every estimator", "",
+              "All trials above (every method's flights), each estimator run on the identical sensor "
+              "stream:", "",
+              "| estimator | loc. err mean [m] | loc. err max [m] | slope vs length [m/m] | no estimate |",
+              "|---|---|---|---|---|"]
+    for m, s in result["offline"].items():
+        lines.append(f"| {m} | {_f(s['loc_err_mean_m'])} | {_f(s['loc_err_max_m'])} | "
+                     f"{_f(s['loc_err_vs_length_fit']['slope'])} | {s['n_no_estimate']} |")
+    lines += ["", "![error vs tether length](fig7_error_vs_length.png)", "",
+              "![hover positions in the -45 deg plane](grid_plane.png)", ""]
+    if result["sweep"]:
+        ms = list(result["offline"])
+        lines += ["## Reel tension sweep (UAV flown on ground truth, estimators offline on the same data)", "",
+                  "| tension [N] | mean tether [m] | " + " | ".join(f"{m} mean / max [m]" for m in ms)
+                  + " | best |", "|---|---|" + "---|" * len(ms) + "---|"]
+        for e in result["sweep"]:
+            cells = []
+            best, best_v = "", math.inf
+            for m in ms:
+                o = e["offline"][m]
+                cells.append(f"{_f(o['loc_err_mean_m'])} / {_f(o['loc_err_max_m'])}")
+                v = o["loc_err_mean_m"]
+                if v is not None and v < best_v:
+                    best, best_v = m, v
+            lines.append(f"| {e['tension_n']:g} | {_f(e['tether_length_mean_m'], 2)} | " + " | ".join(cells)
+                         + f" | {best} |")
+        lines += ["", "![tension sweep](tension_sweep.png)", ""]
+    checks = result.get("checks", {})
+    if checks:
+        lines += ["## Checks against the issue's targets", ""]
+        lines += [f"- {k}: {v if not isinstance(v, float) else _f(v, 4)}" for k, v in checks.items()]
+        lines.append("")
+    failures = [(m, f) for m, s in result["methods"].items() for f in s["failures"]]
+    lines += ["## Failed trials", ""]
+    if failures:
+        lines += [f"- {m} target {f['index']}: {f['reason']}" for m, f in failures]
+    else:
+        lines.append("None in the closed-loop runs.")
+    sweep_fail = [(t["tension_n"], t["index"], t["reason"]) for t in result["trials"]
+                  if t["method"] == "truth" and t["failed"]]
+    if sweep_fail:
+        lines += [f"- sweep T={T:g} N target {i}: {r}" for T, i, r in sweep_fail]
+    lines += ["", f"Wall time {result['wall_time_s']:.0f} s.", ""]
+    return "\n".join(lines)
+
+
+def write_outputs(result: dict, out_dir: Path, command: str = "") -> dict[str, Path]:
+    """Write results.json, trials.csv, report.md and the figures into ``out_dir``; return the paths."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths: dict[str, Path] = {}
+    paths["results"] = out_dir / "results.json"
+    paths["results"].write_text(json.dumps(result, indent=1, allow_nan=False))
+    paths["trials"] = out_dir / "trials.csv"
+    cols = ["method", "tension_n", "index", "failed", "reason", "settled", "settle_time_s", "tether_length_m",
+            "reel_tension_n", "loc_err_m", "hover_err_m", "hover_std_m", "valid_fraction", "clamped_fraction"]
+    methods = list(result["offline"])
+    with paths["trials"].open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(cols + [f"offline_{m}_m" for m in methods])
+        for t in result["trials"]:
+            w.writerow([t[c] for c in cols] + [t["offline_loc_err_m"].get(m) for m in methods])
+    paths["fig7"] = plot_error_vs_length(result, out_dir / "fig7_error_vs_length.png")
+    paths["grid"] = plot_grid_plane(result, out_dir / "grid_plane.png")
+    sweep = plot_tension_sweep(result, out_dir / "tension_sweep.png")
+    if sweep is not None:
+        paths["sweep"] = sweep
+    paths["report"] = out_dir / "report.md"
+    paths["report"].write_text(render_markdown(result, command))
+    return paths

@@ -1,0 +1,380 @@
+"""The trial loop of the paper-grid experiment: fly each target on a localizer, hover, measure.
+
+In-process and deterministic: the simulator and the controller are stepped directly in Python (no
+ROS, no DDS), one control period per ``step()``. The UAV's own position controller (inside the sim)
+flies to a set point; the set point comes from :class:`~marsupial.navigation.SetpointCorrector`
+closed on the *localizer's estimate* mapped into ``map``, so a biased localizer leaves the UAV
+off its target by about its own bias, exactly what Table I of the paper measures.
+
+The simulator is reached through :class:`SimHandle` (see ``sim_adapter.py`` for the PyBullet one);
+anything with that interface works, which is how the tests drive the loop with a stand-in.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrectorParams
+
+log = logging.getLogger(__name__)
+
+METHODS: tuple[str, ...] = ("straight", "paper", "catenary")
+#: the pseudo-method that flies on ground truth (tension sweep: the estimators are then compared
+#: offline on the recorded stream, uncoupled from how well each one flies)
+TRUTH = "truth"
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One sensor frame as the localizer needs it.
+
+    Attributes:
+        stamp: sim time [s].
+        length: paid-out tether length [m].
+        elevation: tether elevation at the UAV, reel frame [rad].
+        azimuth: tether azimuth, reel frame [rad].
+        quat_xyzw: UAV attitude quaternion (x, y, z, w) in ``map``.
+        tension: reel tension [N] (NaN when the reel does not measure it).
+    """
+
+    stamp: float
+    length: float
+    elevation: float
+    azimuth: float
+    quat_xyzw: tuple[float, float, float, float]
+    tension: float
+
+
+class SimHandle(Protocol):
+    """What the experiment needs from a simulator (one control period per ``step``)."""
+
+    bounds_min: np.ndarray
+    bounds_max: np.ndarray
+
+    @property
+    def time(self) -> float: ...
+    def step(self) -> None: ...
+    def reading(self) -> Reading: ...
+    def uav_truth(self) -> np.ndarray: ...
+    def reel_pose(self) -> tuple[np.ndarray, np.ndarray]: ...
+    def command_uav(self, position_map: np.ndarray, velocity_map: np.ndarray) -> None: ...
+    def command_reel_tension(self, tension: float) -> None: ...
+    def close(self) -> None: ...
+
+
+#: ``make_sim(tension [N], seed) -> SimHandle``
+SimFactory = Callable[[float, int], SimHandle]
+#: the localizer's ``estimate(method, length, elevation, azimuth, quat_xyzw, tension=, params=, noise=)``
+EstimateFn = Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """Timing and tolerances of one trial.
+
+    Attributes:
+        hover_s: hover recorded after settling [s] (paper: 5 s).
+        settle_min_s: shortest time before a trial may count as settled [s].
+        settle_max_s: give up settling after this long [s]; the trial then counts as failed
+            ("did not settle") but its hover is still recorded and reported.
+        settle_window_s: the estimate's mean over this window must sit within ``settle_tol_m``
+            of the target [s].
+        settle_tol_m: settle tolerance on the windowed mean estimate [m].
+        min_valid_fraction: share of hover samples with a finite estimate below which the
+            trial fails (``estimate diverged``).
+        max_clamped_fraction: share of hover samples with the set point on the world bound
+            above which the trial fails (``set point clamped``).
+        restart_distance_m: after a failed trial with the UAV this far from its target [m], the
+            sim is rebuilt before the next trial.
+    """
+
+    hover_s: float = 5.0
+    settle_min_s: float = 2.0
+    settle_max_s: float = 10.0
+    settle_window_s: float = 1.0
+    settle_tol_m: float = 0.05
+    min_valid_fraction: float = 0.5
+    max_clamped_fraction: float = 0.2
+    restart_distance_m: float = 0.75
+
+
+@dataclass
+class TrialRecord:
+    """Everything measured in one trial (JSON-able via :meth:`to_dict`)."""
+
+    method: str
+    tension_n: float
+    index: int
+    target_reel: list[float]
+    target_map: list[float]
+    failed: bool = False
+    reason: str = ""
+    settled: bool = False
+    settle_time_s: float = math.nan
+    n_samples: int = 0
+    valid_fraction: float = math.nan
+    clamped_fraction: float = math.nan
+    tether_length_m: float = math.nan
+    reel_tension_n: float = math.nan
+    truth_mean: list[float] = field(default_factory=lambda: [math.nan] * 3)
+    estimate_mean: list[float] = field(default_factory=lambda: [math.nan] * 3)
+    loc_err_m: float = math.nan
+    hover_err_m: float = math.nan
+    hover_std_m: float = math.nan
+    status_counts: dict[str, int] = field(default_factory=dict)
+    offline_loc_err_m: dict[str, float] = field(default_factory=dict)
+    offline_status: dict[str, str] = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """Plain dict with NaN kept as NaN (the JSON writer turns it into null)."""
+        return asdict(self)
+
+
+def _status_words(est: Any) -> list[str]:
+    words = est.status_words()
+    return [words] if isinstance(words, str) else list(words)
+
+
+class Flight:
+    """One simulator flying targets in sequence with one localizer in the loop."""
+
+    def __init__(self, sim: SimHandle, method: str, estimate_fn: EstimateFn, *, tension: float,
+                 corrector: SetpointCorrectorParams, localizer_params: Any = None,
+                 localizer_noise: Any = None, settings: TrialSettings | None = None) -> None:
+        if method not in METHODS + (TRUTH,):
+            raise ValueError(f"method must be one of {METHODS + (TRUTH,)}, got {method!r}")
+        self.sim = sim
+        self.method = method
+        self.estimate_fn = estimate_fn
+        self.tension = tension
+        self.localizer_params = localizer_params
+        self.localizer_noise = localizer_noise
+        self.settings = settings or TrialSettings()
+        bounds = SetpointCorrectorParams(
+            kp=corrector.kp, ki=corrector.ki, max_correction=corrector.max_correction,
+            bounds_min=tuple(float(v) for v in sim.bounds_min),
+            bounds_max=tuple(float(v) for v in sim.bounds_max),
+            margin=corrector.margin, max_dt=corrector.max_dt)
+        self.corrector = SetpointCorrector(bounds)
+        self.sim.command_reel_tension(tension)
+
+    def _estimate_map(self, r: Reading, reel_p: np.ndarray, reel_R: np.ndarray) -> tuple[np.ndarray, str]:
+        if self.method == TRUTH:
+            return self.sim.uav_truth(), "truth"
+        try:
+            est = self.estimate_fn(self.method, r.length, r.elevation, r.azimuth,
+                                   np.asarray(r.quat_xyzw, float),
+                                   tension=None if not math.isfinite(r.tension) else r.tension,
+                                   params=self.localizer_params, noise=self.localizer_noise)
+            pos = np.asarray(est.position, float).reshape(3)
+            word = _status_words(est)[0]
+        except Exception as exc:  # a localizer bug must not end the experiment
+            log.warning("estimator %s raised %s", self.method, exc)
+            return np.full(3, np.nan), f"exception: {type(exc).__name__}"
+        if not np.all(np.isfinite(pos)):
+            return np.full(3, np.nan), word
+        return reel_p + reel_R @ pos, word
+
+    def fly(self, index: int, target_reel: np.ndarray) -> tuple[TrialRecord, dict[str, np.ndarray]]:
+        """Fly to one target (reel frame [m]), settle, hover; return the record and the stream.
+
+        The stream (hover window only) holds the sensor readings and the ground truth, for the
+        offline comparison of all estimators on identical data.
+        """
+        st = self.settings
+        sim = self.sim
+        reel_p, reel_R = sim.reel_pose()
+        target_map = reel_p + reel_R @ np.asarray(target_reel, float)
+        rec = TrialRecord(self.method, self.tension, index, [float(v) for v in target_reel],
+                          [float(v) for v in target_map])
+        self.corrector.reset()
+        t0 = sim.time
+        window: list[tuple[float, np.ndarray]] = []
+        settled_at = math.nan
+
+        def control(record: bool) -> tuple[Reading, np.ndarray, str, bool]:
+            r = sim.reading()
+            est_map, word = self._estimate_map(r, reel_p, reel_R)
+            if self.method == TRUTH:
+                sp = self.corrector.clamp(target_map)
+                clamped = bool(np.any(sp != target_map))
+            else:
+                cmd = self.corrector.update(r.stamp, target_map, est_map)
+                sp, clamped = cmd.setpoint, cmd.clamped
+            sim.command_uav(sp, np.zeros(3))
+            sim.step()
+            return r, est_map, word, clamped
+
+        # settle
+        while sim.time - t0 < st.settle_max_s:
+            r, est_map, _, _ = control(False)
+            window.append((r.stamp, est_map))
+            while window and window[0][0] < r.stamp - st.settle_window_s:
+                window.pop(0)
+            if sim.time - t0 >= st.settle_min_s and len(window) > 1:
+                est_w = np.array([e for _, e in window])
+                if np.all(np.isfinite(est_w)) and np.linalg.norm(est_w.mean(axis=0) - target_map) < st.settle_tol_m:
+                    settled_at = sim.time - t0
+                    break
+        rec.settled = math.isfinite(settled_at)
+        rec.settle_time_s = settled_at if rec.settled else st.settle_max_s
+
+        # hover
+        stream: dict[str, list] = {k: [] for k in ("stamp", "length", "elevation", "azimuth", "quat",
+                                                    "tension", "truth", "estimate", "clamped")}
+        words: dict[str, int] = {}
+        t1 = sim.time
+        while sim.time - t1 < st.hover_s - 1e-9:
+            r, est_map, word, clamped = control(True)
+            stream["stamp"].append(r.stamp)
+            stream["length"].append(r.length)
+            stream["elevation"].append(r.elevation)
+            stream["azimuth"].append(r.azimuth)
+            stream["quat"].append(r.quat_xyzw)
+            stream["tension"].append(r.tension)
+            stream["truth"].append(sim.uav_truth())
+            stream["estimate"].append(est_map)
+            stream["clamped"].append(clamped)
+            words[word] = words.get(word, 0) + 1
+        arrays = {k: np.asarray(v, dtype=float) for k, v in stream.items()}
+        arrays["reel_p"], arrays["reel_R"] = reel_p, reel_R
+        arrays["target_map"] = target_map
+        self._score(rec, arrays, words)
+        return rec, arrays
+
+    def _score(self, rec: TrialRecord, s: dict[str, np.ndarray], words: dict[str, int]) -> None:
+        st = self.settings
+        n = len(s["stamp"])
+        rec.n_samples = n
+        rec.status_counts = words
+        if n == 0:
+            rec.failed, rec.reason = True, "no hover samples"
+            return
+        truth, est = s["truth"], s["estimate"]
+        valid = np.all(np.isfinite(est), axis=1)
+        rec.valid_fraction = float(valid.mean())
+        rec.clamped_fraction = float(s["clamped"].mean())
+        rec.tether_length_m = float(np.nanmean(s["length"]))
+        rec.reel_tension_n = float(np.nanmean(s["tension"])) if np.any(np.isfinite(s["tension"])) else math.nan
+        truth_mean = truth.mean(axis=0)
+        rec.truth_mean = truth_mean.tolist()
+        rec.hover_err_m = float(np.linalg.norm(truth_mean - s["target_map"]))
+        rec.hover_std_m = float(np.sqrt(np.mean(np.sum((truth - truth_mean) ** 2, axis=1))))
+        if valid.any():
+            est_mean = est[valid].mean(axis=0)
+            rec.estimate_mean = est_mean.tolist()
+            rec.loc_err_m = float(np.linalg.norm(est_mean - truth[valid].mean(axis=0)))
+        reasons = []
+        if rec.valid_fraction < st.min_valid_fraction:
+            common = max(words, key=words.get) if words else "?"
+            reasons.append(f"estimate diverged: finite in {rec.valid_fraction:.0%} of the hover (status {common})")
+        if rec.clamped_fraction > st.max_clamped_fraction:
+            reasons.append(f"set point clamped at the world bounds in {rec.clamped_fraction:.0%} of the hover")
+        lo, hi = self.sim.bounds_min, self.sim.bounds_max
+        if np.any(truth < lo - 0.05) or np.any(truth > hi + 0.05):
+            reasons.append("UAV left the world bounds")
+        if not rec.settled:
+            reasons.append(f"did not settle within {st.settle_max_s:g} s")
+        if reasons:
+            rec.failed, rec.reason = True, "; ".join(reasons)
+
+
+def offline_errors(stream: dict[str, np.ndarray], estimate_fn: EstimateFn, methods: tuple[str, ...],
+                   localizer_params: Any = None, localizer_noise: Any = None) -> tuple[dict[str, float], dict[str, str]]:
+    """Run every estimator on one trial's recorded hover stream (vectorized).
+
+    Returns ``({method: localization error [m]}, {method: most common status word})``; the error is
+    ``|mean(estimate) − mean(truth)|`` over the samples where the estimate is finite (NaN if none).
+    """
+    errs: dict[str, float] = {}
+    stat: dict[str, str] = {}
+    if len(stream["stamp"]) == 0:
+        return {m: math.nan for m in methods}, {m: "no samples" for m in methods}
+    tension = stream["tension"]
+    tension_arg = tension if np.all(np.isfinite(tension)) else None
+    for m in methods:
+        try:
+            est = estimate_fn(m, stream["length"], stream["elevation"], stream["azimuth"], stream["quat"],
+                              tension=tension_arg, params=localizer_params, noise=localizer_noise)
+            pos = np.asarray(est.position, float).reshape(-1, 3)
+            words = _status_words(est)
+        except Exception as exc:
+            log.warning("offline %s raised %s", m, exc)
+            errs[m], stat[m] = math.nan, f"exception: {type(exc).__name__}"
+            continue
+        pos_map = stream["reel_p"] + pos @ stream["reel_R"].T
+        valid = np.all(np.isfinite(pos_map), axis=1)
+        counts: dict[str, int] = {}
+        for w in words:
+            counts[w] = counts.get(w, 0) + 1
+        stat[m] = max(counts, key=counts.get) if counts else "?"
+        if valid.any():
+            errs[m] = float(np.linalg.norm(pos_map[valid].mean(axis=0) - stream["truth"][valid].mean(axis=0)))
+        else:
+            errs[m] = math.nan
+    return errs, stat
+
+
+def fly_grid(make_sim: SimFactory, method: str, targets_reel: np.ndarray, indices: np.ndarray,
+             estimate_fn: EstimateFn, *, tension: float, seed: int, corrector: SetpointCorrectorParams,
+             settings: TrialSettings, localizer_params: Any = None, localizer_noise: Any = None,
+             offline_methods: tuple[str, ...] = METHODS,
+             progress: Callable[[str], None] | None = None) -> list[TrialRecord]:
+    """Fly the selected grid targets in order with one method; never raises for one bad trial.
+
+    A trial that raises (sim error) or fails with the UAV far off gets a fresh simulator before the
+    next one. Each record also carries every estimator's offline error on that trial's stream.
+    """
+    records: list[TrialRecord] = []
+    sim: SimHandle | None = None
+    flight: Flight | None = None
+    restarts = 0
+
+    def fresh() -> Flight:
+        nonlocal sim, restarts
+        if sim is not None:
+            try:
+                sim.close()
+            except Exception:  # closing a broken sim is best effort
+                pass
+        sim = make_sim(tension, seed + 1000 * restarts)
+        restarts += 1
+        return Flight(sim, method, estimate_fn, tension=tension, corrector=corrector,
+                      localizer_params=localizer_params, localizer_noise=localizer_noise, settings=settings)
+
+    try:
+        for idx in indices:
+            target = targets_reel[int(idx)]
+            try:
+                if flight is None:
+                    flight = fresh()
+                rec, stream = flight.fly(int(idx), target)
+                rec.offline_loc_err_m, rec.offline_status = offline_errors(
+                    stream, estimate_fn, offline_methods, localizer_params, localizer_noise)
+                far = np.linalg.norm(np.asarray(rec.truth_mean) - np.asarray(rec.target_map))
+                if rec.failed and not (far < settings.restart_distance_m):
+                    log.info("trial %s/%d failed far from target (%.2f m): restarting the sim", method, idx, far)
+                    flight = None
+            except Exception as exc:  # the experiment goes on
+                log.warning("trial %s/%d raised %s: %s", method, idx, type(exc).__name__, exc)
+                rec = TrialRecord(method, tension, int(idx), [float(v) for v in target], [math.nan] * 3,
+                                  failed=True, reason=f"sim error: {type(exc).__name__}: {exc}")
+                flight = None
+            records.append(rec)
+            if progress is not None:
+                progress(f"{method} T={tension:g} N target {idx}: "
+                         + (f"FAILED ({rec.reason})" if rec.failed else
+                            f"loc {rec.loc_err_m:.3f} m, hover {rec.hover_err_m:.3f} m"))
+    finally:
+        if sim is not None:
+            try:
+                sim.close()
+            except Exception:
+                pass
+    return records
