@@ -113,14 +113,20 @@ def _bench(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     pinned = ""
+    old_affinity = None
     if hasattr(os, "sched_setaffinity"):
         try:
-            cpu = min(os.sched_getaffinity(0))
+            old_affinity = os.sched_getaffinity(0)
+            cpu = min(old_affinity)
             os.sched_setaffinity(0, {cpu})
             pinned = f" (pinned to CPU {cpu})"
         except OSError:
-            pass
-    res = bench_localizer(batch=args.batch, repeat=args.repeat, single_calls=args.single_calls)
+            old_affinity = None
+    try:
+        res = bench_localizer(batch=args.batch, repeat=args.repeat, single_calls=args.single_calls)
+    finally:
+        if old_affinity is not None:
+            os.sched_setaffinity(0, old_affinity)
     if args.json:
         print(json.dumps(res))
         return 0
