@@ -44,7 +44,9 @@ def make_planner(name: str, si):
 
     if name not in PLANNER_NAMES:
         raise ValueError(f"unknown planner {name!r}; known: {', '.join(PLANNER_NAMES)}")
-    return getattr(og, name)(si)
+    planner = getattr(og, name)(si)
+    planner.setName(name)  # BIT* calls itself "kBITstar"; keep the names users asked for
+    return planner
 
 
 @dataclass

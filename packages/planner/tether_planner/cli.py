@@ -1,0 +1,205 @@
+"""``marsupial plan`` and ``marsupial bench planners``.
+
+Heavy imports (ompl, matplotlib) happen inside the handlers so ``--help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+
+def _float_list(n: int):
+    def conv(text: str) -> float:
+        v = float(text)
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+        return v
+    return conv
+
+
+def _add_model_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("robots and tether")
+    g.add_argument("--tether-model", choices=("catenary", "straight"), default="catenary",
+                   help="tether shape used for validity (default: catenary)")
+    g.add_argument("--slack", type=float, default=0.05, help="planned length = chord * (1 + slack) (default 0.05)")
+    g.add_argument("--max-length", type=float, default=10.0, help="maximum paid-out tether length [m] (default 10)")
+    g.add_argument("--clearance", type=float, default=0.05,
+                   help="clearance of UAV, UGV and tether from obstacles [m] (default 0.05)")
+    g.add_argument("--reel-offset", type=float, nargs=3, metavar=("X", "Y", "Z"), default=(0.0, 0.0, 0.45),
+                   help="reel exit in base_link [m] (default 0 0 0.45)")
+
+
+def _model_from_args(args):
+    from tether_planner.model import TeamModel, TetherOptions, UavModel, UgvModel
+
+    return TeamModel(ugv=UgvModel(reel_offset=tuple(args.reel_offset), clearance=args.clearance),
+                     uav=UavModel(clearance=args.clearance),
+                     tether=TetherOptions(model=args.tether_model, slack=args.slack, max_length=args.max_length,
+                                          clearance=args.clearance))
+
+
+def add_commands(subparsers) -> None:
+    """Add ``marsupial plan``."""
+    from tether_planner.ompl_setup import PLANNER_NAMES
+
+    p = subparsers.add_parser(
+        "plan", help="plan a tether-aware path for the UAV (and UGV) in a world",
+        description="Plan a path from --start to --goal (UAV positions, map frame, metres) in a world file; "
+                    "prints waypoints with the planned tether length of each. Exit code 0 when a "
+                    "tether-valid path was found and passed the dense re-check, 1 otherwise.")
+    p.add_argument("--world", default="cluttered", help="built-in world name or YAML path (default: cluttered)")
+    p.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV start [m]")
+    p.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV goal [m]")
+    p.add_argument("--ugv-start", type=float, nargs=3, metavar=("X", "Y", "YAW"), default=None,
+                   help="UGV start pose [m, m, rad] (default: the world's ugv_start)")
+    p.add_argument("--ugv-goal", type=float, nargs=3, metavar=("X", "Y", "YAW"), default=None,
+                   help="UGV goal pose (marsupial; default: chosen so the goal's tether is valid)")
+    p.add_argument("--kind", choices=("uav", "marsupial"), default="marsupial",
+                   help="uav: UGV parked, reel fixed; marsupial: plan UGV and UAV together (default)")
+    p.add_argument("--planner", choices=PLANNER_NAMES, default="RRTConnect", help="OMPL planner (default RRTConnect)")
+    p.add_argument("--time", type=float, default=1.0, help="planning time budget [s] (default 1)")
+    p.add_argument("--mode", choices=("tether-aware", "baseline"), default="tether-aware",
+                   help="baseline ignores the tether while planning and checks it afterwards")
+    p.add_argument("--optimize", action="store_true", help="let optimizing planners use the whole budget")
+    p.add_argument("--step", type=float, default=0.0,
+                   help="densify the output so waypoints are at most STEP metres apart (default: vertices only)")
+    p.add_argument("--seed", type=int, default=0, help="seed for the UGV goal choice")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    _add_model_args(p)
+    p.set_defaults(func=_plan)
+
+
+def _plan(args) -> int:
+    import numpy as np
+
+    from marsupial_sim.world_file import WorldFileError, load_world
+    from tether_planner.model import TeamChecker
+    from tether_planner.planning import PlanRequest, densify, plan
+    from tether_planner.revalidate import revalidate_path
+
+    try:
+        world = load_world(args.world)
+        model = _model_from_args(args)
+    except (WorldFileError, ValueError) as exc:
+        print(f"marsupial plan: {exc}", file=sys.stderr)
+        return 2
+    ugv_start = tuple(args.ugv_start) if args.ugv_start else (world.ugv_start.x, world.ugv_start.y, world.ugv_start.yaw)
+    req = PlanRequest(uav_start=tuple(args.start), uav_goal=tuple(args.goal), ugv_start=ugv_start,
+                      ugv_goal=tuple(args.ugv_goal) if args.ugv_goal else None, kind=args.kind,
+                      planner=args.planner, time_budget=args.time, mode=args.mode, optimize=args.optimize,
+                      seed=args.seed)
+    result = plan(world, req, model)
+    truth = TeamChecker(world, model, tether_aware=True, check_ugv=args.kind == "marsupial")
+    recheck = None
+    if result.waypoints:
+        g = np.array([w.ugv for w in result.waypoints])
+        u = np.array([w.uav for w in result.waypoints])
+        recheck = revalidate_path(truth, g, u)
+        if args.step > 0:
+            result.waypoints = densify(truth, result.waypoints, args.step)
+    ok = result.ok and recheck is not None and recheck.ok
+    if args.json:
+        d = result.to_dict()
+        d["world"] = world.name
+        d["revalidation"] = None if recheck is None else {"ok": recheck.ok, "reason": recheck.reason}
+        print(json.dumps(d))
+        return 0 if ok else 1
+    print(f"world {world.name}  planner {args.planner}  mode {args.mode}  kind {args.kind}")
+    print(f"status: {result.status}: {result.reason}")
+    if result.waypoints:
+        print(f"{'#':>3} {'ugv_x':>7} {'ugv_y':>7} {'ugv_yaw':>7} {'uav_x':>7} {'uav_y':>7} {'uav_z':>7} {'tether_m':>8}")
+        for i, w in enumerate(result.waypoints):
+            print(f"{i:>3} {w.ugv[0]:7.3f} {w.ugv[1]:7.3f} {w.ugv[2]:7.3f} {w.uav[0]:7.3f} {w.uav[1]:7.3f} "
+                  f"{w.uav[2]:7.3f} {w.tether_length:8.3f}")
+        print(f"UAV path length {result.path_length:.2f} m, max tether {result.max_tether_length:.2f} m, "
+              f"solve time {result.solve_time:.3f} s")
+        print(f"dense re-check: {'ok' if recheck.ok else 'FAILED: ' + recheck.reason}")
+    return 0 if ok else 1
+
+
+def add_bench_commands(subparsers) -> None:
+    """Add ``marsupial bench planners``."""
+    from tether_planner.ompl_setup import DEFAULT_PLANNERS, PLANNER_NAMES
+
+    p = subparsers.add_parser(
+        "planners", help="OMPL planner benchmark, tether-aware vs baseline",
+        description="Run OMPL's Benchmark over queries in hand-made worlds (--world) and random worlds "
+                    "(--random), tether-aware and baseline; write OMPL logs, the Planner Arena SQLite "
+                    "database (via OMPL's ompl_benchmark_statistics code) and PNG plots to --out. Every "
+                    "reported solution is re-checked densely. --json prints one object keyed by planner "
+                    "then mode.")
+    p.add_argument("--world", nargs="*", default=None, metavar="W",
+                   help="hand-made worlds (names or YAML paths); default: cluttered unless --random is given")
+    p.add_argument("--queries", type=int, default=5, help="random queries per hand-made world (default 5)")
+    p.add_argument("--random", type=int, default=0, metavar="N", help="N random worlds, one query each")
+    p.add_argument("--seed", type=int, default=1, help="seed for worlds and queries (default 1)")
+    p.add_argument("--kind", choices=("uav", "marsupial"), default="marsupial", help="problem kind (default marsupial)")
+    p.add_argument("--planners", nargs="+", choices=PLANNER_NAMES, default=list(DEFAULT_PLANNERS),
+                   help=f"planners (default: {' '.join(DEFAULT_PLANNERS)})")
+    p.add_argument("--modes", nargs="+", choices=("tether-aware", "baseline"), default=["tether-aware", "baseline"])
+    p.add_argument("--runs", type=int, default=1, help="runs per planner and query (default 1)")
+    p.add_argument("--time", type=float, default=1.0, help="time budget per run [s] (default 1)")
+    p.add_argument("--optimize", action="store_true", help="optimizing planners use the whole budget")
+    p.add_argument("--out", default="bench-planners", help="output folder (default ./bench-planners)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--json", action="store_true", help="print one JSON object: {planner: {mode: stats}, ...}")
+    _add_model_args(p)
+    p.set_defaults(func=_bench)
+
+
+def _bench(args) -> int:
+    from pathlib import Path
+
+    from marsupial_sim.world_file import WorldFileError, load_world
+    from tether_planner.benchmark import BenchmarkConfig, run_benchmark
+    from tether_planner.problems import make_problems
+
+    if args.runs < 1 or args.queries < 0 or args.random < 0 or not (args.time > 0):
+        print("marsupial bench planners: --runs >= 1, --queries >= 0, --random >= 0, --time > 0", file=sys.stderr)
+        return 2
+    names = args.world if args.world is not None else ([] if args.random else ["cluttered"])
+    try:
+        worlds = [load_world(n) for n in names]
+        model = _model_from_args(args)
+    except (WorldFileError, ValueError) as exc:
+        print(f"marsupial bench planners: {exc}", file=sys.stderr)
+        return 2
+    problems = make_problems(worlds, args.queries, args.random, args.seed, kind=args.kind, model=model)
+    if not problems:
+        print("marsupial bench planners: no valid query could be drawn", file=sys.stderr)
+        return 2
+    cfg = BenchmarkConfig(planners=tuple(args.planners), modes=tuple(args.modes), runs=args.runs,
+                          time_budget=args.time, out_dir=Path(args.out), optimize=args.optimize, model=model,
+                          plots=not args.no_plots)
+
+    def progress(done: int, total: int, name: str) -> None:
+        if not args.json:
+            print(f"[{done}/{total}] {name}", file=sys.stderr, flush=True)
+
+    result = run_benchmark(problems, cfg, progress=progress)
+    summary = result.summary()
+    if args.json:
+        print(json.dumps({"planners": summary, "problems": len(problems), "kind": args.kind,
+                          "runs_per_query": args.runs, "time_budget_s": args.time,
+                          "database": str(result.database), "plots": [str(p) for p in result.plots],
+                          "wall_time_s": round(result.wall_time, 2)}))
+        return 0
+    print(f"{len(problems)} {args.kind} queries x {args.runs} run(s), {args.time:g} s budget; "
+          f"wall time {result.wall_time:.1f} s")
+    print(f"{'planner':<16} {'mode':<13} {'success':>8} {'solved':>7} {'median_t_s':>10} {'reval_fail':>10} "
+          f"{'path_m':>7} {'tether_m':>8}")
+    for planner, modes in summary.items():
+        for mode, s in modes.items():
+            mt = s["median_time_s"]
+            pl = s["median_path_length_m"]
+            tl = s["median_max_tether_length_m"]
+            print(f"{planner:<16} {mode:<13} {s['success_rate'] * 100:7.1f}% {s['solved_rate'] * 100:6.1f}% "
+                  f"{'-' if mt is None else f'{mt:.4f}':>10} {s['revalidation_failures']:>10} "
+                  f"{'-' if pl is None else f'{pl:.2f}':>7} {'-' if tl is None else f'{tl:.2f}':>8}")
+    print(f"database: {result.database}")
+    for p in result.plots:
+        print(f"plot: {p}")
+    return 0

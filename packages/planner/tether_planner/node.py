@@ -1,0 +1,201 @@
+"""``planner`` ROS 2 node: a thin adapter from topics and parameters to :func:`tether_planner.planning.plan`.
+
+Subscribes
+    ``/uav/goal`` (geometry_msgs/PoseStamped, reliable) — a new goal triggers planning;
+    ``/uav/pose`` (geometry_msgs/PoseWithCovarianceStamped, frame ``odom``) — UAV start;
+    ``/ugv/odom`` (nav_msgs/Odometry, ``odom`` -> ``base_link``) — UGV start.
+Publishes (reliable, transient local so late joiners get the last plan)
+    ``/uav/path`` (nav_msgs/Path) — UAV positions;
+    ``/ugv/path`` (nav_msgs/Path) — UGV poses, one per UAV pose (same index, same stamp);
+    ``/tether/length_schedule`` (std_msgs/Float64MultiArray) — planned paid-out tether length [m]
+    for each pose of ``/uav/path`` (``layout.dim[0].label = "tether_length"``, size = number of poses);
+    ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) — one status named ``planner`` per goal: OK
+    with the planner and time, or ERROR with the reason (no pose yet, start in collision, goal out
+    of tether reach, goal invalid, no solution within the budget). Never silence.
+Parameters
+    ``world`` (str, ``cluttered``): world name or YAML path (map frame);
+    ``planner`` (str, ``RRTConnect``); ``time_budget`` (float s, 1.0); ``mode`` (``tether-aware`` |
+    ``baseline``); ``kind`` (``marsupial`` | ``uav``); ``clearance`` (float m, 0.05);
+    ``max_tether_length`` (float m, 10.0); ``slack`` (0.05); ``tether_model`` (``catenary`` |
+    ``straight``); ``reel_offset`` (float[3] m, [0, 0, 0.45]); ``path_step`` (float m, 0.25: spacing
+    of published poses, 0 = vertices only); ``map_to_odom`` (float[3] ``x, y, yaw``, [0, 0, 0]: pose of
+    ``odom`` in the world file's ``map`` frame); ``frame_id`` (str, ``odom``: frame of published paths).
+Goals in frame ``map`` are used as they are; any other frame is taken as ``odom``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry, Path
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from marsupial_sim.world_file import WorldFileError, load_world
+from tether_planner.model import TeamChecker, TeamModel, TetherOptions, UavModel, UgvModel
+from tether_planner.planning import PlanRequest, densify, plan
+
+
+def _yaw_of(q) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def _compose(base: np.ndarray, x: float, y: float, yaw: float) -> tuple[float, float, float]:
+    c, s = math.cos(base[2]), math.sin(base[2])
+    return (base[0] + c * x - s * y, base[1] + s * x + c * y, base[2] + yaw)
+
+
+class PlannerNode(Node):
+    """See the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("planner", **kwargs)
+        self.world_name = self.declare_parameter("world", "cluttered").value
+        self.planner_name = self.declare_parameter("planner", "RRTConnect").value
+        self.time_budget = float(self.declare_parameter("time_budget", 1.0).value)
+        self.mode = self.declare_parameter("mode", "tether-aware").value
+        self.kind = self.declare_parameter("kind", "marsupial").value
+        clearance = float(self.declare_parameter("clearance", 0.05).value)
+        max_len = float(self.declare_parameter("max_tether_length", 10.0).value)
+        slack = float(self.declare_parameter("slack", 0.05).value)
+        tmodel = self.declare_parameter("tether_model", "catenary").value
+        reel = [float(v) for v in self.declare_parameter("reel_offset", [0.0, 0.0, 0.45]).value]
+        self.path_step = float(self.declare_parameter("path_step", 0.25).value)
+        self.map_to_odom = np.array([float(v) for v in self.declare_parameter("map_to_odom", [0.0, 0.0, 0.0]).value])
+        self.frame_id = self.declare_parameter("frame_id", "odom").value
+        reliable = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
+                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.uav_path_pub = self.create_publisher(Path, "/uav/path", reliable)
+        self.ugv_path_pub = self.create_publisher(Path, "/ugv/path", reliable)
+        self.schedule_pub = self.create_publisher(Float64MultiArray, "/tether/length_schedule", reliable)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.uav_pose: tuple[float, float, float] | None = None
+        self.ugv_pose: tuple[float, float, float] | None = None
+        self.create_subscription(PoseStamped, "/uav/goal", self._on_goal,
+                                 QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE))
+        self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self._on_uav_pose, qos_profile_sensor_data)
+        self.create_subscription(Odometry, "/ugv/odom", self._on_odom, qos_profile_sensor_data)
+        self.world = None
+        self.model = None
+        try:
+            self.model = TeamModel(ugv=UgvModel(reel_offset=tuple(reel), clearance=clearance),
+                                   uav=UavModel(clearance=clearance),
+                                   tether=TetherOptions(model=tmodel, slack=slack, max_length=max_len,
+                                                        clearance=clearance))
+            self.world = load_world(self.world_name)
+            self.get_logger().info(f"planner ready: world {self.world.name}, {self.planner_name}, {self.mode}")
+        except (WorldFileError, ValueError) as exc:
+            self.get_logger().error(f"planner not ready: {exc}")
+            self._diagnose(DiagnosticStatus.ERROR, f"configuration error: {exc}", {})
+
+    # --- inputs ------------------------------------------------------------------------------
+    def _odom_to_map(self, x: float, y: float, yaw: float) -> tuple[float, float, float]:
+        return _compose(self.map_to_odom, x, y, yaw)
+
+    def _on_uav_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        p = msg.pose.pose.position
+        mx, my, _ = self._odom_to_map(p.x, p.y, 0.0)
+        self.uav_pose = (mx, my, p.z)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        self.ugv_pose = self._odom_to_map(p.x, p.y, _yaw_of(q))
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        p = msg.pose.position
+        if msg.header.frame_id == "map":
+            goal = (p.x, p.y, p.z)
+        else:
+            gx, gy, _ = self._odom_to_map(p.x, p.y, 0.0)
+            goal = (gx, gy, p.z)
+        values = {"goal": f"{goal[0]:.2f} {goal[1]:.2f} {goal[2]:.2f}", "planner": self.planner_name,
+                  "mode": self.mode}
+        if self.world is None:
+            self._diagnose(DiagnosticStatus.ERROR, "cannot plan: world not loaded", values)
+            return
+        if self.uav_pose is None or self.ugv_pose is None:
+            missing = [n for n, v in (("/uav/pose", self.uav_pose), ("/ugv/odom", self.ugv_pose)) if v is None]
+            self._diagnose(DiagnosticStatus.ERROR, f"cannot plan: no {' or '.join(missing)} received yet", values)
+            return
+        req = PlanRequest(uav_start=self.uav_pose, uav_goal=goal, ugv_start=self.ugv_pose, kind=self.kind,
+                          planner=self.planner_name, time_budget=self.time_budget, mode=self.mode)
+        result = plan(self.world, req, self.model)
+        values.update({"status": result.status, "solve_time_s": f"{result.solve_time:.3f}"})
+        if not result.ok:
+            self._diagnose(DiagnosticStatus.ERROR, result.reason, values)
+            return
+        checker = TeamChecker(self.world, self.model, tether_aware=True, check_ugv=self.kind == "marsupial")
+        wps = densify(checker, result.waypoints, self.path_step) if self.path_step > 0 else result.waypoints
+        self._publish(wps, msg.header.stamp)
+        values.update({"waypoints": str(len(wps)), "path_length_m": f"{result.path_length:.2f}",
+                       "max_tether_length_m": f"{result.max_tether_length:.2f}"})
+        self._diagnose(DiagnosticStatus.OK, result.reason, values)
+
+    # --- outputs -----------------------------------------------------------------------------
+    def _to_frame(self, x: float, y: float, yaw: float) -> tuple[float, float, float]:
+        if self.frame_id == "map":
+            return x, y, yaw
+        ox, oy, oyaw = self.map_to_odom
+        c, s = math.cos(oyaw), math.sin(oyaw)
+        dx, dy = x - ox, y - oy
+        return c * dx + s * dy, -s * dx + c * dy, yaw - oyaw
+
+    def _publish(self, waypoints, stamp) -> None:
+        uav_path, ugv_path = Path(), Path()
+        for path in (uav_path, ugv_path):
+            path.header.frame_id = self.frame_id
+            path.header.stamp = self.get_clock().now().to_msg()
+        for w in waypoints:
+            ux, uy, _ = self._to_frame(w.uav[0], w.uav[1], 0.0)
+            gx, gy, gyaw = self._to_frame(*w.ugv)
+            a = PoseStamped()
+            a.header = uav_path.header
+            a.pose.position.x, a.pose.position.y, a.pose.position.z = ux, uy, w.uav[2]
+            a.pose.orientation.w = 1.0
+            uav_path.poses.append(a)
+            b = PoseStamped()
+            b.header = ugv_path.header
+            b.pose.position.x, b.pose.position.y = gx, gy
+            b.pose.orientation.z, b.pose.orientation.w = math.sin(gyaw / 2), math.cos(gyaw / 2)
+            ugv_path.poses.append(b)
+        sched = Float64MultiArray()
+        sched.layout.dim.append(MultiArrayDimension(label="tether_length", size=len(waypoints), stride=len(waypoints)))
+        sched.data = [float(w.tether_length) for w in waypoints]
+        self.uav_path_pub.publish(uav_path)
+        self.ugv_path_pub.publish(ugv_path)
+        self.schedule_pub.publish(sched)
+
+    def _diagnose(self, level: int, message: str, values: dict[str, str]) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        st = DiagnosticStatus(level=level, name="planner", message=message, hardware_id="tether_planner")
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        arr.status.append(st)
+        self.diag_pub.publish(arr)
+        if level != DiagnosticStatus.OK:
+            self.get_logger().warning(message)
+
+
+def main(args=None) -> None:
+    """Console script ``marsupial-planner``: spin the node (Jazzy pattern)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PlannerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
