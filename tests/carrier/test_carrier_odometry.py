@@ -181,3 +181,13 @@ def test_to_pose3d_layout() -> None:
     assert len(pose.covariance_flat()) == 36
     tw = st.twist_covariance_6x6()
     assert tw[0, 0] == st.twist_covariance[0, 0] and tw[5, 5] == st.twist_covariance[1, 1]
+
+
+def test_absurd_increments_over_absurd_gaps_do_not_overflow() -> None:
+    odo = WheelOdometry(P)
+    odo.update(0.0, 0.0, 0.0)
+    for k in range(1, 6):
+        st = odo.update(1e300 * k, 1e300 * k, -1e300 * k)
+        assert np.all(np.isfinite(st.covariance)) and math.isfinite(st.x) and math.isfinite(st.yaw)
+    st = odo.update(1e307, 1e308, 1e308)
+    assert math.isfinite(st.x) and np.all(np.isfinite(st.covariance))

@@ -125,6 +125,8 @@ class UgvCarrierNode(Node):
         self._last_encoder_rx: float | None = None
         self._encoder_count = 0
         self._encoder_malformed = 0
+        self._recent_count = 0        # since the last diagnostics message
+        self._recent_malformed = 0
         self._malformed_reason = ""
         self._last_odom_status = OdomStatus.NO_DATA
         self._last_cmd = None
@@ -164,11 +166,13 @@ class UgvCarrierNode(Node):
         now = self._now_s()
         self._last_encoder_rx = now
         self._encoder_count += 1
+        self._recent_count += 1
         try:
             il, ir = msg.name.index(self.joint_names[0]), msg.name.index(self.joint_names[1])
             left, right = float(msg.position[il]), float(msg.position[ir])
         except (ValueError, IndexError) as exc:
             self._encoder_malformed += 1
+            self._recent_malformed += 1
             self._malformed_reason = (f"JointState lacks positions for {list(self.joint_names)} "
                                       f"(names {list(msg.name)}): {exc}")
             return
@@ -238,6 +242,8 @@ class UgvCarrierNode(Node):
         name = "ugv_carrier: wheel encoders"
         values = {"received": self._encoder_count, "malformed": self._encoder_malformed,
                   "timeout_s": self.encoder_timeout}
+        recent, recent_bad = self._recent_count, self._recent_malformed
+        self._recent_count = self._recent_malformed = 0
         if self._last_encoder_rx is None:
             return self._status(name, "STALE", "no /ugv/wheel_states received yet", values)
         age = now - self._last_encoder_rx
@@ -245,9 +251,9 @@ class UgvCarrierNode(Node):
         if age > self.encoder_timeout:
             return self._status(name, "ERROR", f"wheel_states stale for {age:.2f} s: odometry not updating",
                                 values)
-        if self._encoder_malformed and self._encoder_malformed >= self._encoder_count:
+        if recent_bad and recent_bad >= recent:
             return self._status(name, "ERROR", self._malformed_reason, values)
-        if self._encoder_malformed:
+        if recent_bad:
             return self._status(name, "WARN", f"some messages malformed: {self._malformed_reason}", values)
         return self._status(name, "OK", "ok", values)
 

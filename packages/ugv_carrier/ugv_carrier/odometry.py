@@ -304,11 +304,14 @@ class WheelOdometry:
             self._twist_acc = (0.0, 0.0, 0.0, 0.0, 0.0)
             return self._reject(OdomStatus.JUMP_REJECTED)
         self._ref = (t, al, ar)
-        self._integrate(dt, dphi_l, dphi_r)
+        if not self._integrate(dt, dphi_l, dphi_r):
+            self._twist_acc = (0.0, 0.0, 0.0, 0.0, 0.0)
+            return self._reject(OdomStatus.JUMP_REJECTED)   # overflow: absurd increment
         self._status = OdomStatus.OK
         return self.state()
 
-    def _integrate(self, dt: float, dphi_l: float, dphi_r: float) -> None:
+    def _integrate(self, dt: float, dphi_l: float, dphi_r: float) -> bool:
+        """Apply one increment; returns False (state untouched) if the result is not finite."""
         r, b = self.params.wheel_radius, self.params.track_width
         ds_l, ds_r = r * dphi_l, r * dphi_r
         ds = 0.5 * (ds_r + ds_l)
@@ -333,21 +336,28 @@ class WheelOdometry:
         var_l = self.noise.k_left * abs(ds_l)
         var_r = self.noise.k_right * abs(ds_r)
         q = np.diag([var_l, var_r])
-        self._cov = f_p @ self._cov @ f_p.T + f_d @ q @ f_d.T
-        self._cov = 0.5 * (self._cov + self._cov.T)
-
-        self._x += chord * c
-        self._y += chord * sn
-        self._yaw = float(wrap_angle(self._yaw + dth))
+        with np.errstate(all="ignore"):
+            cov = f_p @ self._cov @ f_p.T + f_d @ q @ f_d.T
+            cov = 0.5 * (cov + cov.T)
+        x, y, yaw = self._x + chord * c, self._y + chord * sn, self._yaw + dth
+        if not (np.all(np.isfinite(cov)) and math.isfinite(x) and math.isfinite(y) and math.isfinite(yaw)
+                and math.isfinite(self._distance + abs(ds))):
+            return False
+        self._cov = cov
+        self._x, self._y, self._yaw = x, y, float(wrap_angle(yaw))
         self._distance += abs(ds)
 
         # Twist over the last step(s) (merged while shorter than twist_time_constant).
         adt, ads, adth, avl, avr = self._twist_acc
         adt, ads, adth, avl, avr = adt + dt, ads + ds, adth + dth, avl + var_l, avr + var_r
         if adt >= self.options.twist_time_constant:
-            self._v, self._w = ads / adt, adth / adt
-            g = np.array([[0.5, 0.5], [-1.0 / b, 1.0 / b]]) / adt
-            self._tcov = g @ np.diag([avl, avr]) @ g.T
+            with np.errstate(all="ignore"):
+                v, w = ads / adt, adth / adt
+                g = np.array([[0.5, 0.5], [-1.0 / b, 1.0 / b]]) / adt
+                tcov = g @ np.diag([avl, avr]) @ g.T
+            if math.isfinite(v) and math.isfinite(w) and np.all(np.isfinite(tcov)):
+                self._v, self._w, self._tcov = v, w, tcov
             self._twist_acc = (0.0, 0.0, 0.0, 0.0, 0.0)
         else:
             self._twist_acc = (adt, ads, adth, avl, avr)
+        return True
