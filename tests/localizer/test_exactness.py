@@ -137,3 +137,23 @@ def test_zero_length_is_the_reel_point(method):
         assert est.status == 0
     else:
         np.testing.assert_allclose(est.position, 0.0, atol=1e-15)
+
+
+def test_stable_form_matches_textbook_form_in_every_sign_case():
+    """X = a (asinh u1 - asinh u0), Z = a (sqrt(1+u1^2) - sqrt(1+u0^2)) evaluated naively (fine
+    for moderate a) agrees with the cancellation-free form: u0 > 0, u0 < 0 < u1, u1 < 0, u0 = 0."""
+    from tether_localizer.catenary import catenary_xz_vec
+
+    L = np.array([2.0, 2.0, 2.0, 2.0, 3.0, 0.5])
+    a = np.array([1.5, 0.7, 2.0, 4.0, 3.0 / math.tan(0.8), 0.01])
+    th = np.array([1.2, 0.6, -0.4, -1.3, 0.8, 0.1])
+    u1 = np.tan(th)
+    u0 = u1 - L / a
+    x_ref = a * (np.arcsinh(u1) - np.arcsinh(u0))
+    z_ref = a * (np.sqrt(1 + u1 ** 2) - np.sqrt(1 + u0 ** 2))
+    x, z, *_ = catenary_xz_vec(L, np.cos(th), np.sin(th), L / a)
+    np.testing.assert_allclose(x, x_ref, rtol=1e-11)
+    np.testing.assert_allclose(z, z_ref, rtol=1e-11, atol=1e-12)
+    # at a = 1e12 the naive form has lost most digits; ours still equals the straight limit
+    x, z, *_ = catenary_xz_vec(np.array([2.0]), np.cos([0.5]), np.sin([0.5]), np.array([2e-12]))
+    np.testing.assert_allclose([x[0], z[0]], [2 * math.cos(0.5), 2 * math.sin(0.5)], rtol=1e-11)
