@@ -1,7 +1,8 @@
 """CSV files of tether readings and of position estimates (``marsupial localize``).
 
 Input columns (header required, any order): ``stamp,length,elevation,azimuth,qx,qy,qz,qw`` and
-optionally ``tension`` (an empty tension field means "not measured"). Units: s, m, rad, rad,
+optionally ``tension`` (an empty tension field means "not measured"). ``stamp`` is kept as text
+(copied to the output); every other field must parse as a float. Units: s, m, rad, rad,
 quaternion (x, y, z, w), N. Output columns: ``stamp,x,y,z,cov_xx,cov_xy,cov_xz,cov_yy,cov_yz,
 cov_zz,status`` (m, m^2, status words, ``ok`` when fine).
 """
