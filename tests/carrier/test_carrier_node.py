@@ -128,15 +128,16 @@ def test_node_alone_odometry_wheel_commands_and_diagnostics(ros_env, probe: _Pro
         assert probe.spin_until(lambda: probe.enc_pub.get_subscription_count() > 0)
         assert probe.spin_until(lambda: probe.node.count_publishers("/ugv/odom") > 0)
 
-        # Scripted encoders: 1 m/s straight for 1 s (5 rad/s on a 0.2 m wheel), then standing.
-        t0, rate = 100.0, 5.0
+        # Scripted encoders: a constant-curvature arc for 1 s (left 3 rad/s, right 5 rad/s on a
+        # 0.2 m wheel, 0.5 m track: v = 0.8 m/s, w = 0.8 rad/s), then standing still.
+        t0, rate_l, rate_r = 100.0, 3.0, 5.0
+        v, w = 0.8, 0.8
         state = {"k": 0}
 
         def publish_next() -> None:
             k = state["k"]
             t = t0 + 0.05 * k
-            a = rate * 0.05 * min(k, 20)
-            probe.encoders(t, a, a)
+            probe.encoders(t, rate_l * 0.05 * min(k, 20), rate_r * 0.05 * min(k, 20))
             state["k"] += 1
 
         assert probe.spin_until(lambda: bool(probe.odom) and _stamp(probe.odom[-1]) >= t0 + 1.5,
@@ -145,13 +146,18 @@ def test_node_alone_odometry_wheel_commands_and_diagnostics(ros_env, probe: _Pro
         assert first.header.frame_id == "odom" and first.child_frame_id == "base_link"
         t_first = _stamp(first)
         last = probe.odom[-1]
-        # absolute encoder angles: even a dropped best-effort reading loses no distance
-        assert last.pose.pose.position.x == pytest.approx(1.0 * (t0 + 1.0 - t_first), abs=1e-9)
-        assert last.pose.pose.position.y == pytest.approx(0.0, abs=1e-12)
-        assert last.pose.pose.orientation.w == pytest.approx(1.0)
+        # Exact arc integration of absolute encoder angles: the pose is exact even if best-effort
+        # readings were dropped (the arc from the first reading the node got to t0 + 1 s).
+        dur = t0 + 1.0 - t_first
+        p = last.pose.pose
+        assert p.position.x == pytest.approx(v / w * math.sin(w * dur), abs=1e-9)
+        assert p.position.y == pytest.approx(v / w * (1 - math.cos(w * dur)), abs=1e-9)
+        assert (p.orientation.z, p.orientation.w) == pytest.approx(
+            (math.sin(w * dur / 2), math.cos(w * dur / 2)), abs=1e-9)
         assert last.twist.twist.linear.x == pytest.approx(0.0, abs=1e-9)   # standing now
         moving = [o for o in probe.odom if t0 + 0.1 < _stamp(o) <= t0 + 1.0]
-        assert moving and all(o.twist.twist.linear.x == pytest.approx(1.0) for o in moving)
+        assert moving and all(o.twist.twist.linear.x == pytest.approx(v) for o in moving)
+        assert all(o.twist.twist.angular.z == pytest.approx(w) for o in moving)
         cov = list(last.pose.covariance)
         assert cov[0] > 0.0 and cov[35] > 0.0 and cov[14] > 0.0
 

@@ -69,3 +69,10 @@ def test_bad_quaternions_raise_clear_errors() -> None:
 
 def test_wrap_angle() -> None:
     np.testing.assert_allclose(tf.wrap_angle([3 * np.pi, -3 * np.pi / 2, 0.1]), [-np.pi, np.pi / 2, 0.1])
+
+
+@pytest.mark.parametrize("rpy", [[np.pi, 0, 0], [0, np.pi, 0], [0, 0, np.pi], [np.pi / 2, 0, np.pi],
+                                 [0, 0, 0]])
+def test_matrix_to_quat_on_half_turns(rpy) -> None:
+    r = tf.rpy_to_matrix(rpy)
+    np.testing.assert_allclose(tf.quat_to_matrix(tf.matrix_to_quat(r)), r, atol=1e-12)
