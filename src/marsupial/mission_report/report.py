@@ -1,0 +1,423 @@
+"""Mission report: ``report.md`` and a self-contained ``report.html`` (PNGs embedded) written into
+a mission output folder, from its recording and ``summary.json``.
+
+What it shows: a top-down map of the world with the UGV and UAV paths (truth vs what the system
+believed), the localization error over time of every method (the mission's own online estimate,
+and all three estimators re-run offline on the recorded tether and IMU stream), and the tether
+length, length command and tension over time.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+
+from marsupial.mission_report.data import MissionData, Series, load_mission
+
+log = logging.getLogger(__name__)
+
+METHODS = ("straight", "paper", "catenary")
+COLORS = {"straight": "tab:red", "paper": "tab:orange", "catenary": "tab:green", "online": "tab:blue"}
+
+
+def _quat_matrix(q: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotation matrices of (N, 4) xyzw quaternions."""
+    q = np.asarray(q, float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def _nearest(series: Series, t: np.ndarray) -> np.ndarray:
+    idx = np.clip(np.searchsorted(series.t, t), 0, len(series.t) - 1)
+    prev = np.clip(idx - 1, 0, len(series.t) - 1)
+    use_prev = np.abs(series.t[prev] - t) < np.abs(series.t[idx] - t)
+    return np.where(use_prev, prev, idx)
+
+
+def _defaults() -> tuple[np.ndarray, np.ndarray]:
+    """Reel mount xyz in base_link and the UAV's tether attachment in its body frame [m]."""
+    try:
+        from marsupial_sim.config import ReelConfig, UavConfig
+
+        return np.array(ReelConfig().mount_xyz_m, float), np.array(UavConfig().tether_attach_body_m, float)
+    except Exception:  # the sim is optional for reports
+        return np.array([0.0, 0.0, 0.45]), np.array([0.0, 0.0, -0.05])
+
+
+class Analysis:
+    """Error series derived from :class:`MissionData` (times relative to the first message [s])."""
+
+    def __init__(self, data: MissionData, methods: tuple[str, ...] = METHODS) -> None:
+        self.data = data
+        self.methods = methods
+        starts = [s.t[0] for s in (data.tether, data.gt_uav, data.gt_ugv, data.odom, data.pose) if len(s)]
+        self.t0 = min(starts) if starts else 0.0
+        mount, self.attach = _defaults()
+        mount_cfg = (data.summary.get("reel_mount") or {}).get("xyz") if isinstance(data.summary, dict) else None
+        self.mount = np.asarray(mount_cfg, float) if mount_cfg is not None else mount
+        self.errors: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.estimates_map: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.map_from_odom: tuple[np.ndarray, np.ndarray] | None = None
+        self.notes: list[str] = []
+        self._align_odom()
+        self._errors()
+
+    # -- frames
+    def reel_pose_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """Reel position (N, 3) and rotation (N, 3, 3) in map at ``t`` (ground truth)."""
+        d = self.data
+        if len(d.gt_reel):
+            p = d.gt_reel.at(t)[:, :3]
+            R = _quat_matrix(d.gt_reel.v[_nearest(d.gt_reel, t), 3:7])
+            return p, R
+        if len(d.gt_ugv):
+            p = d.gt_ugv.at(t)[:, :3]
+            R = _quat_matrix(d.gt_ugv.v[_nearest(d.gt_ugv, t), 3:7])
+            return p + R @ self.mount, R
+        return None
+
+    def uav_truth_at(self, t: np.ndarray) -> np.ndarray | None:
+        """UAV tether attachment point in map at ``t`` (truth is the centre of mass) [m]."""
+        d = self.data
+        if not len(d.gt_uav):
+            return None
+        p = d.gt_uav.at(t)[:, :3]
+        R = _quat_matrix(d.gt_uav.v[_nearest(d.gt_uav, t), 3:7])
+        return p + R @ self.attach
+
+    def _align_odom(self) -> None:
+        d = self.data
+        if not (len(d.odom) and len(d.gt_ugv)):
+            return
+        t = max(d.odom.t[0], d.gt_ugv.t[0])
+        o = d.odom.v[_nearest(d.odom, np.array([t]))[0]]
+        g = d.gt_ugv.v[_nearest(d.gt_ugv, np.array([t]))[0]]
+        R_o = _quat_matrix(o[3:7][None])[0]
+        R_g = _quat_matrix(g[3:7][None])[0]
+        R = R_g @ R_o.T
+        self.map_from_odom = (g[:3] - R @ o[:3], R)
+
+    def odom_to_map(self, pts: np.ndarray) -> np.ndarray:
+        """Points in ``odom`` to ``map`` with the start-time alignment (odometry drift shows)."""
+        if self.map_from_odom is None:
+            return pts
+        tr, R = self.map_from_odom
+        return pts @ R.T + tr
+
+    # -- errors
+    def _errors(self) -> None:
+        d = self.data
+        if len(d.tether) and len(d.gt_uav):
+            t = d.tether.t
+            reel = self.reel_pose_at(t)
+            truth = self.uav_truth_at(t)
+            if reel is None:
+                self.notes.append("no UGV/reel ground truth: offline estimators not evaluated")
+            else:
+                quat = d.imu.v[_nearest(d.imu, t)] if len(d.imu) else None
+                tension = d.tether.v[:, 3]
+                try:
+                    from tether_localizer import estimate
+                except ImportError:
+                    estimate = None
+                    self.notes.append("tether_localizer not installed: offline estimators skipped")
+                for m in self.methods if estimate is not None else ():
+                    try:
+                        est = estimate(m, d.tether.v[:, 0], d.tether.v[:, 1], d.tether.v[:, 2], quat,
+                                       tension=tension if np.any(np.isfinite(tension)) else None)
+                    except Exception as exc:
+                        self.notes.append(f"offline {m} failed: {exc}")
+                        continue
+                    pos = np.einsum("nij,nj->ni", reel[1], np.asarray(est.position, float).reshape(-1, 3)) + reel[0]
+                    err = np.linalg.norm(pos - truth, axis=1)
+                    self.errors[m] = (t - self.t0, err)
+                    self.estimates_map[m] = (t - self.t0, pos)
+        # online estimate: prefer the reel-frame pose (odometry-free), then /uav/pose via odom
+        method = self._online_method()
+        if len(d.pose) and len(d.gt_uav):
+            pts = self.odom_to_map(d.pose.v[:, :3])
+            truth = self.uav_truth_at(d.pose.t)
+            self.errors[f"online ({method}, /uav/pose)"] = (d.pose.t - self.t0, np.linalg.norm(pts - truth, axis=1))
+            self.estimates_map["online"] = (d.pose.t - self.t0, pts)
+        elif len(d.pose_reel) and len(d.gt_uav):
+            reel = self.reel_pose_at(d.pose_reel.t)
+            if reel is not None:
+                pts = np.einsum("nij,nj->ni", reel[1], d.pose_reel.v[:, :3]) + reel[0]
+                truth = self.uav_truth_at(d.pose_reel.t)
+                self.errors[f"online ({method}, /uav/pose_reel)"] = (d.pose_reel.t - self.t0,
+                                                                    np.linalg.norm(pts - truth, axis=1))
+                self.estimates_map["online"] = (d.pose_reel.t - self.t0, pts)
+
+    def _online_method(self) -> str:
+        s = self.data.summary if isinstance(self.data.summary, dict) else {}
+        m = s.get("method") or (s.get("localizer") or {}).get("method") if isinstance(s.get("localizer", {}), dict) \
+            else s.get("method")
+        return str(m) if m else "mission's method"
+
+    def stats(self) -> dict[str, dict[str, float]]:
+        """Per series: mean, RMS, max and final localization error [m]."""
+        out = {}
+        for name, (_, e) in self.errors.items():
+            e = e[np.isfinite(e)]
+            if e.size:
+                out[name] = {"mean_m": float(e.mean()), "rms_m": float(np.sqrt(np.mean(e * e))),
+                             "max_m": float(e.max()), "final_m": float(e[-1]), "n": int(e.size)}
+            else:
+                out[name] = {"mean_m": math.nan, "rms_m": math.nan, "max_m": math.nan, "final_m": math.nan, "n": 0}
+        return out
+
+
+# ---------------------------------------------------------------------------------------- plots
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _load_world(name: str | None):
+    if not name:
+        return None
+    try:
+        from marsupial_sim.world_file import load_world
+
+        return load_world(name)
+    except Exception as exc:  # unknown world: the map is drawn without obstacles
+        log.info("world %r not loaded: %s", name, exc)
+        return None
+
+
+def plot_map(an: Analysis, path: Path) -> Path:
+    """Top-down map: world bounds and obstacles, UGV and UAV paths, truth vs estimate."""
+    plt = _plt()
+    from matplotlib.patches import Polygon, Rectangle
+
+    d = an.data
+    world = _load_world(d.world)
+    fig, ax = plt.subplots(figsize=(7.5, 6))
+    if world is not None:
+        lo, hi = world.bounds_min, world.bounds_max
+        ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, ls="--",
+                               color="0.5", label=f"world '{world.name}' bounds"))
+        for box in world.obstacles:
+            hx, hy = box.size[0] / 2, box.size[1] / 2
+            c, s = math.cos(box.yaw), math.sin(box.yaw)
+            corners = [(box.center[0] + c * x - s * y, box.center[1] + s * x + c * y)
+                       for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+            ax.add_patch(Polygon(corners, closed=True, color="0.55" if box.kind == "wall" else "tan", alpha=0.8))
+    if len(d.gt_ugv):
+        ax.plot(d.gt_ugv.v[:, 0], d.gt_ugv.v[:, 1], color="k", lw=2, label="UGV truth")
+        ax.plot(*d.gt_ugv.v[0, :2], "ks", ms=7)
+    if len(d.odom):
+        o = an.odom_to_map(d.odom.v[:, :3])
+        ax.plot(o[:, 0], o[:, 1], color="k", lw=1, ls="--", label="UGV odometry")
+    if len(d.gt_uav):
+        truth = an.uav_truth_at(d.gt_uav.t)
+        ax.plot(truth[:, 0], truth[:, 1], color="tab:purple", lw=2, label="UAV truth")
+    if "online" in an.estimates_map:
+        pts = an.estimates_map["online"][1]
+        ax.plot(pts[:, 0], pts[:, 1], color=COLORS["online"], lw=1, alpha=0.8, label="UAV estimate (online)")
+    for name, style in (("ugv_path", ":"), ("uav_path", "-.")):
+        p = getattr(d, name)
+        if p is not None:
+            ax.plot(p[:, 0], p[:, 1], ls=style, color="tab:gray", label=f"planned {name.replace('_', ' ')}")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (map)")
+    ax.set_ylabel("y [m] (map)")
+    ax.set_title("Top-down map")
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_errors(an: Analysis, path: Path) -> Path:
+    """Localization error over time, one line per method."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    for name, (t, e) in an.errors.items():
+        key = name if name in COLORS else "online"
+        ax.plot(t, e, color=COLORS.get(key), lw=1.6 if key == "online" else 1.1,
+                label=name if key == "online" else f"{name} (offline)")
+    if not an.errors:
+        ax.text(0.5, 0.5, "no error series: tether or ground-truth topics missing", ha="center",
+                transform=ax.transAxes)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("localization error [m]")
+    ax.set_title("Localization error (estimate vs ground truth)")
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_tether(an: Analysis, path: Path) -> Path:
+    """Tether length (measured, commanded) and reel tension over time."""
+    plt = _plt()
+    d = an.data
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 4.8), sharex=True)
+    if len(d.tether):
+        ax1.plot(d.tether.t - an.t0, d.tether.v[:, 0], label="paid out (encoder)")
+        ax2.plot(d.tether.t - an.t0, d.tether.v[:, 3], color="tab:brown", label="reel tension")
+    if len(d.length_cmd):
+        ax1.step(d.length_cmd.t - an.t0, d.length_cmd.v[:, 0], where="post", ls="--", label="length command")
+    if len(d.gt_uav) and len(d.tether):
+        reel = an.reel_pose_at(d.tether.t)
+        truth = an.uav_truth_at(d.tether.t)
+        if reel is not None:
+            ax1.plot(d.tether.t - an.t0, np.linalg.norm(truth - reel[0], axis=1), color="0.5", lw=0.8,
+                     label="reel-UAV distance (truth)")
+    ax1.set_ylabel("tether length [m]")
+    ax2.set_ylabel("tension [N]")
+    ax2.set_xlabel("time [s]")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    ax1.set_title("Tether")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+# ---------------------------------------------------------------------------------------- text
+
+def _fmt(v) -> str:
+    if isinstance(v, bool) or v is None:
+        return str(v)
+    if isinstance(v, float):
+        return "n/a" if not math.isfinite(v) else f"{v:.4g}"
+    return html.escape(str(v)) if isinstance(v, str) else str(v)
+
+
+def _flatten(d, prefix: str = "", depth: int = 0) -> list[tuple[str, object]]:
+    out = []
+    if not isinstance(d, dict):
+        return out
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and depth < 2:
+            out += _flatten(v, key + ".", depth + 1)
+        elif isinstance(v, (int, float, str, bool)) or v is None:
+            out.append((key, v))
+    return out
+
+
+def _headline(an: Analysis, stats: dict) -> str:
+    d = an.data
+    dur = 0.0
+    for s in (d.tether, d.gt_uav, d.odom):
+        if len(s):
+            dur = max(dur, s.t[-1] - an.t0)
+    parts = [f"{dur:.1f} s recorded"]
+    if len(d.gt_ugv) > 1:
+        parts.append(f"UGV drove {float(np.sum(np.linalg.norm(np.diff(d.gt_ugv.v[:, :2], axis=0), axis=1))):.2f} m")
+    if len(d.tether):
+        parts.append(f"tether {np.nanmin(d.tether.v[:, 0]):.2f}–{np.nanmax(d.tether.v[:, 0]):.2f} m")
+    online = [k for k in stats if k.startswith("online")]
+    if online:
+        parts.append(f"online localization error mean {_fmt(stats[online[0]]['mean_m'])} m")
+    best = min((k for k in stats if k in METHODS and stats[k]["n"]), key=lambda k: stats[k]["mean_m"], default=None)
+    if best:
+        parts.append(f"best estimator offline: {best} ({_fmt(stats[best]['mean_m'])} m mean)")
+    return "; ".join(parts) + "."
+
+
+def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Path:
+    """Write ``report.md``, ``report.html`` and the report PNGs into the mission folder.
+
+    Args:
+        out_dir: a mission output folder (``bag/`` recording and ``summary.json``).
+        methods: estimators re-run offline on the recorded tether stream.
+
+    Returns:
+        Path of ``report.md``. A folder with missing parts still gets a report that lists what
+        is missing.
+    """
+    out = Path(out_dir)
+    data = load_mission(out)
+    an = Analysis(data, methods)
+    stats = an.stats()
+    figs = {
+        "map": plot_map(an, out / "report_map.png"),
+        "errors": plot_errors(an, out / "report_localization_error.png"),
+        "tether": plot_tether(an, out / "report_tether.png"),
+    }
+    name = data.summary.get("mission") if isinstance(data.summary.get("mission"), str) else \
+        (data.summary.get("name") or out.name)
+    title = f"Mission report: {name}"
+    headline = _headline(an, stats)
+    rows = [("| series | mean [m] | RMS [m] | max [m] | final [m] | samples |", "|---|---|---|---|---|---|")]
+    table = [f"| {k} | {_fmt(v['mean_m'])} | {_fmt(v['rms_m'])} | {_fmt(v['max_m'])} | {_fmt(v['final_m'])} | {v['n']} |"
+             for k, v in stats.items()]
+    summary_items = _flatten(data.summary)
+    md = [f"# {title}", "", f"**At a glance:** {headline}", "", f"World: `{data.world or 'unknown'}`", "",
+          "![top-down map](report_map.png)", "", "## Localization error", "",
+          "Online = the mission's own estimate as published (mapped to `map` with the start-time "
+          "odom alignment, so odometry drift counts). Offline = each estimator re-run on the recorded "
+          "tether and IMU messages, placed with the true reel pose (localizer error only).", "",
+          *rows[0], *table, "", "![localization error](report_localization_error.png)", "",
+          "## Tether", "", "![tether](report_tether.png)", ""]
+    if summary_items:
+        md += ["## summary.json", "", "| key | value |", "|---|---|"]
+        md += [f"| {k} | {_fmt(v)} |" for k, v in summary_items[:60]]
+        md.append("")
+    problems = data.problems + an.notes
+    md += ["## Recording", "", "| topic | messages |", "|---|---|"]
+    md += [f"| `{t}` | {c} |" for t, c in sorted(data.topic_counts.items())]
+    md.append("")
+    if problems:
+        md += ["## Problems", ""] + [f"- {p}" for p in problems] + [""]
+    md_path = out / "report.md"
+    md_path.write_text("\n".join(md))
+
+    def img(p: Path) -> str:
+        return f'<img alt="{p.stem}" src="data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}">'
+
+    table_html = "".join(
+        f"<tr><td>{html.escape(k)}</td><td>{_fmt(v['mean_m'])}</td><td>{_fmt(v['rms_m'])}</td>"
+        f"<td>{_fmt(v['max_m'])}</td><td>{_fmt(v['final_m'])}</td><td>{v['n']}</td></tr>" for k, v in stats.items())
+    summary_html = "".join(f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>" for k, v in summary_items[:60])
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #ccc;padding:3px 8px;text-align:right}}td:first-child{{text-align:left}}
+img{{max-width:100%}}</style></head><body>
+<h1>{html.escape(title)}</h1><p><b>At a glance:</b> {html.escape(headline)}</p>
+<p>World: <code>{html.escape(data.world or 'unknown')}</code></p>
+{img(figs['map'])}
+<h2>Localization error</h2>
+<table><tr><th>series</th><th>mean [m]</th><th>RMS [m]</th><th>max [m]</th><th>final [m]</th><th>samples</th></tr>
+{table_html}</table>
+{img(figs['errors'])}
+<h2>Tether</h2>{img(figs['tether'])}
+<h2>summary.json</h2><table>{summary_html}</table>
+{"<h2>Problems</h2><ul>" + "".join(f"<li>{html.escape(p)}</li>" for p in problems) + "</ul>" if problems else ""}
+</body></html>
+"""
+    (out / "report.html").write_text(page)
+    (out / "report_stats.json").write_text(json.dumps(
+        {k: {kk: (vv if not (isinstance(vv, float) and not math.isfinite(vv)) else None) for kk, vv in v.items()}
+         for k, v in stats.items()}, indent=1))
+    return md_path
