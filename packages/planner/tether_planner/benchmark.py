@@ -201,6 +201,8 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
             write_ompl_log(path, data, extras, {"mode": ("TEXT", mode), "kind": ("TEXT", prob.kind),
                                                 "world": ("TEXT", prob.world.name)})
             logs.append(path)
+            del bench, data, ss, post_run
+            bundle.release()
             done += 1
             if progress is not None:
                 progress(done, total, name)

@@ -62,6 +62,15 @@ class SetupBundle:
     motion_validator: object
     validity: object
 
+    def release(self) -> None:
+        """Drop the references that tie the Python callbacks and the OMPL objects into cycles.
+
+        OMPL objects hold the Python callbacks and the callbacks hold this bundle, a cycle the
+        garbage collector cannot see through C++; releasing frees them (and keeps nanobind from
+        reporting leaks at exit). The bundle is unusable afterwards.
+        """
+        self.ss = self.si = self.space = self.motion_validator = self.validity = None
+
     def to_arrays(self, state) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """UGV pose ``(3,)`` and UAV position ``(3,)`` of an OMPL state."""
         if self.kind == "uav":

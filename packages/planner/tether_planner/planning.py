@@ -236,6 +236,15 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
     ss.setOptimizationObjective(path_length_objective(si, request.kind == "marsupial",
                                                       first_solution=not request.optimize))
     ss.setPlanner(make_planner(request.planner, si))
+    try:
+        return _solve(bundle, request, checker, full, base)
+    finally:
+        del ss, si
+        bundle.release()
+
+
+def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker, base: PlanResult) -> PlanResult:
+    ss = bundle.ss
     t0 = time.perf_counter()
     try:
         ss.solve(float(request.time_budget))
