@@ -172,3 +172,66 @@ def test_uav_path_tracker_with_length_schedule():
     assert done and cmd.length_cmd == pytest.approx(2.2)
     with pytest.raises(ValueError, match="schedule"):
         tr.set_path(path, lengths=np.array([1.0]))
+
+
+def test_navigation_controller_position_mode_with_paths():
+    from marsupial.navigation.controller import NavControllerParams, NavigationController
+
+    ctl = NavigationController(NavControllerParams(mode="position"))
+    assert ctl.step(0.0).status["uav"] == "no goal"
+    ctl.on_odom(0.0, 0.0, 0.0, 0.0)
+    ctl.on_goal([1.0, 0.5, 1.2], "odom")
+    uav = np.array([0.5, 0.0, 1.0])
+    bias = np.array([0.0, 0.0, 0.2])
+    dt = 0.05
+    for k in range(800):
+        t = k * dt
+        ctl.on_odom(t, 0.0, 0.0, 0.0)
+        ctl.on_uav_pose(t, uav + bias)
+        out = ctl.step(t)
+        uav += (out.uav_setpoint - uav) * min(1.0, dt / 0.3)
+    np.testing.assert_allclose(uav + bias, [1.0, 0.5, 1.2], atol=1e-3)
+    assert out.length_cmd > np.linalg.norm(np.array([1.0, 0.5, 1.2 - 0.45]))
+    # a stale estimate: the set point is held and a warning raised
+    out = ctl.step(800 * dt + 5.0)
+    assert out.level == 1 and "held" in out.status["uav"]
+    # a planned path with a length schedule, and a UGV path
+    ctl.on_uav_path(np.array([[1.0, 0.5, 1.2], [1.5, 0.5, 1.2]]), lengths=[1.3, 1.8])
+    ctl.on_ugv_path(np.array([[0.0, 0.0], [1.0, 0.0]]))
+    x = 0.0
+    t0 = 800 * dt
+    for k in range(400):
+        t = t0 + k * dt
+        ctl.on_odom(t, x, 0.0, 0.0)
+        ctl.on_uav_pose(t, uav + bias)
+        out = ctl.step(t)
+        if out.ugv_cmd is not None:
+            x += out.ugv_cmd[0] * dt
+        uav += (out.uav_setpoint - uav) * min(1.0, dt / 0.3)
+    assert out.length_cmd == pytest.approx(1.8)
+    np.testing.assert_allclose(uav + bias, [1.5, 0.5, 1.2], atol=0.02)
+    assert x == pytest.approx(1.0, abs=0.2)
+
+
+def test_navigation_controller_tether_mode_and_reel_goal():
+    from marsupial.navigation.controller import NavControllerParams, NavigationController
+
+    ctl = NavigationController(NavControllerParams(mode="tether"))
+    with pytest.raises(ValueError, match="odometry"):
+        ctl.on_goal([1.0, 0.0, 1.0], "reel")
+    ctl.on_odom(0.0, 1.0, 0.0, math.pi / 2)       # carrier at x=1 heading +y
+    ctl.on_goal([1.0, 0.0, 1.0], "reel")           # 1 m ahead of the reel: odom (1, 1, 1.45)
+    np.testing.assert_allclose(ctl.goal_odom, [1.0, 1.0, 1.45], atol=1e-12)
+    reel_p, R = ctl.reel_pose_odom()
+    uav = np.array([1.0, 0.6, 1.0])
+    dt = 0.05
+    for k in range(1500):
+        t = k * dt
+        ctl.on_odom(t, 1.0, 0.0, math.pi / 2)
+        r, th, ph = spherical_from_point(R.T @ (uav - reel_p))
+        ctl.on_uav_pose_reel(t, point_from_spherical(r, th + 0.1, ph))   # reads 0.1 rad high
+        out = ctl.step(t)
+        uav += (out.uav_setpoint - uav) * min(1.0, dt / 0.3)
+    r, th, ph = spherical_from_point(R.T @ (uav - reel_p))
+    np.testing.assert_allclose(point_from_spherical(r, th + 0.1, ph), [1.0, 0.0, 1.0], atol=5e-3)
+    assert out.length_cmd >= 1.0
