@@ -1,21 +1,134 @@
-"""``marsupial demo`` (and, later, ``marsupial mission``): what a user runs first."""
+"""``marsupial demo`` and ``marsupial mission ...``: what a user runs first.
+
+``marsupial mission run MISSION [--gui] [--out DIR] [--speed X]`` runs a mission file (or a
+built-in mission name) with every node as its own process on a private ROS domain; see
+:mod:`marsupial.launcher`. ``marsupial mission validate MISSION`` checks a file without starting
+anything; ``marsupial mission list`` lists the built-in missions; ``marsupial mission evaluate BAG``
+re-runs the offline evaluation of a recording.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import sys
+from pathlib import Path
 
 
 def _demo(args: argparse.Namespace) -> int:
-    # Until the simulated mission exists, the demo runs the localizer on generated readings.
+    # Until the simulated mission is the default demo, the demo runs the localizer on generated readings.
     from tether_localizer.demo import run_demo
 
     return run_demo(n=args.readings, seed=args.seed)
 
 
+def _load(name: str):
+    from marsupial.mission import MissionError, load_mission
+
+    try:
+        return load_mission(name), None
+    except MissionError as exc:
+        return None, str(exc)
+
+
+def _mission_text(name: str) -> str:
+    from importlib import resources
+
+    path = Path(name)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path.read_text()
+    return (resources.files("marsupial") / "missions" / f"{name}.yaml").read_text()
+
+
+def _run(args: argparse.Namespace) -> int:
+    mission, error = _load(args.mission)
+    if error:
+        print(f"marsupial mission run: invalid mission: {error}", file=sys.stderr)
+        return 2
+    from marsupial.launcher import RunOptions, default_out_dir, run_mission
+    from marsupial.evaluation import format_table
+
+    out = Path(args.out) if args.out else default_out_dir(mission)
+    if (out / "bag").exists():
+        print(f"marsupial mission run: {out / 'bag'} exists; choose another --out", file=sys.stderr)
+        return 2
+    speed = 1.0 if args.speed is None else args.speed
+    opts = RunOptions(out_dir=out, speed=speed, gui=args.gui, progress=not args.no_progress,
+                      domain_id=args.domain_id)
+    print(f"mission {mission.name}: {mission.duration:g} s sim, speed "
+          f"{'max' if speed <= 0 else speed}, output {out}", file=sys.stderr)
+    result = run_mission(mission, _mission_text(args.mission), opts)
+    if args.json:
+        print(json.dumps(result.summary, indent=2))
+    else:
+        print(format_table(result.summary))
+        print(f"status: {result.summary['status']} ({result.reason}); summary: {out / 'summary.json'}")
+    return result.code
+
+
+def _validate(args: argparse.Namespace) -> int:
+    mission, error = _load(args.mission)
+    if error:
+        print(f"invalid: {error}", file=sys.stderr)
+        return 2
+    print(f"ok: {mission.name} ({mission.duration:g} s, world {mission.world}, "
+          f"{len(mission.ugv.route)} waypoints, {len(mission.targets)} UAV targets, "
+          f"method {mission.localizer.method})")
+    return 0
+
+
+def _list(args: argparse.Namespace) -> int:
+    from marsupial.mission import builtin_mission_names, load_mission
+
+    for name in builtin_mission_names():
+        m = load_mission(name)
+        print(f"{name:<16} {m.duration:6.1f} s  {m.description}")
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from marsupial.evaluation import evaluate, format_table
+    from marsupial.launcher import physical_params
+
+    result = evaluate(Path(args.bag), physical_params(), in_loop_method=args.method)
+    print(json.dumps(result, indent=2, default=str) if args.json else format_table(result))
+    return 0
+
+
 def add_commands(sub: argparse._SubParsersAction) -> None:
-    """Register ``marsupial demo``."""
+    """Register ``marsupial demo`` and ``marsupial mission``."""
     demo = sub.add_parser("demo", help="run the default mission headless",
                           description="Run the default mission headless and print its results.")
     demo.add_argument("--readings", type=int, default=2000, help="generated readings (default 2000)")
     demo.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     demo.set_defaults(func=_demo)
+
+    mission = sub.add_parser("mission", help="run, validate and evaluate simulated missions over ROS 2",
+                             description="Simulated missions: every node in its own process on a "
+                                         "private ROS 2 domain, recorded to rosbag2/MCAP.")
+    msub = mission.add_subparsers(dest="mission_command", metavar="COMMAND", required=True)
+    run = msub.add_parser("run", help="run a mission file or built-in mission",
+                          description="Validate MISSION, start sim bridge, carrier, localizer, recorder and "
+                                      "executor as separate processes, run it, stop everything, and write "
+                                      "bag/ (rosbag2, MCAP) and summary.json to the output folder.")
+    run.add_argument("mission", help="mission YAML file or built-in name (see 'marsupial mission list')")
+    run.add_argument("--out", help="output folder (default missions_out/<name>-<UTC time>)")
+    run.add_argument("--speed", type=float, default=None,
+                     help="sim time per wall time (default 1: real time; 0 = as fast as possible)")
+    run.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    run.add_argument("--json", action="store_true", help="print summary.json instead of the table")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: a random free one)")
+    run.set_defaults(func=_run)
+    val = msub.add_parser("validate", help="check a mission file without starting anything",
+                          description="Validate a mission file; print the first error, naming the field.")
+    val.add_argument("mission")
+    val.set_defaults(func=_validate)
+    lst = msub.add_parser("list", help="list the built-in missions", description="List the built-in missions.")
+    lst.set_defaults(func=_list)
+    ev = msub.add_parser("evaluate", help="offline localization error of a recording",
+                         description="Re-run all localizer methods on a recorded bag against ground truth.")
+    ev.add_argument("bag", help="rosbag2 folder (OUT/bag)")
+    ev.add_argument("--method", default=None, help="method the in-loop localizer used (label only)")
+    ev.add_argument("--json", action="store_true")
+    ev.set_defaults(func=_evaluate)

@@ -1,0 +1,356 @@
+"""``marsupial mission run``: every node as its own OS process on a private ROS domain.
+
+Order of events:
+
+1. the mission file is validated completely (nothing starts on a bad file);
+2. a private ``ROS_DOMAIN_ID`` with localhost-only discovery is chosen
+   (:func:`marsupial.ros_env.isolated_ros_env`);
+3. the recorder, the tether localizer, the ugv_carrier node, the mission executor and, last, the
+   sim bridge (paused) are started through :class:`marsupial.supervisor.Supervisor`; the launcher's
+   own small ROS node waits (bounded) until every node is in the graph and the recorder has
+   subscribed to the sensor topics, then un-pauses the sim (``/sim/pause`` False);
+4. the mission runs (progress bar on sim time) until the executor exits with 0 at the mission's
+   duration -- success -- or any process dies or the wall-clock bound passes -- failure;
+5. everything is stopped in order (SIGINT, SIGTERM, SIGKILL per process group, bounded waits),
+   also on Ctrl-C and SIGTERM; the recorder stops last, so the bag holds everything;
+6. the bag is evaluated offline (:mod:`marsupial.evaluation`) into ``summary.json``.
+
+Output folder: ``bag/`` (rosbag2, MCAP), ``summary.json``, ``mission.yaml`` (the file that ran),
+``logs/NAME.log`` (each process's output).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from marsupial.mission import Mission
+from marsupial.recording import bag_path, recover_bag
+from marsupial.ros_env import isolated_ros_env
+from marsupial.supervisor import ChildExited, StopTimeouts, Supervisor, python_target
+
+log = logging.getLogger(__name__)
+
+#: process name -> ROS node name
+NODE_NAMES = {"recorder": "mission_recorder", "localizer": "tether_localizer", "carrier": "ugv_carrier",
+              "executor": "mission_executor", "sim": "sim_bridge"}
+#: stop order: the sim first (time stops), the recorder last (it must see everything)
+STOP_ORDER = ("executor", "sim", "localizer", "carrier", "recorder")
+SENSOR_TOPICS = ("/tether/state", "/uav/imu", "/ugv/wheel_states", "/sim/ground_truth/tether_end")
+
+
+class MissionFailed(RuntimeError):
+    """The mission did not complete; the message says why."""
+
+
+@dataclass
+class RunOptions:
+    """How to run a mission: output folder, ``speed`` (sim/wall; <= 0 = as fast as possible),
+    ``gui``, ``progress`` bar, and the stop timeouts."""
+
+    out_dir: Path
+    speed: float = 1.0
+    gui: bool = False
+    progress: bool = True
+    timeouts: StopTimeouts = field(default_factory=StopTimeouts)
+    domain_id: int | None = None
+
+
+@dataclass
+class RunResult:
+    """Outcome of :func:`run_mission`: exit ``code`` (0 ok, 1 failed, 130 interrupted), ``reason``,
+    ``summary`` (the content of summary.json) and the child return codes."""
+
+    code: int
+    reason: str
+    summary: dict[str, Any]
+    children: dict[str, int | None]
+
+
+def physical_params():
+    """:class:`tether_localizer.LocalizerParams` matching the sim's UAV and tether."""
+    from marsupial_sim.config import SimConfig
+    from tether_localizer import LocalizerParams
+
+    cfg = SimConfig()
+    return LocalizerParams(uav_weight_n=cfg.uav.mass_kg * cfg.gravity_m_s2,
+                           tether_density_kg_m=cfg.tether.linear_density_kg_m,
+                           gravity_m_s2=cfg.gravity_m_s2)
+
+
+def _ros_args(params: dict[str, Any]) -> list[str]:
+    out = ["--ros-args"]
+    for k, v in params.items():
+        if isinstance(v, bool):
+            val = "true" if v else "false"
+        elif isinstance(v, (list, tuple)):
+            val = "[" + ", ".join(repr(float(x)) for x in v) + "]"
+        else:
+            val = str(v)
+        out += ["-p", f"{k}:={val}"]
+    return out
+
+
+def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dict[str, list[str]]:
+    """Command line of every process of the run (start order)."""
+    n = mission.noise
+    mount6 = list(mission.reel_mount.xyz) + list(mission.reel_mount.rpy)
+    w = mission.wind
+    sim_params = {
+        "world": mission.world, "seed": mission.seed, "physics_rate": mission.sim.physics_rate,
+        "control_rate": mission.sim.control_rate, "sensor_rate": mission.sim.sensor_rate,
+        "speed": opts.speed if opts.speed > 0 else 0.0, "gui": opts.gui,
+        "noise_length": n.length, "noise_angle": n.angle, "noise_tension": n.tension,
+        "noise_attitude": n.attitude, "wind_mean": list(w.mean), "wind_turbulence": w.turbulence,
+        "reel_mount": mount6, "ugv_input": "wheel_cmd", "start_paused": True,
+    }
+    phys = physical_params()
+    localizer_params = {
+        "use_sim_time": True, "uav_weight": phys.uav_weight_n, "tether_density": phys.tether_density_kg_m,
+        "gravity": phys.gravity_m_s2, "method": mission.localizer.method, "max_skew": mission.localizer.max_skew,
+        "stale_timeout": mission.localizer.stale_timeout, "imu_reference": "reel",
+        "noise_length": max(n.length, 1e-4), "noise_elevation": max(n.angle, 1e-4),
+        "noise_azimuth": max(n.angle, 1e-4), "noise_lean": max(n.attitude, 1e-4),
+        "noise_tension": max(n.tension, 1e-3), "reel_mount": mount6,
+    }
+    carrier_params = {"use_sim_time": True, "reel_mount": mount6,
+                      "max_linear_speed": max(mission.ugv.max_speed, 0.01),
+                      "max_angular_speed": max(mission.ugv.max_turn_rate, 0.01)}
+    return {
+        "recorder": python_target("marsupial.recorder_node:main", *_ros_args(
+            {"use_sim_time": True, "output": str(bag_path(opts.out_dir))})),
+        "localizer": python_target("tether_localizer.node:main", *_ros_args(localizer_params)),
+        "carrier": python_target("ugv_carrier.node:main", *_ros_args(carrier_params)),
+        "executor": python_target("marsupial.executor_node:main", *_ros_args(
+            {"use_sim_time": True, "mission": str(mission_file)})),
+        "sim": python_target("marsupial_sim.bridge_node:main", *_ros_args(sim_params)),
+    }
+
+
+class _LauncherNode:
+    """The launcher's own ROS participant: graph checks, /sim/pause, /clock for progress."""
+
+    def __init__(self, env: dict[str, str]) -> None:
+        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION"):
+            os.environ[key] = env[key]
+        os.environ.pop("ROS_LOCALHOST_ONLY", None)
+        import rclpy
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import Bool
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("mission_launcher", context=self.context)
+        from rclpy.executors import SingleThreadedExecutor
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.pause_pub = self.node.create_publisher(Bool, "/sim/pause", latched)
+        self.Bool = Bool
+        self.sim_time = 0.0
+        self.node.create_subscription(Clock, "/clock", self._on_clock,
+                                      QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+
+    def _on_clock(self, msg) -> None:
+        self.sim_time = msg.clock.sec + 1e-9 * msg.clock.nanosec
+
+    def spin(self, timeout: float = 0.05) -> None:
+        self.executor.spin_once(timeout_sec=timeout)
+
+    def nodes(self) -> set[str]:
+        return {name for name, _ in self.node.get_node_names_and_namespaces()}
+
+    def subscribers(self, topic: str) -> int:
+        return self.node.count_subscribers(topic)
+
+    def unpause(self) -> None:
+        self.pause_pub.publish(self.Bool(data=False))
+
+    def close(self) -> None:
+        try:
+            self.executor.shutdown()
+            self.node.destroy_node()
+        finally:
+            self.rclpy.try_shutdown(context=self.context)
+
+
+class _Interrupted(Exception):
+    pass
+
+
+def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunResult:
+    """Run a validated mission (see the module docstring). Never leaves a process behind."""
+    out = Path(opts.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if bag_path(out).exists():
+        raise FileExistsError(f"{bag_path(out)} exists: choose another --out folder")
+    mission_file = out / "mission.yaml"
+    mission_file.write_text(mission_text)
+    if mission.world.endswith((".yaml", ".yml")):
+        # the copy must still find a world given relative to the original file
+        import yaml
+        data = yaml.safe_load(mission_text)
+        data["world"] = str(Path(mission.world).resolve())
+        mission_file.write_text(yaml.safe_dump(data, sort_keys=False))
+    env = isolated_ros_env(domain_id=opts.domain_id, seed=None)
+    cmds = node_commands(mission, mission_file, opts)
+
+    t_wall0 = time.monotonic()
+    timings: dict[str, float] = {}
+    reason = "ok"
+    code = 0
+    wall_limit = mission.limits.wall_timeout or (
+        60.0 + mission.duration * (3.0 / opts.speed if opts.speed > 0 else 3.0))
+    old_sigterm = signal.getsignal(signal.SIGTERM)
+
+    def _on_sigterm(signum, frame):  # turn SIGTERM into the same clean path as Ctrl-C
+        raise _Interrupted()
+
+    if threading_main():
+        signal.signal(signal.SIGTERM, _on_sigterm)
+    sup = Supervisor(out / "logs", opts.timeouts)
+    ros: _LauncherNode | None = None
+    children: dict[str, int | None] = {}
+    bar = None
+    try:
+        ros = _LauncherNode(env)
+        for name in ("recorder", "localizer", "carrier", "executor", "sim"):
+            sup.start(name, cmds[name], env=env)
+        # ---- wait until every node is up (bounded)
+        expect = set(NODE_NAMES.values())
+
+        def ready() -> bool:
+            ros.spin(0.02)
+            if not expect <= ros.nodes():
+                return False
+            return all(ros.subscribers(t) >= (2 if t in ("/tether/state", "/uav/imu") else 1)
+                       for t in SENSOR_TOPICS)
+
+        if not sup.wait_until(ready, mission.limits.startup_timeout, poll=0.05):
+            missing = sorted(expect - ros.nodes())
+            raise MissionFailed(f"not every node came up within {mission.limits.startup_timeout:g} s"
+                                + (f"; missing: {missing}" if missing else "; recorder not subscribed"))
+        timings["startup_wall_s"] = time.monotonic() - t_wall0
+        ros.unpause()
+        t_run0 = time.monotonic()
+        # ---- run
+        if opts.progress:
+            from tqdm import tqdm
+            bar = tqdm(total=round(mission.duration, 1), unit="s sim", desc=mission.name,
+                       bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s sim [{elapsed}<{remaining}]",
+                       file=sys.stderr, disable=None)
+        executor = sup.children["executor"]
+        while True:
+            ros.spin(0.05)
+            if bar is not None:
+                bar.n = round(min(ros.sim_time, mission.duration), 1)
+                bar.refresh()
+            if not executor.alive():
+                if executor.returncode == 0:
+                    break
+                raise MissionFailed(f"mission executor exited with code {executor.returncode}")
+            dead = [c for c in sup.children.values() if c.name != "executor" and not c.alive()]
+            if dead:
+                c = dead[0]
+                raise MissionFailed(f"{c.name} exited with code {c.returncode} at sim time "
+                                    f"{ros.sim_time:.2f} s")
+            if time.monotonic() - t_wall0 > wall_limit:
+                raise MissionFailed(f"wall-clock limit of {wall_limit:.0f} s passed at sim time "
+                                    f"{ros.sim_time:.2f} s")
+        timings["run_wall_s"] = time.monotonic() - t_run0
+    except MissionFailed as exc:
+        reason, code = str(exc), 1
+    except ChildExited as exc:
+        reason, code = f"{exc.child.name} exited with code {exc.child.returncode} during start-up", 1
+    except (KeyboardInterrupt, _Interrupted):
+        reason, code = "interrupted", 130
+    finally:
+        if bar is not None:
+            bar.close()
+        try:
+            children = sup.stop([n for n in STOP_ORDER if n in sup.children])
+        finally:
+            sup.stop()  # anything not in the order
+            if ros is not None:
+                ros.close()
+            if threading_main():
+                signal.signal(signal.SIGTERM, old_sigterm)
+    timings["total_wall_s"] = time.monotonic() - t_wall0
+    summary = _summarize(mission, out, reason, code, timings, children, sup, opts)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    return RunResult(code=code, reason=reason, summary=summary, children=children)
+
+
+def threading_main() -> bool:
+    import threading
+    return threading.current_thread() is threading.main_thread()
+
+
+def _json_default(o):
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(type(o).__name__)
+
+
+def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dict[str, float],
+               children: dict[str, int | None], sup: Supervisor, opts: RunOptions) -> dict[str, Any]:
+    from tether_localizer import SensorNoise
+
+    bag = bag_path(out)
+    summary: dict[str, Any] = {
+        "mission": mission.name, "status": "ok" if code == 0 else ("interrupted" if code == 130 else "failed"),
+        "reason": reason, "exit_code": code, "speed": opts.speed, "bag": str(bag), "storage": "mcap",
+        "durations": {"mission_s": mission.duration, **timings},
+        "processes": {n: {"returncode": rc, "stop_signal": sup.children[n].stop_signal or None}
+                      for n, rc in children.items()},
+        "localizer_method": mission.localizer.method,
+    }
+    if not (bag / "metadata.yaml").exists() and bag.exists():
+        try:  # the recorder died without closing the bag: salvage the flushed chunks
+            recovered = recover_bag(bag)
+            summary["bag_recovered_from_truncated_file"] = str(recovered)
+            bag = recovered
+        except Exception as exc:  # noqa: BLE001
+            summary["bag_error"] = f"unreadable: {exc}"
+            return summary
+    if not bag.exists():
+        summary["bag_error"] = "no recording"
+        return summary
+    try:
+        from marsupial.evaluation import evaluate
+
+        n = mission.noise
+        noise = SensorNoise(length_m=max(n.length, 1e-4), elevation_rad=max(n.angle, 1e-4),
+                            azimuth_rad=max(n.angle, 1e-4), lean_rad=max(n.attitude, 1e-4),
+                            tension_n=max(n.tension, 1e-3))
+        result = evaluate(bag, physical_params(), noise, in_loop_method=mission.localizer.method)
+        summary.update(result)
+        summary["durations"]["sim_s"] = result.get("sim_time_s")
+    except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
+        log.exception("evaluation failed")
+        summary["evaluation_error"] = f"{type(exc).__name__}: {exc}"
+    return summary
+
+
+def default_out_dir(mission: Mission) -> Path:
+    """``missions_out/<name>-<UTC time>`` in the current folder."""
+    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+    return Path("missions_out") / f"{mission.name}-{stamp}"
+
+
+__all__ = ["MissionFailed", "RunOptions", "RunResult", "default_out_dir", "node_commands", "run_mission",
+           "physical_params"]
