@@ -86,9 +86,15 @@ def write_small_mission(folder, seconds=6.0, rate=20.0, with_summary=True):
             put("/tether/length_cmd", T["std_msgs/msg/Float64"](data=float(r.length + 0.05)))
     w.close()
     if with_summary:
+        # the launcher's layout: summary.json plus the mission file that ran
         (folder / "summary.json").write_text(json.dumps(
-            {"mission": "tiny", "world": "studio", "localizer": {"method": "catenary"},
-             "duration_s": seconds, "localization_error": {"catenary": {"mean_m": 0.03}}}))
+            {"mission": "tiny", "status": "ok", "localizer_method": "catenary",
+             "durations": {"mission_s": seconds},
+             "localization": {"offline": {"catenary": {"n": 120, "mean": 0.004, "median": 0.004,
+                                                        "p95": 0.01, "max": 0.013}},
+                              "in_loop": {"method": "catenary", "pose_odom": {"n": 120, "mean": 0.03}}}}))
+        (folder / "mission.yaml").write_text("name: tiny\nworld: studio\nduration: 6.0\n"
+                                            "reel_mount: {xyz: [0.0, 0.0, 0.45]}\n")
     return folder
 
 
@@ -113,6 +119,7 @@ def test_report_from_small_recording(tmp_path):
     assert md.name == "report.md"
     text = md.read_text()
     assert "Mission report: tiny" in text and "At a glance" in text
+    assert "| offline catenary | 120 |" in text and "in loop catenary pose_odom" in text
     for png in ("report_map.png", "report_localization_error.png", "report_tether.png"):
         assert (folder / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert png in text

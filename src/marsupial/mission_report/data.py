@@ -31,6 +31,7 @@ TOPICS = {
     "gt_uav": "/sim/ground_truth/uav",
     "gt_ugv": "/sim/ground_truth/ugv",
     "gt_reel": "/sim/ground_truth/reel",
+    "gt_tether_end": "/sim/ground_truth/tether_end",
 }
 
 
@@ -65,7 +66,9 @@ class MissionData:
         world: world name or path (from summary.json; None if unknown).
         tether: length [m], elevation [rad], azimuth [rad], tension [N] (NaN if absent).
         imu: quaternion xyzw.
-        odom, gt_ugv, gt_reel, gt_uav: pose series ``x, y, z, qx, qy, qz, qw``.
+        odom, gt_ugv, gt_reel, gt_uav, gt_tether_end: pose series ``x, y, z, qx, qy, qz, qw``
+            (``gt_tether_end``: the UAV's tether attachment point, when the sim publishes it).
+        mission: the mission file that ran (``mission.yaml`` in the folder), parsed; {} if none.
         pose, pose_reel: the online estimate (``odom`` / ``reel`` frame), ``x, y, z``.
         length_cmd: reel length command [m].
         ugv_path, uav_path: last planned paths (M, 3) in their frames, or None.
@@ -74,6 +77,7 @@ class MissionData:
 
     folder: Path
     summary: dict = field(default_factory=dict)
+    mission: dict = field(default_factory=dict)
     world: str | None = None
     tether: Series = field(default_factory=Series)
     imu: Series = field(default_factory=Series)
@@ -81,6 +85,7 @@ class MissionData:
     gt_ugv: Series = field(default_factory=Series)
     gt_reel: Series = field(default_factory=Series)
     gt_uav: Series = field(default_factory=Series)
+    gt_tether_end: Series = field(default_factory=Series)
     pose: Series = field(default_factory=Series)
     pose_reel: Series = field(default_factory=Series)
     length_cmd: Series = field(default_factory=Series)
@@ -139,8 +144,19 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
             data.problems.append(f"summary.json unreadable: {exc}")
     else:
         data.problems.append("no summary.json")
-    s = data.summary
-    world = s.get("world") or (s.get("mission") or {}).get("world") if isinstance(s, dict) else None
+    if not isinstance(data.summary, dict):
+        data.problems.append("summary.json is not a JSON object")
+        data.summary = {}
+    mission_path = folder / "mission.yaml"
+    if mission_path.exists():
+        try:
+            import yaml
+
+            loaded = yaml.safe_load(mission_path.read_text())
+            data.mission = loaded if isinstance(loaded, dict) else {}
+        except (OSError, ValueError) as exc:
+            data.problems.append(f"mission.yaml unreadable: {exc}")
+    world = data.summary.get("world") or data.mission.get("world")
     data.world = world if isinstance(world, str) else None
 
     bag = _find_bag(folder)
@@ -177,7 +193,7 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
             elif key in ("pose", "pose_reel"):
                 p = msg.pose.pose if hasattr(msg.pose, "pose") else msg.pose
                 rows[key].append((t, [p.position.x, p.position.y, p.position.z]))
-            elif key in ("gt_uav", "gt_ugv", "gt_reel"):
+            elif key in ("gt_uav", "gt_ugv", "gt_reel", "gt_tether_end"):
                 p = msg.pose.pose if hasattr(msg.pose, "pose") else msg.pose
                 rows[key].append((t, _pose7(p)))
             elif key == "length_cmd":
@@ -191,7 +207,8 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
     except Exception as exc:  # a truncated or corrupt recording: keep what was read
         data.problems.append(f"recording read stopped early: {type(exc).__name__}: {exc}")
     data.topic_counts = counts
-    for key in ("tether", "imu", "odom", "gt_ugv", "gt_reel", "gt_uav", "pose", "pose_reel", "length_cmd"):
+    for key in ("tether", "imu", "odom", "gt_ugv", "gt_reel", "gt_uav", "gt_tether_end", "pose", "pose_reel",
+                "length_cmd"):
         setattr(data, key, _series(rows[key]))
         if not rows[key] and key in ("tether", "gt_uav", "gt_ugv"):
             data.problems.append(f"no messages on {names[key]}")

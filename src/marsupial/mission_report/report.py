@@ -64,7 +64,8 @@ class Analysis:
         starts = [s.t[0] for s in (data.tether, data.gt_uav, data.gt_ugv, data.odom, data.pose) if len(s)]
         self.t0 = min(starts) if starts else 0.0
         mount, self.attach = _defaults()
-        mount_cfg = (data.summary.get("reel_mount") or {}).get("xyz") if isinstance(data.summary, dict) else None
+        mount_cfg = (data.mission.get("reel_mount") or {}).get("xyz") if isinstance(data.mission.get("reel_mount"),
+                                                                                    dict) else None
         self.mount = np.asarray(mount_cfg, float) if mount_cfg is not None else mount
         self.errors: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self.estimates_map: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -88,8 +89,11 @@ class Analysis:
         return None
 
     def uav_truth_at(self, t: np.ndarray) -> np.ndarray | None:
-        """UAV tether attachment point in map at ``t`` (truth is the centre of mass) [m]."""
+        """UAV tether attachment point in map at ``t`` [m]: ``/sim/ground_truth/tether_end`` when
+        recorded, else the UAV's centre of mass moved by the sim's default attachment offset."""
         d = self.data
+        if len(d.gt_tether_end):
+            return d.gt_tether_end.at(t)[:, :3]
         if not len(d.gt_uav):
             return None
         p = d.gt_uav.at(t)[:, :3]
@@ -160,9 +164,11 @@ class Analysis:
                 self.estimates_map["online"] = (d.pose_reel.t - self.t0, pts)
 
     def _online_method(self) -> str:
-        s = self.data.summary if isinstance(self.data.summary, dict) else {}
-        m = s.get("method") or (s.get("localizer") or {}).get("method") if isinstance(s.get("localizer", {}), dict) \
-            else s.get("method")
+        s = self.data.summary
+        loc = self.data.mission.get("localizer") if isinstance(self.data.mission.get("localizer"), dict) else {}
+        m = s.get("localizer_method") or s.get("method") or (s.get("localizer") or {}).get("method") \
+            if isinstance(s.get("localizer", {}), dict) else s.get("localizer_method")
+        m = m or loc.get("method")
         return str(m) if m else "mission's method"
 
     def stats(self) -> dict[str, dict[str, float]]:
@@ -324,6 +330,22 @@ def _flatten(d, prefix: str = "", depth: int = 0) -> list[tuple[str, object]]:
     return out
 
 
+def _summary_localization(summary: dict) -> list[tuple[str, dict]]:
+    """Rows of the ``localization`` section of the launcher's summary.json, if present."""
+    loc = summary.get("localization") if isinstance(summary, dict) else None
+    if not isinstance(loc, dict):
+        return []
+    rows = []
+    for m, st in (loc.get("offline") or {}).items():
+        if isinstance(st, dict):
+            rows.append((f"offline {m}", st))
+    il = loc.get("in_loop") or {}
+    for key in ("pose_reel", "pose_odom"):
+        if isinstance(il.get(key), dict):
+            rows.append((f"in loop {il.get('method')} {key}", il[key]))
+    return rows
+
+
 def _headline(an: Analysis, stats: dict) -> str:
     d = an.data
     dur = 0.0
@@ -371,7 +393,9 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Pat
     rows = [("| series | mean [m] | RMS [m] | max [m] | final [m] | samples |", "|---|---|---|---|---|---|")]
     table = [f"| {k} | {_fmt(v['mean_m'])} | {_fmt(v['rms_m'])} | {_fmt(v['max_m'])} | {_fmt(v['final_m'])} | {v['n']} |"
              for k, v in stats.items()]
-    summary_items = _flatten(data.summary)
+    skip = {"localization", "topics", "drops", "processes"}
+    summary_items = _flatten({k: v for k, v in data.summary.items() if k not in skip})
+    loc_rows = _summary_localization(data.summary)
     md = [f"# {title}", "", f"**At a glance:** {headline}", "", f"World: `{data.world or 'unknown'}`", "",
           "![top-down map](report_map.png)", "", "## Localization error", "",
           "Online = the mission's own estimate as published (mapped to `map` with the start-time "
@@ -379,6 +403,12 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Pat
           "tether and IMU messages, placed with the true reel pose (localizer error only).", "",
           *rows[0], *table, "", "![localization error](report_localization_error.png)", "",
           "## Tether", "", "![tether](report_tether.png)", ""]
+    if loc_rows:
+        md += ["## Localization in summary.json (the launcher's offline evaluation)", "",
+               "| series | n | mean [m] | median [m] | p95 [m] | max [m] |", "|---|---|---|---|---|---|"]
+        md += [f"| {name} | {_fmt(r.get('n'))} | {_fmt(r.get('mean'))} | {_fmt(r.get('median'))} | "
+               f"{_fmt(r.get('p95'))} | {_fmt(r.get('max'))} |" for name, r in loc_rows]
+        md.append("")
     if summary_items:
         md += ["## summary.json", "", "| key | value |", "|---|---|"]
         md += [f"| {k} | {_fmt(v)} |" for k, v in summary_items[:60]]
