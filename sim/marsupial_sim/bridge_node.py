@@ -34,7 +34,8 @@ Parameters: ``world`` (name or path), ``seed``, ``physics_rate`` [Hz] (240), ``c
 (0 = run until stopped; otherwise the node exits 0 at that time), ``noise_length`` [m],
 ``noise_angle`` [rad], ``noise_tension`` [N], ``noise_attitude`` [rad] (defaults: the sim's),
 ``wind_mean`` [m/s] (3 numbers), ``wind_turbulence`` [m/s], ``reel_mount`` (xyz [m] + rpy [rad]),
-``uav_start`` (3 numbers: start offset from the reel, reel frame [m]), ``ugv_input``,
+``uav_start`` (3 numbers: start offset from the reel, reel frame [m]),
+``tether_initial_length`` [m] (0 = the sim's default, 1.15 x the start distance), ``ugv_input``,
 ``cmd_timeout`` [s] (0.5), ``start_paused``.
 """
 
@@ -77,7 +78,9 @@ def build_config(get) -> SimConfig:
     if len(start) != 3:
         raise ValueError("parameter uav_start: expected 3 numbers [m]")
     uav = replace(UavConfig(), start_offset_reel_m=tuple(start))
-    cfg = replace(base, world=str(get("world", base.world)), seed=int(get("seed", base.seed)),
+    initial = float(get("tether_initial_length", 0.0))
+    tether = replace(base.tether, initial_length_m=initial if initial > 0 else None)
+    cfg = replace(base, tether=tether, world=str(get("world", base.world)), seed=int(get("seed", base.seed)),
                   physics_hz=float(get("physics_rate", base.physics_hz)),
                   control_hz=float(get("control_rate", base.control_hz)),
                   noise=noise, gusts=gusts, reel=reel, uav=uav)
@@ -223,6 +226,8 @@ def main(args: list[str] | None = None) -> int:
             if bool(msg.data) != self.paused:
                 self.paused = bool(msg.data)
                 self.get_logger().info("paused" if self.paused else "running")
+                if self.paused:  # final counts for whoever records the run
+                    self.publish_diagnostics(0.0)
 
         # ------------------------------------------------------------------ outputs
         def _stamp(self):

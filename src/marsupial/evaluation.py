@@ -149,12 +149,25 @@ def _nees(err_vec: np.ndarray, cov: np.ndarray) -> float:
 
 
 def evaluate(bag: Path | str, params=None, noise=None, methods: tuple[str, ...] | None = None,
-             in_loop_method: str | None = None) -> dict[str, Any]:
+             in_loop_method: str | None = None, settle_time: float = 0.0) -> dict[str, Any]:
     """Evaluate a mission bag; returns the JSON-ready ``localization`` / ``drops`` / ``odometry``
-    sections of ``summary.json``."""
+    sections of ``summary.json``. With ``settle_time`` [s] > 0 the localization section also has
+    ``settled``: the same statistics over readings stamped at or after that time."""
+    result = _evaluate(bag, params, noise, methods, in_loop_method, 0)
+    if settle_time > 0:
+        settled = _evaluate(bag, params, noise, methods, in_loop_method, int(settle_time * 1e9))
+        result["localization"]["settled"] = {"after_s": settle_time, **settled["localization"]}
+    return result
+
+
+def _evaluate(bag, params, noise, methods, in_loop_method, t_min_ns: int) -> dict[str, Any]:
     from tether_localizer import METHODS, estimate
 
     rec = load_recording(bag)
+    if t_min_ns > 0:
+        rec.tether = {t: v for t, v in rec.tether.items() if t >= t_min_ns}
+        rec.pose_reel = {t: v for t, v in rec.pose_reel.items() if t >= t_min_ns}
+        rec.pose_odom = {t: v for t, v in rec.pose_odom.items() if t >= t_min_ns}
     truth = truth_in_reel(rec)
     methods = tuple(methods or METHODS)
 
@@ -228,7 +241,7 @@ def evaluate(bag: Path | str, params=None, noise=None, methods: tuple[str, ...] 
 
 def format_table(summary: dict[str, Any]) -> str:
     """A short human-readable table of the localization errors [m]."""
-    rows = ["method            n     mean   median     p95      max  valid"]
+    rows = ["position error [m]       n     mean   median      p95      max  valid"]
     loc = summary.get("localization", {})
     for m, s in loc.get("offline", {}).items():
         rows.append(_row(f"offline {m}", s))
@@ -236,6 +249,14 @@ def format_table(summary: dict[str, Any]) -> str:
     if il:
         rows.append(_row(f"in-loop {il.get('method')} reel", il.get("pose_reel", {})))
         rows.append(_row(f"in-loop {il.get('method')} odom", il.get("pose_odom", {})))
+    settled = loc.get("settled")
+    if settled:
+        rows.append(f"after {settled['after_s']:g} s:")
+        for m, s in settled.get("offline", {}).items():
+            rows.append(_row(f"offline {m}", s))
+        sil = settled.get("in_loop", {})
+        rows.append(_row(f"in-loop {sil.get('method')} reel", sil.get("pose_reel", {})))
+        rows.append(_row(f"in-loop {sil.get('method')} odom", sil.get("pose_odom", {})))
     return "\n".join(rows)
 
 
@@ -243,5 +264,5 @@ def _row(name: str, s: dict[str, Any]) -> str:
     def f(v):
         return "     -" if v is None else f"{v:8.3f}"
     vf = s.get("valid_fraction")
-    return (f"{name:<16}{s.get('n', 0):>5} {f(s.get('mean'))} {f(s.get('median'))} {f(s.get('p95'))} "
+    return (f"{name:<22}{s.get('n', 0):>5} {f(s.get('mean'))} {f(s.get('median'))} {f(s.get('p95'))} "
             f"{f(s.get('max'))}  {'' if vf is None else f'{vf:.2f}'}")

@@ -80,6 +80,8 @@ def main(args: list[str] | None = None) -> int:
             self.odom_in_map = (np.array([s.x, s.y, 0.0]), frames.quat_from_rpy(0.0, 0.0, s.yaw))
             m = self.mission.reel_mount
             self.mount = (np.array(m.xyz, dtype=float), frames.quat_from_rpy(*m.rpy))
+            from marsupial_sim.config import UavConfig
+            self.attach = np.asarray(UavConfig().tether_attach_body_m, dtype=float)  # level UAV
             self.route_odom = []
             map_to_odom = frames.invert(*self.odom_in_map)
             for x, y in self.mission.ugv.route:
@@ -150,7 +152,8 @@ def main(args: list[str] | None = None) -> int:
             self.pub_uav.publish(cmd)
             tether = self.mission.tether
             if tether.mode == "length":
-                p_reel = frames.transform_point(*frames.invert(*reel_in_odom), p_odom)
+                # the tether ends at the UAV's attachment point, not at its centre (the set point)
+                p_reel = frames.transform_point(*frames.invert(*reel_in_odom), p_odom) + self.attach
                 length = float(np.linalg.norm(p_reel)) * (1.0 + tether.slack) + tether.extra
                 self.pub_len.publish(Float64(data=length))
             else:

@@ -86,6 +86,32 @@ def physical_params():
                            gravity_m_s2=cfg.gravity_m_s2)
 
 
+def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], float]:
+    """UAV start offset in the reel frame [m] (at the first target, so the run starts in hover) and
+    the initial paid-out length [m] (the executor's length policy, never shorter than the chord)."""
+    import numpy as np
+
+    from marsupial import frames
+    from marsupial_sim.config import UavConfig
+    from marsupial_sim.world_file import load_world
+
+    first = mission.targets[0]
+    p = np.asarray(first.position, dtype=float)
+    if first.frame != "reel":
+        s = load_world(mission.world).ugv_start
+        base = (np.array([s.x, s.y, 0.0]), frames.quat_from_rpy(0.0, 0.0, s.yaw))
+        reel = frames.compose(*base, np.asarray(mission.reel_mount.xyz), frames.quat_from_rpy(*mission.reel_mount.rpy))
+        if first.frame == "map":
+            p = frames.transform_point(*frames.invert(*reel), p)
+        else:  # odom = the start pose
+            reel_odom = (np.asarray(mission.reel_mount.xyz), frames.quat_from_rpy(*mission.reel_mount.rpy))
+            p = frames.transform_point(*frames.invert(*reel_odom), p)
+    chord = float(np.linalg.norm(p + np.asarray(UavConfig().tether_attach_body_m)))
+    t = mission.tether
+    length = max(chord * (1.0 + t.slack) + t.extra, chord + 1e-3)
+    return (float(p[0]), float(p[1]), float(p[2])), length
+
+
 def _ros_args(params: dict[str, Any]) -> list[str]:
     out = ["--ros-args"]
     for k, v in params.items():
@@ -104,6 +130,7 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
     n = mission.noise
     mount6 = list(mission.reel_mount.xyz) + list(mission.reel_mount.rpy)
     w = mission.wind
+    start, length0 = initial_uav_state(mission)
     sim_params = {
         "world": mission.world, "seed": mission.seed, "physics_rate": mission.sim.physics_rate,
         "control_rate": mission.sim.control_rate, "sensor_rate": mission.sim.sensor_rate,
@@ -111,6 +138,7 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
         "noise_length": n.length, "noise_angle": n.angle, "noise_tension": n.tension,
         "noise_attitude": n.attitude, "wind_mean": list(w.mean), "wind_turbulence": w.turbulence,
         "reel_mount": mount6, "ugv_input": "wheel_cmd", "start_paused": True,
+        "uav_start": list(start), "tether_initial_length": length0,
     }
     phys = physical_params()
     localizer_params = {
@@ -160,8 +188,16 @@ class _LauncherNode:
         self.pause_pub = self.node.create_publisher(Bool, "/sim/pause", latched)
         self.Bool = Bool
         self.sim_time = 0.0
+        self.sim_paused_ack = False
         self.node.create_subscription(Clock, "/clock", self._on_clock,
                                       QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 10)
+
+    def _on_diag(self, msg) -> None:
+        for st in msg.status:
+            if st.name.startswith("sim_bridge") and st.message == "paused":
+                self.sim_paused_ack = True
 
     def _on_clock(self, msg) -> None:
         self.sim_time = msg.clock.sec + 1e-9 * msg.clock.nanosec
@@ -176,7 +212,17 @@ class _LauncherNode:
         return self.node.count_subscribers(topic)
 
     def unpause(self) -> None:
+        self.sim_paused_ack = False
         self.pause_pub.publish(self.Bool(data=False))
+
+    def pause(self, timeout: float = 3.0) -> bool:
+        """Hold the sim and wait (bounded) for its final diagnostics (published counts)."""
+        self.sim_paused_ack = False
+        self.pause_pub.publish(self.Bool(data=True))
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and not self.sim_paused_ack:
+            self.spin(0.05)
+        return self.sim_paused_ack
 
     def close(self) -> None:
         try:
@@ -259,6 +305,7 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
                 bar.refresh()
             if not executor.alive():
                 if executor.returncode == 0:
+                    ros.pause()
                     break
                 raise MissionFailed(f"mission executor exited with code {executor.returncode}")
             dead = [c for c in sup.children.values() if c.name != "executor" and not c.alive()]
@@ -337,7 +384,8 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
         noise = SensorNoise(length_m=max(n.length, 1e-4), elevation_rad=max(n.angle, 1e-4),
                             azimuth_rad=max(n.angle, 1e-4), lean_rad=max(n.attitude, 1e-4),
                             tension_n=max(n.tension, 1e-3))
-        result = evaluate(bag, physical_params(), noise, in_loop_method=mission.localizer.method)
+        result = evaluate(bag, physical_params(), noise, in_loop_method=mission.localizer.method,
+                          settle_time=mission.settle_time)
         summary.update(result)
         summary["durations"]["sim_s"] = result.get("sim_time_s")
     except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary

@@ -11,11 +11,13 @@ Schema::
                                       #   (relative paths are relative to the mission file)
     duration: 12.0                    # required, > 0 [s sim time]; the mission ends then
     seed: 0                           # optional int (default 0): sensor-noise seed of the sim
+    settle_time: 2.0                  # optional, >= 0 [s]: summary.json also gives error statistics
+                                      #   for readings after this time (the start-up transient excluded)
     sim:                              # optional
       physics_rate: 240.0             #   physics steps per simulated second [Hz] (default 240)
-      control_rate: 120.0             #   sim step = UAV control period; /clock rate [Hz] (default 120);
+      control_rate: 60.0              #   sim step = UAV control period; /clock rate [Hz] (default 60);
                                       #   must divide physics_rate
-      sensor_rate: 40.0               #   tether / IMU / wheel / ground-truth publish rate [Hz] (40);
+      sensor_rate: 30.0               #   tether / IMU / wheel / ground-truth publish rate [Hz] (30);
                                       #   must divide control_rate
     noise:                            # optional, 1-sigma sensor noise of the sim; the localizer is
       length: 0.001                   #   given the same figures as its noise model. Reel encoder [m]
@@ -43,9 +45,10 @@ Schema::
           position: [0.6, 0.0, 1.0]   #   set point [m]
           frame: reel                 #   map | odom | reel (default reel: moves with the carrier)
     tether:                           # optional: how the executor commands the reel
-      mode: length                    #   length: /tether/length_cmd = |reel->target| (1 + slack) + extra
+      mode: length                    #   length: /tether/length_cmd = |reel->attachment at target|
+                                      #     * (1 + slack) + extra
                                       #   tension: /tether/tension_cmd = tension (constant-tension winch)
-      slack: 0.05                     #   fraction (default 0.05), >= 0
+      slack: 0.0                      #   fraction (default 0), >= 0
       extra: 0.0                      #   [m] (default 0)
       tension: 0.5                    #   [N] set point of the tension mode (default 0.5), > 0
     limits:                           # optional: launcher bounds
@@ -80,8 +83,8 @@ class SimSettings:
     """Simulation rates [Hz]: physics, control (one sim step, one /clock tick), sensors."""
 
     physics_rate: float = 240.0
-    control_rate: float = 120.0
-    sensor_rate: float = 40.0
+    control_rate: float = 60.0
+    sensor_rate: float = 30.0
 
 
 @dataclass(frozen=True)
@@ -148,7 +151,7 @@ class TetherSettings:
     mode, a constant ``tension`` [N] in ``tension`` mode."""
 
     mode: str = "length"
-    slack: float = 0.05
+    slack: float = 0.0
     extra: float = 0.0
     tension: float = 0.5
 
@@ -171,6 +174,7 @@ class Mission:
     targets: tuple[UavTarget, ...]
     description: str = ""
     seed: int = 0
+    settle_time: float = 2.0
     sim: SimSettings = field(default_factory=SimSettings)
     noise: NoiseSettings = field(default_factory=NoiseSettings)
     wind: WindSettings = field(default_factory=WindSettings)
@@ -265,7 +269,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     Raises:
         MissionError: naming ``source`` and the field that is wrong.
     """
-    top = {"name", "description", "world", "duration", "seed", "sim", "noise", "wind", "localizer",
+    top = {"name", "description", "world", "duration", "seed", "settle_time", "sim", "noise", "wind", "localizer",
            "reel_mount", "ugv", "uav", "tether", "limits"}
     if not isinstance(data, dict):
         raise MissionError(f"{source}: top level must be a mapping, got {type(data).__name__}")
@@ -286,6 +290,9 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise MissionError(f"{s}seed: expected a non-negative integer, got {seed!r}")
 
+    settle_time = _number(data.get("settle_time", 2.0), f"{s}settle_time", nonneg=True)
+    if settle_time >= duration:
+        raise MissionError(f"{s}settle_time: {settle_time} s must be shorter than the duration {duration} s")
     sim = _numbers_section(data.get("sim"), f"{s}sim", SimSettings, positive=True)
     for fast, slow in (("physics_rate", "control_rate"), ("control_rate", "sensor_rate")):
         ratio = getattr(sim, fast) / getattr(sim, slow)
@@ -353,7 +360,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     tether_raw = _mapping(data.get("tether"), f"{s}tether", {"mode", "slack", "extra", "tension"})
     tether = TetherSettings(
         mode=_choice(tether_raw.get("mode", "length"), f"{s}tether.mode", TETHER_MODES),
-        slack=_number(tether_raw.get("slack", 0.05), f"{s}tether.slack", nonneg=True),
+        slack=_number(tether_raw.get("slack", 0.0), f"{s}tether.slack", nonneg=True),
         extra=_number(tether_raw.get("extra", 0.0), f"{s}tether.extra"),
         tension=_number(tether_raw.get("tension", 0.5), f"{s}tether.tension", positive=True),
     )
@@ -374,6 +381,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                                    f"{w.name!r} bounds {list(lo)}..{list(hi)}")
 
     return Mission(name=name, description=description, world=world, duration=duration, seed=seed,
+                   settle_time=settle_time,
                    sim=sim, noise=noise, wind=wind, localizer=localizer, reel_mount=reel_mount, ugv=ugv,
                    targets=tuple(targets), tether=tether, limits=limits, source=source)
 

@@ -15,5 +15,5 @@ uav:
   targets:
     - {t: 0.0, position: [0.6, 0.0, 1.0], frame: reel}
 tether:
-  mode: tension
-  tension: 1.0
+  mode: length
+  slack: 0.0

@@ -20,4 +20,4 @@ uav:
     - {t: 45.0, position: [0.0, -0.5, 1.5], frame: map}
 tether:
   mode: length
-  slack: 0.05
+  slack: 0.0
