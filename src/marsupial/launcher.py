@@ -66,7 +66,7 @@ class RunOptions:
 
 @dataclass
 class RunResult:
-    """Outcome of :func:`run_mission`: exit ``code`` (0 ok, 1 failed, 130 interrupted), ``reason``,
+    """Outcome of :func:`run_mission`: exit ``code`` (0 ok, 1 failed, 130 Ctrl-C, 143 SIGTERM), ``reason``,
     ``summary`` (the content of summary.json) and the child return codes."""
 
     code: int
@@ -262,7 +262,7 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
     old_sigterm = signal.getsignal(signal.SIGTERM)
 
     def _on_sigterm(signum, frame):  # turn SIGTERM into the same clean path as Ctrl-C
-        raise _Interrupted()
+        raise _Interrupted(signum)
 
     if threading_main():
         signal.signal(signal.SIGTERM, _on_sigterm)
@@ -321,11 +321,17 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
         reason, code = str(exc), 1
     except ChildExited as exc:
         reason, code = f"{exc.child.name} exited with code {exc.child.returncode} during start-up", 1
-    except (KeyboardInterrupt, _Interrupted):
-        reason, code = "interrupted", 130
+    except KeyboardInterrupt:
+        reason, code = "interrupted (SIGINT)", 130
+    except _Interrupted as exc:
+        reason, code = f"interrupted (signal {exc.args[0]})", 128 + int(exc.args[0])
     finally:
         if bar is not None:
             bar.close()
+        old_sigint = None
+        if threading_main():  # a second Ctrl-C must not cut the orderly shutdown short
+            old_sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
         try:
             children = sup.stop([n for n in STOP_ORDER if n in sup.children])
         finally:
@@ -334,6 +340,7 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
                 ros.close()
             if threading_main():
                 signal.signal(signal.SIGTERM, old_sigterm)
+                signal.signal(signal.SIGINT, old_sigint)
     timings["total_wall_s"] = time.monotonic() - t_wall0
     summary = _summarize(mission, out, reason, code, timings, children, sup, opts)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
@@ -359,7 +366,7 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
 
     bag = bag_path(out)
     summary: dict[str, Any] = {
-        "mission": mission.name, "status": "ok" if code == 0 else ("interrupted" if code == 130 else "failed"),
+        "mission": mission.name, "status": "ok" if code == 0 else ("interrupted" if code > 128 else "failed"),
         "reason": reason, "exit_code": code, "speed": opts.speed, "bag": str(bag), "storage": "mcap",
         "durations": {"mission_s": mission.duration, **timings},
         "processes": {n: {"returncode": rc, "stop_signal": sup.children[n].stop_signal or None}

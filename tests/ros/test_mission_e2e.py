@@ -162,3 +162,36 @@ def test_broken_mission_is_refused_before_anything_starts(ros_env: dict[str, str
     assert proc.returncode == 2
     assert "uav.targets[0].position[2]" in proc.stderr
     assert not out.exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_stops_everything_cleanly(ros_env: dict[str, str], tmp_path: Path, sig, code) -> None:
+    """Ctrl-C (SIGINT to the launcher) or SIGTERM: every node stopped, bag closed and readable."""
+    out = tmp_path / "run"
+    launcher = subprocess.Popen(_cli(ros_env, "short_hover", "--out", str(out), "--speed", "1"),
+                                env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        mcap = out / "bag" / "bag.mcap"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and launcher.poll() is None:
+            if mcap.exists() and mcap.stat().st_size > 50_000:
+                break
+            time.sleep(0.1)
+        assert launcher.poll() is None, "mission ended before the signal"
+        family = _descendants(launcher.pid)
+        assert len([p for p in family if "marsupial.child" in _cmdline(p)]) == 5
+        launcher.send_signal(sig)
+        _, stderr = launcher.communicate(timeout=90)
+    finally:
+        if launcher.poll() is None:
+            launcher.kill()
+            launcher.communicate()
+    assert launcher.returncode == code, stderr[-2000:]
+    assert all(not _alive(p) for p in family)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    # every node stopped on the first signal (SIGINT): a clean stop, not a kill
+    assert all(p["stop_signal"] in ("SIGINT", None) for p in summary["processes"].values()), summary["processes"]
+    assert (out / "bag" / "metadata.yaml").exists()
+    assert topic_counts(out / "bag")["/tether/state"] > 10
