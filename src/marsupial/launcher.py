@@ -48,7 +48,11 @@ SENSOR_TOPICS = ("/tether/state", "/uav/imu", "/ugv/wheel_states", "/sim/ground_
 
 
 class MissionFailed(RuntimeError):
-    """The mission did not complete; the message says why."""
+    """The mission did not complete; the message says why (``child``: the process at fault)."""
+
+    def __init__(self, message: str, child: str | None = None) -> None:
+        super().__init__(message)
+        self.child = child
 
 
 @dataclass
@@ -269,6 +273,7 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
     sup = Supervisor(out / "logs", opts.timeouts)
     ros: _LauncherNode | None = None
     children: dict[str, int | None] = {}
+    failed: str | None = None
     bar = None
     try:
         ros = _LauncherNode(env)
@@ -307,20 +312,21 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
                 if executor.returncode == 0:
                     ros.pause()
                     break
-                raise MissionFailed(f"mission executor exited with code {executor.returncode}")
+                raise MissionFailed(f"mission executor exited with code {executor.returncode}", "executor")
             dead = [c for c in sup.children.values() if c.name != "executor" and not c.alive()]
             if dead:
                 c = dead[0]
                 raise MissionFailed(f"{c.name} exited with code {c.returncode} at sim time "
-                                    f"{ros.sim_time:.2f} s")
+                                    f"{ros.sim_time:.2f} s", c.name)
             if time.monotonic() - t_wall0 > wall_limit:
                 raise MissionFailed(f"wall-clock limit of {wall_limit:.0f} s passed at sim time "
                                     f"{ros.sim_time:.2f} s")
         timings["run_wall_s"] = time.monotonic() - t_run0
     except MissionFailed as exc:
-        reason, code = str(exc), 1
+        reason, code, failed = str(exc), 1, exc.child
     except ChildExited as exc:
         reason, code = f"{exc.child.name} exited with code {exc.child.returncode} during start-up", 1
+        failed = exc.child.name
     except KeyboardInterrupt:
         reason, code = "interrupted (SIGINT)", 130
     except _Interrupted as exc:
@@ -343,6 +349,9 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
                 signal.signal(signal.SIGINT, old_sigint)
     timings["total_wall_s"] = time.monotonic() - t_wall0
     summary = _summarize(mission, out, reason, code, timings, children, sup, opts)
+    if failed is not None and failed in sup.children:
+        summary["failed_process"] = {"name": failed, "log": str(sup.children[failed].log_path),
+                                     "log_tail": sup.children[failed].log_tail(1500)}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
     return RunResult(code=code, reason=reason, summary=summary, children=children)
 

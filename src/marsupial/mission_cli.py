@@ -63,6 +63,9 @@ def _run(args: argparse.Namespace) -> int:
     else:
         print(format_table(result.summary))
         print(f"status: {result.summary['status']} ({result.reason}); summary: {out / 'summary.json'}")
+    failed = result.summary.get("failed_process")
+    if failed:
+        print(f"--- last lines of {failed['log']} ---\n{failed['log_tail']}", file=sys.stderr)
     return result.code
 
 

@@ -3,8 +3,9 @@
 - a short mission (UGV driving, UAV hovering tethered): ``/uav/pose`` tracks ground truth within
   the error the localizer achieves offline on the same recorded sensor stream, and the recording
   reads back with the library that wrote it (rosbags) and with mcap-ros2-support;
-- killing the sim mid-mission: the launcher stops everything, exits non-zero, leaves no process
-  behind, and what was recorded up to then stays readable;
+- killing the sim (or the recorder) mid-mission: the launcher stops everything, exits non-zero,
+  leaves no process behind, and what was recorded up to then stays readable;
+- Ctrl-C and SIGTERM: every node stopped with SIGINT, the bag closed;
 - a broken mission file is refused before anything starts.
 """
 
@@ -118,7 +119,10 @@ def test_short_mission_end_to_end(ros_env: dict[str, str], tmp_path: Path) -> No
 
 
 @pytest.mark.slow
-def test_killing_the_sim_stops_everything(ros_env: dict[str, str], tmp_path: Path) -> None:
+@pytest.mark.parametrize("victim", ["marsupial_sim.bridge_node", "marsupial.recorder_node"])
+def test_killing_a_process_stops_everything(ros_env: dict[str, str], tmp_path: Path, victim: str) -> None:
+    """SIGKILL the sim (or the recorder itself) mid-mission: everything stops, exit non-zero, and
+    the recording up to then reads back (for a killed recorder: rebuilt from its flushed chunks)."""
     out = tmp_path / "run"
     launcher = subprocess.Popen(_cli(ros_env, "short_hover", "--out", str(out), "--speed", "1"),
                                 env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -129,8 +133,7 @@ def test_killing_the_sim_stops_everything(ros_env: dict[str, str], tmp_path: Pat
         # bounded wait: the sim runs and data reaches the disk (chunks are flushed every second)
         while time.monotonic() < deadline and launcher.poll() is None:
             if sim_pid is None:
-                sim_pid = next((p for p in _descendants(launcher.pid)
-                                if "marsupial_sim.bridge_node" in _cmdline(p)), None)
+                sim_pid = next((p for p in _descendants(launcher.pid) if victim in _cmdline(p)), None)
             if sim_pid is not None and mcap.exists() and mcap.stat().st_size > 50_000:
                 break
             time.sleep(0.1)
@@ -146,10 +149,16 @@ def test_killing_the_sim_stops_everything(ros_env: dict[str, str], tmp_path: Pat
     assert launcher.returncode not in (0, None), stderr[-2000:]
     assert all(not _alive(p) for p in family), [(p, _cmdline(p)) for p in family if _alive(p)]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "failed" and "sim exited" in summary["reason"]
-    counts = topic_counts(out / "bag")
+    name = "sim" if "bridge" in victim else "recorder"
+    assert summary["status"] == "failed" and f"{name} exited with code -9" in summary["reason"]
+    bag = out / "bag"
+    if name == "recorder":
+        assert not (bag / "metadata.yaml").exists()  # it never got to close the bag
+        bag = Path(summary["bag_recovered_from_truncated_file"])
+    counts = topic_counts(bag)
     assert counts["/tether/state"] > 10 and counts["/uav/pose"] > 0
-    assert sum(1 for _ in read_messages(out / "bag", ["/tether/state"])) == counts["/tether/state"]
+    assert sum(1 for _ in read_messages(bag, ["/tether/state"])) == counts["/tether/state"]
+    assert summary["localization"]["offline"]["catenary"]["n"] > 0
 
 
 def test_broken_mission_is_refused_before_anything_starts(ros_env: dict[str, str], tmp_path: Path) -> None:

@@ -4,7 +4,8 @@ A thin adapter: the estimate is :func:`tether_localizer.estimate`, the compositi
 is :func:`ugv_carrier.composition.compose_position`. This module only pairs messages by stamp,
 converts them, and reports what went wrong on ``/diagnostics``.
 
-Subscribes (all remappable; sensor-data QoS, which also matches reliable publishers):
+Subscribes (all remappable; sensor-data QoS -- best effort, volatile, depth 20 -- which also
+matches reliable publishers):
   ``/tether/state`` (sensor_msgs/JointState: ``tether_length``, ``tether_elevation``,
   ``tether_azimuth`` by name; ``effort[0]`` = reel tension [N], NaN or absent = not measured),
   ``/uav/imu`` (sensor_msgs/Imu, orientation used), ``/ugv/odom`` (nav_msgs/Odometry),
@@ -283,7 +284,7 @@ def main(args: list[str] | None = None) -> int:
     from nav_msgs.msg import Odometry
     from rclpy.executors import ExternalShutdownException
     from rclpy.node import Node
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     from rclpy.time import Time
     from sensor_msgs.msg import Imu, JointState
     from ugv_carrier.mount import DEFAULT_REEL_TRANSLATION, ReelMount
@@ -312,7 +313,11 @@ def main(args: list[str] | None = None) -> int:
                                       use_tension=bool(g("use_tension", True).value))
             period = float(g("diagnostics_period", 1.0).value)
 
-            sensor = qos_profile_sensor_data
+            # sensor-data profile (best effort, volatile) with a queue deep enough for a sim running
+            # faster than real time; best effort also matches reliable publishers
+            sensor = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20,
+                                reliability=ReliabilityPolicy.BEST_EFFORT,
+                                durability=DurabilityPolicy.VOLATILE)
             self.create_subscription(JointState, "/tether/state", self.on_tether, sensor)
             self.create_subscription(Imu, "/uav/imu", self.on_imu, sensor)
             self.create_subscription(Odometry, "/ugv/odom", self.on_odom, sensor)
