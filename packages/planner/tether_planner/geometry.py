@@ -57,6 +57,25 @@ class BoxSet:
     def __len__(self) -> int:
         return len(self.names)
 
+    def __post_init__(self) -> None:
+        # world-frame axis-aligned bounds of each box and its planar radius, for cheap culling
+        ex = np.abs(self.cos_yaw) * self.half[:, 0] + np.abs(self.sin_yaw) * self.half[:, 1]
+        ey = np.abs(self.sin_yaw) * self.half[:, 0] + np.abs(self.cos_yaw) * self.half[:, 1]
+        ext = np.stack([ex, ey, self.half[:, 2]], axis=1) if len(self.names) else np.zeros((0, 3))
+        object.__setattr__(self, "_aabb_lo", self.centers - ext)
+        object.__setattr__(self, "_aabb_hi", self.centers + ext)
+        object.__setattr__(self, "_radius_xy", np.hypot(self.half[:, 0], self.half[:, 1]))
+
+    def subset(self, mask: NDArray[np.bool_]) -> "BoxSet":
+        """The boxes where ``mask`` is True."""
+        idx = np.flatnonzero(mask)
+        return BoxSet(self.centers[idx], self.half[idx], self.cos_yaw[idx], self.sin_yaw[idx],
+                      tuple(self.names[i] for i in idx))
+
+    def near(self, lo: NDArray[np.float64], hi: NDArray[np.float64], margin: float) -> NDArray[np.bool_]:
+        """Boxes whose world-frame bounds come within ``margin`` [m] of the box ``[lo, hi]``."""
+        return ((self._aabb_lo <= hi + margin) & (self._aabb_hi >= lo - margin)).all(axis=1)
+
     def _local(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
         """``(M, N, 3)`` coordinates of ``(M, 3)`` points in each box's frame."""
         d = points[:, None, :] - self.centers[None, :, :]
@@ -92,8 +111,16 @@ class BoxSet:
         finite = np.isfinite(flat).all(axis=1)
         if len(self) == 0:
             return finite.reshape(shape)
-        local = self._local(np.where(finite[:, None], flat, 0.0))
-        q = np.maximum(np.abs(local) - self.half[None, :, :], 0.0)
+        flat = np.where(finite[:, None], flat, 0.0)
+        if flat.shape[0] > 1:
+            near = self.near(flat.min(axis=0), flat.max(axis=0), clearance)
+            if not near.any():
+                return finite.reshape(shape)
+            boxes = self if near.all() else self.subset(near)
+        else:
+            boxes = self
+        local = boxes._local(flat)
+        q = np.maximum(np.abs(local) - boxes.half[None, :, :], 0.0)
         hit = ((q * q).sum(axis=2) <= clearance * clearance).any(axis=1)
         return (~hit & finite).reshape(shape)
 
@@ -143,6 +170,15 @@ class BoxSet:
             return finite
         P0 = np.where(finite[:, None], P, 0.0)
         hl = np.array([length / 2.0 + clearance, width / 2.0 + clearance])
+        # boxes out of reach of every footprint (planar radii) or above/below the body are skipped
+        reach = float(np.hypot(hl[0], hl[1]))
+        lo = np.array([P0[:, 0].min() - reach, P0[:, 1].min() - reach, z0 - clearance])
+        hi = np.array([P0[:, 0].max() + reach, P0[:, 1].max() + reach, z0 + height + clearance])
+        near = self.near(lo, hi, 0.0)
+        if not near.any():
+            return finite
+        if not near.all():
+            return self.subset(near).footprints_clear(P, length, width, height, clearance, z0)
         cr, sr = np.cos(P0[:, 2]), np.sin(P0[:, 2])
         # axes (K or N, 2): robot x, robot y, box x, box y
         r_ax = np.stack([np.stack([cr, sr], 1), np.stack([-sr, cr], 1)], 1)            # (K, 2, 2)

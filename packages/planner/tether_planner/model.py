@@ -276,17 +276,24 @@ class TeamChecker:
         if not (self.tether_aware if with_tether is None else with_tether):
             return code
         todo = np.flatnonzero(code == 0)
-        if todo.size == 0:
-            return code
-        reel = self.reel_positions(g[todo])
-        L = self.tether_lengths(reel, u[todo])
+        if todo.size:
+            code[todo] = self.tether_reasons(g[todo], u[todo])
+        return code
+
+    def tether_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
+        """Tether rules only (reach, shape, floor, collision) for ``(K, 3)`` UGV poses and UAV positions."""
+        m = self.model
+        g = np.atleast_2d(ugv)
+        u = np.atleast_2d(uav)
+        reel = self.reel_positions(g)
+        L = self.tether_lengths(reel, u)
         too_long = L > m.tether.max_length
-        sub = np.zeros(todo.size, dtype=int)
+        sub = np.zeros(g.shape[0], dtype=int)
         sub[too_long] = int(Reason.TETHER_TOO_LONG)
         ok = ~too_long
         if ok.any():
             idx = np.flatnonzero(ok)
-            shapes = self.tether_shapes(reel[idx], u[todo][idx], lengths=L[idx])
+            shapes = self.tether_shapes(reel[idx], u[idx], lengths=L[idx])
             s2 = np.zeros(idx.size, dtype=int)
             s2[~shapes.valid] = int(Reason.TETHER_SHAPE)
             if self.world.ground:
@@ -294,8 +301,7 @@ class TeamChecker:
             clear = self.boxes.points_clear(shapes.points, m.tether.clearance).all(axis=1)
             s2[(s2 == 0) & ~clear] = int(Reason.TETHER_COLLISION)
             sub[idx] = s2
-        code[todo] = sub
-        return code
+        return sub
 
     def valid(self, ugv: ArrayLike, uav: ArrayLike) -> NDArray[np.bool_]:
         """Per-state validity (see :meth:`reasons`)."""
@@ -360,6 +366,14 @@ class TeamChecker:
         t = np.arange(1, n + 1, dtype=float) / n
         ugv, uav = interpolate_states(ugv_a, uav_a, ugv_b, uav_b, t)
         # Cheap rules first on every state, the tether only if those all pass.
-        if self.tether_aware and not bool((self.reasons(ugv, uav, with_tether=False) == 0).all()):
+        if not bool((self.reasons(ugv, uav, with_tether=False) == 0).all()):
             return False
-        return bool((self.reasons(ugv, uav) == 0).all())
+        if not self.tether_aware:
+            return True
+        # coarse to fine: every 8th state (the end state included) first, so most invalid motions
+        # are rejected before the whole batch of tether shapes is built
+        coarse = np.arange(n - 1, -1, -8)[::-1]
+        if not bool((self.tether_reasons(ugv[coarse], uav[coarse]) == 0).all()):
+            return False
+        fine = np.setdiff1d(np.arange(n), coarse)
+        return bool((self.tether_reasons(ugv[fine], uav[fine]) == 0).all()) if fine.size else True

@@ -44,8 +44,11 @@ def make_planner(name: str, si):
 
     if name not in PLANNER_NAMES:
         raise ValueError(f"unknown planner {name!r}; known: {', '.join(PLANNER_NAMES)}")
-    planner = getattr(og, name)(si)
-    planner.setName(name)  # BIT* calls itself "kBITstar"; keep the names users asked for
+    if name == "BITstar":
+        planner = og.BITstar(si, "BITstar")  # its default name is "kBITstar"; keep the name users asked for
+    else:
+        planner = getattr(og, name)(si)
+        planner.setName(name)
     return planner
 
 

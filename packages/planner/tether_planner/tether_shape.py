@@ -17,6 +17,7 @@ points and ``valid = False``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,6 +140,10 @@ def catenary_shapes(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> 
     k = p0a.shape[0]
     n = max(int(n), 2)
     lengths = np.broadcast_to(np.asarray(length, dtype=float), (k,))
+    if k == 1:
+        one = _catenary_one(p0a[0], p1a[0], float(lengths[0]), n)
+        if one is not None:
+            return one
     d = p1a - p0a
     chord = np.sqrt((d * d).sum(axis=1))
     finite = np.isfinite(chord) & np.isfinite(lengths)
@@ -186,6 +191,59 @@ def catenary_shapes(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> 
     if not valid.all():
         pts = np.where(valid[:, None, None], pts, np.nan)
     return TetherShapes(points=pts, length=out_len, taut=taut, valid=valid, lowest_z=lowest)
+
+
+def _solve_one(r: float) -> float:
+    """Scalar ``sinh(A) / A = r`` by Newton from an upper bound (see :func:`solve_catenary_parameter`)."""
+    a = min(math.sqrt(6.0 * (r - 1.0)), 2.0 * math.log(2.0 * r) + 1.0)
+    log_r = math.log(r)
+    for _ in range(_NEWTON_ITERATIONS):
+        a = max(a, 1e-12)
+        if a < 1e-3:
+            a2 = a * a
+            f = a2 / 6.0 - a2 * a2 / 180.0 - log_r
+        else:
+            f = a + math.log1p(-math.exp(-2.0 * a)) - math.log(2.0) - math.log(a) - log_r
+        df = a / 3.0 if a < 1e-4 else 1.0 / math.tanh(a) - 1.0 / a
+        step = f / max(df, 1e-300)
+        a -= step
+        if abs(step) <= 1e-14 * max(a, 1.0):
+            break
+    return max(a, 0.0)
+
+
+def _catenary_one(p0: NDArray[np.float64], p1: NDArray[np.float64], length: float, n: int) -> TetherShapes | None:
+    """Fast path for one tether (scalar set-up, numpy only for the points); None defers to the batch code."""
+    dx, dy, dz = (float(p1[0] - p0[0]), float(p1[1] - p0[1]), float(p1[2] - p0[2]))
+    chord = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if not (math.isfinite(chord) and math.isfinite(length)) or not length > chord * (1.0 + TAUT_SLACK):
+        return None
+    h_true = math.hypot(dx, dy)
+    h = max(h_true, MIN_SPAN)
+    L = length
+    try:
+        A = max(_solve_one(math.sqrt(max(L * L - dz * dz, 0.0)) / h), 1e-12)
+        a = h / (2.0 * A)
+        s_m = h / 2.0 - a * math.atanh(min(max(dz / L, -1.0 + 1e-15), 1.0 - 1e-15))
+        cm = math.cosh(s_m / a)
+        sigma0 = a * math.sinh(-s_m / a)
+    except (OverflowError, ValueError):
+        return None
+    sa = (sigma0 + L * _unit_grid(n)) / a
+    s = (s_m + a * np.arcsinh(sa)) * (h_true / h)
+    z = a * (np.sqrt(1.0 + sa * sa) - cm)
+    ux, uy = (dx / h_true, dy / h_true) if h_true > 0 else (1.0, 0.0)
+    pts = np.empty((1, n, 3))
+    pts[0, :, 0] = p0[0] + ux * s
+    pts[0, :, 1] = p0[1] + uy * s
+    pts[0, :, 2] = p0[2] + z
+    pts[0, -1] = p1
+    pts[0, 0] = p0
+    lowest = p0[2] + a * (1.0 - cm) if 0.0 < s_m < h else min(p0[2], p1[2])
+    if not (np.isfinite(pts).all() and math.isfinite(lowest)):
+        return None
+    return TetherShapes(points=pts, length=np.array([L]), taut=np.array([False]), valid=np.array([True]),
+                        lowest_z=np.array([float(lowest)]))
 
 
 _GRIDS: dict[int, NDArray[np.float64]] = {}
