@@ -1,0 +1,316 @@
+"""The tether and the UAV it holds: one PyBullet multibody, rooted at the reel on the UGV.
+
+Model
+    * Base: the spool (its origin at the reel's tether exit), welded to the UGV with a fixed
+      constraint. It weighs ``spool_mass_kg`` (1 kg by default): the weld is solved iteratively
+      and a feather-light base would let the chain drag it off.
+    * ``N`` rigid capsule segments joined by spherical joints, ``N = round(L / segment_length_m)``
+      (clamped to ``min_segments`` .. 29), each of length ``ds = L / N``. A segment's mass
+      ``rho * ds`` sits at its far node (a lumped-mass chain: node masses ``rho * ds``). Reduced
+      coordinates (Featherstone) keep every segment exactly its length: the chain cannot stretch.
+      Lumped masses, not uniform rods, and ``ds`` not much below 0.25 m, because the chain is
+      integrated explicitly: its fastest (zig-zag) mode has ``omega ~ 2 sqrt(T / rho) / ds``,
+      which must stay below ``2 / dt`` at the tensions the UAV can pull. Rods (small rotational
+      inertia) and short segments made a taut tether blow up at 240 Hz.
+    * The UAV: the last link, hanging on a spherical joint at its tether attachment point (a
+      free pivot, no torque through the tether), with the mass, inertia and collision box of
+      ``models/quadrotor.urdf``. Rotor forces are applied to this link.
+
+    Putting the UAV inside the articulated body, instead of tying a separate body to the chain
+    end with a point-to-point constraint, matters: PyBullet's iterative solver cannot hold a
+    0.6 kg body on a 0.4 g chain link (a taut tether pulled apart or produced NaNs in tests).
+
+    The chain collides with the static world (ground, walls, boxes), not with itself, the UAV or
+    (unless ``collide_with_ugv``) the UGV. The UAV collides with everything but the tether.
+
+Variable length
+    PyBullet cannot change a multibody's link lengths in place, so when the reel's paid-out length
+    has moved by ``rebuild_step_m`` (1 mm) from the built length, the multibody is rebuilt with
+    the new segment length and the same joint angles and joint velocities. The chain's shape
+    scales along its length with its root fixed at the reel, so the UAV moves by the length
+    change (at most ``max_speed_m_s / control_hz``, 8 mm) along the end direction, as if the
+    winch had pulled or released it; its controller then holds its set point. When the segment
+    count changes (every ``segment_length_m`` of pay-out) the shape is resampled onto the new
+    count and the chain's joint velocities restart from zero. Between rebuilds the length is
+    exact.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from marsupial_sim.config import MAX_TETHER_SEGMENTS, TetherConfig
+from marsupial_sim.geometry import quat_between, quat_conjugate, quat_multiply, quat_to_matrix
+from marsupial_sim.uav_model import UavBody
+
+_LOG = logging.getLogger(__name__)
+
+#: Collision groups (bit masks) the sim uses.
+GROUP_DYNAMIC = 1
+#: PyBullet's group for static (mass 0) bodies; the sim sets it on ground and obstacles.
+GROUP_STATIC = 2
+GROUP_TETHER = 4
+GROUP_UGV = 8
+GROUP_UAV = 16
+
+
+class TetherChain:
+    """Builds, rebuilds and reads the tether + UAV multibody.
+
+    Args:
+        client: the BulletClient.
+        config: tether settings.
+        ugv_body: UGV body id.
+        ugv_parent_frame: (pos, orn) of the reel frame in the UGV base's inertial (centre of
+            mass) frame, as ``createConstraint`` wants it.
+        uav: the UAV's rigid-body figures; uav_mass_kg overrides its mass (inertia scaled).
+        attach_body_m: tether attachment point in the UAV body frame [m].
+        spool_mass_kg: base body mass [kg].
+        gui: create visual shapes (only useful with a GUI connection).
+    """
+
+    def __init__(self, client, config: TetherConfig, ugv_body: int, ugv_parent_frame, uav: UavBody,
+                 uav_mass_kg: float, attach_body_m, spool_mass_kg: float = 1.0, gui: bool = False):
+        import pybullet
+
+        self._pb = pybullet
+        self._p = client
+        self.cfg = config
+        self._ugv = ugv_body
+        self._ugv_frame = ugv_parent_frame
+        self._attach = np.asarray(attach_body_m, float)
+        self._gui = gui
+        self._spool_mass = float(spool_mass_kg)
+        self.uav_mass = float(uav_mass_kg)
+        scale = self.uav_mass / uav.mass_kg
+        self.uav_inertia = tuple(float(v) * scale for v in uav.inertia_diag)
+        self._uav_box_half = [0.5 * v for v in uav.collision_box_m]
+        self._shape_cache: dict[int, tuple[int, int]] = {}
+        self._uav_shapes: tuple[int, int] | None = None
+        self.body: int | None = None
+        self._reel_cid: int | None = None
+        self._pin: tuple[list, list] | None = None
+        self._pin_cid: int | None = None
+        self.segment_length = 0.0
+        self.rebuilds = 0
+        self.n = 0
+
+    def segments_for(self, length: float) -> int:
+        """Segment count for a paid-out length [m]."""
+        c = self.cfg
+        return int(min(MAX_TETHER_SEGMENTS, max(c.min_segments, round(length / c.segment_length_m))))
+
+    @property
+    def uav_link(self) -> int:
+        """Link index of the UAV in :attr:`body`."""
+        return self.n
+
+    # ---------------------------------------------------------------- build
+    def _segment_shapes(self, ds: float) -> tuple[int, int]:
+        key = int(round(ds * 1000.0))  # collision geometry cached per millimetre
+        if key not in self._shape_cache:
+            pb, p = self._pb, self._p
+            r = 0.5 * self.cfg.diameter_m
+            h = max(key / 1000.0, 1e-3)
+            col = p.createCollisionShape(pb.GEOM_CAPSULE, radius=r, height=h,
+                                         collisionFramePosition=[0, 0, 0.5 * h])
+            vis = -1
+            if self._gui:
+                vis = p.createVisualShape(pb.GEOM_CAPSULE, radius=max(r, 0.006), length=h,
+                                          visualFramePosition=[0, 0, 0.5 * h], rgbaColor=[0.95, 0.55, 0.1, 1])
+            self._shape_cache[key] = (col, vis)
+        return self._shape_cache[key]
+
+    def _uav_shape(self) -> tuple[int, int]:
+        if self._uav_shapes is None:
+            pb, p = self._pb, self._p
+            com = (-self._attach).tolist()
+            col = p.createCollisionShape(pb.GEOM_BOX, halfExtents=self._uav_box_half, collisionFramePosition=com)
+            vis = -1
+            if self._gui:
+                vis = p.createVisualShape(pb.GEOM_BOX, halfExtents=[self._uav_box_half[0], self._uav_box_half[1], 0.02],
+                                          visualFramePosition=com, rgbaColor=[0.15, 0.15, 0.25, 1])
+            self._uav_shapes = (col, vis)
+        return self._uav_shapes
+
+    def _create(self, n: int, ds: float, base_pos, base_orn, joint_q, joint_w, base_vel=None) -> None:
+        """(Re)create the multibody with ``n`` segments of length ``ds`` [m] and the given joint
+        states (``n + 1`` quaternions and angular velocities, the last for the UAV)."""
+        p, pb = self._p, self._pb
+        self._remove()
+        col, vis = self._segment_shapes(ds)
+        ucol, uvis = self._uav_shape()
+        m = self.cfg.linear_density_kg_m * ds
+        nl = n + 1
+        self.body = body = p.createMultiBody(
+            baseMass=self._spool_mass, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1,
+            basePosition=list(base_pos), baseOrientation=list(base_orn),
+            linkMasses=[m] * n + [self.uav_mass],
+            linkCollisionShapeIndices=[col] * n + [ucol], linkVisualShapeIndices=[vis] * n + [uvis],
+            linkPositions=[[0, 0, 0]] + [[0, 0, ds]] * n, linkOrientations=[[0, 0, 0, 1]] * nl,
+            linkInertialFramePositions=[[0, 0, ds]] * n + [(-self._attach).tolist()],
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * nl,
+            linkParentIndices=list(range(nl)), linkJointTypes=[pb.JOINT_SPHERICAL] * nl,
+            linkJointAxis=[[0, 0, 1]] * nl)
+        # a small isotropic inertia at each node mass (a point mass has none; zero would make
+        # the spherical joints singular); it does not change the static shape
+        inertia = max(m * ds * ds / 12.0, 1e-10)
+        p.changeDynamics(body, -1, localInertiaDiagonal=[0.002 * self._spool_mass] * 3,
+                         linearDamping=self.cfg.drag_per_s, angularDamping=self.cfg.drag_per_s)
+        mask = GROUP_STATIC | (GROUP_UGV if self.cfg.collide_with_ugv else 0)
+        p.setCollisionFilterGroupMask(body, -1, 0, 0)
+        for j in range(n):
+            p.changeDynamics(body, j, localInertiaDiagonal=[inertia] * 3,
+                             lateralFriction=self.cfg.lateral_friction)
+            p.setCollisionFilterGroupMask(body, j, GROUP_TETHER, mask)
+        if not self.cfg.collide_with_ugv:
+            # group/mask filtering alone did not stop tether-UGV contacts; pair filters do
+            ugv_links = [-1, *range(p.getNumJoints(self._ugv))]
+            for j in range(n):
+                for k in ugv_links:
+                    p.setCollisionFilterPair(body, self._ugv, j, k, 0)
+        p.changeDynamics(body, n, localInertiaDiagonal=list(self.uav_inertia))
+        p.setCollisionFilterGroupMask(body, n, GROUP_UAV, 0xFFFF ^ GROUP_TETHER)
+        for j in range(nl):
+            p.resetJointStateMultiDof(body, j, list(joint_q[j]), targetVelocity=list(joint_w[j]))
+            p.setJointMotorControlMultiDof(body, j, pb.POSITION_CONTROL, targetPosition=[0, 0, 0, 1],
+                                           positionGain=0.0, velocityGain=0.0, force=[0.0, 0.0, 0.0])
+        if base_vel is not None:
+            p.resetBaseVelocity(body, list(base_vel[0]), list(base_vel[1]))
+        p.enableJointForceTorqueSensor(body, 0, True)
+        p.enableJointForceTorqueSensor(body, n, True)
+        fpos, forn = self._ugv_frame
+        self._reel_cid = p.createConstraint(self._ugv, -1, body, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                            list(fpos), [0, 0, 0], list(forn), [0, 0, 0, 1])
+        p.changeConstraint(self._reel_cid, maxForce=10000.0)
+        if self._pin is not None:
+            self._pin_cid = self._make_pin(*self._pin)
+        self.segment_length = ds
+        self.n = n
+
+    def _remove(self) -> None:
+        p = self._p
+        for cid in (self._reel_cid, self._pin_cid):
+            if cid is not None:
+                p.removeConstraint(cid)
+        if self.body is not None:
+            p.removeBody(self.body)
+        self.body = self._reel_cid = self._pin_cid = None
+
+    def build_along(self, points: np.ndarray, reel_orn, uav_orn, length: float, base_vel=None) -> None:
+        """Build so the chain follows the polyline ``points`` (N+1, 3) [m] from the reel exit
+        to the UAV attachment point (N segments), total length ``length`` [m], UAV attitude
+        ``uav_orn``; joint velocities zero."""
+        n = len(points) - 1
+        prev = np.asarray(reel_orn, float)
+        qs, ws = [], []
+        for i in range(n):
+            d = points[i + 1] - points[i]
+            z_prev = quat_to_matrix(prev)[:, 2]
+            q_world = quat_multiply(quat_between(z_prev, d), prev)
+            qs.append(quat_multiply(quat_conjugate(prev), q_world))
+            ws.append(np.zeros(3))
+            prev = q_world
+        qs.append(quat_multiply(quat_conjugate(prev), np.asarray(uav_orn, float)))
+        ws.append(np.zeros(3))
+        self._create(n, length / n, points[0], reel_orn, qs, ws, base_vel=base_vel)
+
+    def rebuild(self, length: float) -> None:
+        """Rebuild with total length ``length`` [m]: same joint angles and velocities, or the
+        shape resampled onto a new segment count (see the module notes)."""
+        p = self._p
+        n_new = self.segments_for(length)
+        pos, orn = p.getBasePositionAndOrientation(self.body)
+        vel = p.getBaseVelocity(self.body)
+        if n_new == self.n:
+            states = p.getJointStatesMultiDof(self.body, list(range(self.n + 1)))
+            qs = [s[0] for s in states]
+            ws = [s[1] for s in states]
+            self._create(self.n, length / self.n, pos, orn, qs, ws, base_vel=vel)
+        else:
+            pts = self.points()
+            cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+            targets = np.linspace(0.0, cum[-1], n_new + 1)
+            new = np.column_stack([np.interp(targets, cum, pts[:, k]) for k in range(3)])
+            _, uav_orn = self.uav_pose()
+            self.build_along(new, orn, uav_orn, length, base_vel=vel)
+        self.rebuilds += 1
+
+    # ---------------------------------------------------------------- pin (validation)
+    def _make_pin(self, pos, orn) -> int:
+        pb = self._pb
+        cid = self._p.createConstraint(self.body, self.uav_link, -1, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                       [0, 0, 0], list(pos), [0, 0, 0, 1], list(orn))
+        self._p.changeConstraint(cid, maxForce=10000.0)
+        return cid
+
+    def pin_uav(self, pinned: bool) -> None:
+        """Weld the UAV to the world where it is (or release it)."""
+        if pinned and self._pin is None:
+            pos, orn = self.uav_pose()
+            self._pin = (pos.tolist(), orn.tolist())
+            self._pin_cid = self._make_pin(*self._pin)
+        elif not pinned and self._pin is not None:
+            if self._pin_cid is not None:
+                self._p.removeConstraint(self._pin_cid)
+            self._pin = None
+            self._pin_cid = None
+
+    @property
+    def pinned(self) -> bool:
+        """Whether the UAV is welded to the world."""
+        return self._pin is not None
+
+    @property
+    def length(self) -> float:
+        """Current built (true) length [m]."""
+        return self.segment_length * self.n
+
+    # ---------------------------------------------------------------- read
+    def uav_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """UAV centre of mass [m] and attitude (x, y, z, w) in ``map``."""
+        s = self._p.getLinkState(self.body, self.uav_link)
+        return np.array(s[0]), np.array(s[1])
+
+    def uav_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """UAV position [m], attitude (x, y, z, w), velocity [m/s], angular velocity [rad/s]
+        (world frame)."""
+        s = self._p.getLinkState(self.body, self.uav_link, computeLinkVelocity=1)
+        return np.array(s[0]), np.array(s[1]), np.array(s[6]), np.array(s[7])
+
+    def points(self) -> np.ndarray:
+        """Node positions in ``map`` [m], (N+1, 3): reel exit first, UAV attachment point last."""
+        states = self._p.getLinkStates(self.body, list(range(self.n + 1)))
+        return np.array([s[4] for s in states])
+
+    def tension_reel(self) -> float:
+        """Force the chain pulls on the reel [N] (magnitude of the first joint's reaction)."""
+        f = self._p.getJointStateMultiDof(self.body, 0)[2]
+        return float(math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]))
+
+    def tension_uav(self) -> float:
+        """Force between the tether end and the UAV [N] (reaction of the UAV's joint)."""
+        f = self._p.getJointStateMultiDof(self.body, self.uav_link)[2]
+        return float(math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]))
+
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Reel exit pose in ``map``: position [m], quaternion (x, y, z, w)."""
+        pos, orn = self._p.getBasePositionAndOrientation(self.body)
+        return np.array(pos), np.array(orn)
+
+    def apply_uav_wrench(self, forces_body: np.ndarray, positions_body: np.ndarray,
+                         torque_body: np.ndarray, force_world: np.ndarray) -> None:
+        """Apply rotor forces (body frame, (k, 3) [N]) at body-frame points ((k, 3) [m] from the
+        centre of mass), a body torque [N m] and a world-frame force at the centre of mass [N].
+        Forces last one physics step (PyBullet clears them after each step)."""
+        p, pb = self._p, self._pb
+        com, orn = self.uav_pose()
+        rot = quat_to_matrix(orn)
+        world = pb.WORLD_FRAME
+        for f, r in zip(forces_body, positions_body):
+            p.applyExternalForce(self.body, self.uav_link, (rot @ f).tolist(), (com + rot @ r).tolist(), world)
+        p.applyExternalTorque(self.body, self.uav_link, (rot @ torque_body).tolist(), world)
+        p.applyExternalForce(self.body, self.uav_link, list(force_world), com.tolist(), world)
