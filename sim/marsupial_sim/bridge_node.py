@@ -14,8 +14,10 @@ Publishes (sensor-data QoS: best effort, depth 10, unless noted):
   (sensor_msgs/JointState ``left_wheel``/``right_wheel`` encoder angles [rad]),
   ``/sim/ground_truth/{ugv,reel,uav,tether_end}`` (geometry_msgs/PoseStamped in ``map``:
   carrier ``base_link``, reel exit, UAV body, tether attachment point on the UAV -- the point the
-  tether localizer estimates; evaluation only), ``/diagnostics`` (reliable; real-time factor,
-  step count, per-topic published counts as ``published./topic`` keys).
+  tether localizer estimates; evaluation only), ``/sim/tether`` (nav_msgs/Path in ``map``: the
+  tether's chain nodes, reel first, at ``tether_shape_rate`` [Hz] (5); for viewers),
+  ``/diagnostics`` (reliable; real-time factor, step count, per-topic published counts as
+  ``published./topic`` keys).
 Subscribes (reliable, depth 10):
   ``/ugv/wheel_cmd`` (sensor_msgs/JointState ``velocity`` [rad/s] of ``left_wheel``/``right_wheel``,
   from the ugv_carrier node) when ``ugv_input`` = ``wheel_cmd`` (default), or ``/ugv/cmd_vel``
@@ -162,6 +164,10 @@ def main(args: list[str] | None = None) -> int:
             self.pub_gt = {k: self.create_publisher(PoseStamped, f"/sim/ground_truth/{k}", sensor_qos)
                            for k in ("ugv", "reel", "uav", "tether_end")}
             self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
+            from nav_msgs.msg import Path as PathMsg
+            self._path_type = PathMsg
+            self.pub_tether_shape = self.create_publisher(PathMsg, "/sim/tether", sensor_qos)
+            self.shape_every = max(1, int(round(self.cfg.control_hz / float(get("tether_shape_rate", 5.0)))))
             self.counts: dict[str, int] = {}
             if self.ugv_input == "wheel_cmd":
                 self.create_subscription(JointState, "/ugv/wheel_cmd", self.on_wheel_cmd, reliable)
@@ -284,6 +290,19 @@ def main(args: list[str] | None = None) -> int:
                  m.pose.orientation.w) = (float(v) for v in orn)
                 self._pub(self.pub_gt[key], f"/sim/ground_truth/{key}", m)
 
+        def publish_tether_shape(self) -> None:
+            PoseStamped = self._types[3]
+            path = self._path_type()
+            path.header.stamp = self._stamp()
+            path.header.frame_id = "map"
+            for pt in self.sim.tether_points():
+                ps = PoseStamped()
+                ps.header = path.header
+                ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = (float(v) for v in pt)
+                ps.pose.orientation.w = 1.0
+                path.poses.append(ps)
+            self._pub(self.pub_tether_shape, "/sim/tether", path)
+
         def publish_diagnostics(self, rtf: float) -> None:
             DiagnosticArray, DiagnosticStatus, KeyValue = self._types[4:7]
             st = DiagnosticStatus(name="sim_bridge: simulation", hardware_id="pybullet",
@@ -320,6 +339,8 @@ def main(args: list[str] | None = None) -> int:
                 self.publish_clock()
                 if steps % self.sensor_every == 0:
                     self.publish_sensors()
+                if steps % self.shape_every == 0:
+                    self.publish_tether_shape()
                 if steps % self.diag_every == 0:
                     now = time.monotonic()
                     rtf = (self.sim.time - last_diag_sim) / max(now - last_diag_wall, 1e-9)

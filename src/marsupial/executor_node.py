@@ -97,6 +97,10 @@ def main(args: list[str] | None = None) -> int:
             self.pub_len = self.create_publisher(Float64, "/tether/length_cmd", reliable)
             self.pub_ten = self.create_publisher(Float64, "/tether/tension_cmd", reliable)
             self.create_timer(1.0 / rate, self.tick)
+            from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+            self._diag_types = (DiagnosticArray, DiagnosticStatus, KeyValue)
+            self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+            self.create_timer(1.0, self.publish_diagnostics)
             self.get_logger().info(f"mission {self.mission.name}: {len(self.route_odom)} waypoints, "
                                    f"{len(self.mission.targets)} UAV targets, {self.mission.duration} s")
 
@@ -158,6 +162,21 @@ def main(args: list[str] | None = None) -> int:
                 self.pub_len.publish(Float64(data=length))
             else:
                 self.pub_ten.publish(Float64(data=float(tether.tension)))
+
+        def publish_diagnostics(self) -> None:
+            DiagnosticArray, DiagnosticStatus, KeyValue = self._diag_types
+            t = self.get_clock().now().nanoseconds * 1e-9
+            level = DiagnosticStatus.OK if self.odom is not None else DiagnosticStatus.WARN
+            st = DiagnosticStatus(level=level, name="mission_executor: mission", hardware_id="mission",
+                                  message="done" if self.done else
+                                  ("running" if self.odom is not None else "no /ugv/odom yet"))
+            st.values = [KeyValue(key=k, value=str(v)) for k, v in {
+                "mission": self.mission.name, "sim_time": f"{t:.2f}", "duration": self.mission.duration,
+                "waypoint": f"{min(self.next_wp, len(self.route_odom))}/{len(self.route_odom)}",
+                "uav_target": self.mission.targets.index(self.mission.target_at(t))}.items()]
+            arr = DiagnosticArray(status=[st])
+            arr.header.stamp = self.get_clock().now().to_msg()
+            self.pub_diag.publish(arr)
 
         def stop_base(self) -> None:
             self.pub_cmd_vel.publish(Twist())

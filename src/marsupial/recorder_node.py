@@ -71,6 +71,10 @@ def main(args: list[str] | None = None) -> int:
             self.mount_written = False
             self.steady = Clock(clock_type=ClockType.STEADY_TIME)
             self.create_timer(period, self.discover, clock=self.steady)
+            from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+            self._diag_types = (DiagnosticArray, DiagnosticStatus, KeyValue)
+            self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+            self.create_timer(1.0, self.publish_diagnostics, clock=self.steady)
             self.discover()
 
         # -------------------------------------------------------------------- discovery
@@ -159,6 +163,17 @@ def main(args: list[str] | None = None) -> int:
                 if entry[0] < t - self.pair_tolerance:
                     break
             return best
+
+        def publish_diagnostics(self) -> None:
+            DiagnosticArray, DiagnosticStatus, KeyValue = self._diag_types
+            n = sum(self.writer.counts.values())
+            st = DiagnosticStatus(level=DiagnosticStatus.OK, name="mission_recorder: bag",
+                                  hardware_id="rosbag2", message=f"{n} messages, {len(self.writer.counts)} topics")
+            st.values = [KeyValue(key="output", value=str(self.writer.path))] + [
+                KeyValue(key=f"recorded.{t}", value=str(c)) for t, c in sorted(self.writer.counts.items())]
+            arr = DiagnosticArray(status=[st])
+            arr.header.stamp = self.get_clock().now().to_msg()
+            self.pub_diag.publish(arr)
 
         def close(self) -> None:
             try:
