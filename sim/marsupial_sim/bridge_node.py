@@ -33,7 +33,8 @@ Subscribes (reliable, depth 10):
 
 Parameters: ``world`` (name or path), ``seed``, ``physics_rate`` [Hz] (240), ``control_rate`` [Hz]
 (the sim's default, 60: one step), ``sensor_rate`` [Hz] (half the control rate), ``speed`` (1.0), ``gui`` (false), ``duration`` [s sim]
-(0 = run until stopped; otherwise the node exits 0 at that time), ``noise_length`` [m],
+(0 = run until stopped; otherwise the node exits 0 at that time), ``pause_at`` [s sim] (0 = never;
+otherwise the sim pauses itself at that time, as after a ``/sim/pause`` True), ``noise_length`` [m],
 ``noise_angle`` [rad], ``noise_tension`` [N], ``noise_attitude`` [rad] (defaults: the sim's),
 ``wind_mean`` [m/s] (3 numbers), ``wind_turbulence`` [m/s], ``reel_mount`` (xyz [m] + rpy [rad]),
 ``uav_start`` (3 numbers: start offset from the reel, reel frame [m]),
@@ -132,6 +133,7 @@ def main(args: list[str] | None = None) -> int:
             self.speed = float(get("speed", 1.0))
             self.sensor_rate = float(get("sensor_rate", self.cfg.control_hz / 2.0))
             self.duration = float(get("duration", 0.0))
+            self.pause_at = float(get("pause_at", 0.0))
             self.cmd_timeout = float(get("cmd_timeout", 0.5))
             self.ugv_input = str(get("ugv_input", "wheel_cmd"))
             gui = bool(get("gui", False))
@@ -346,6 +348,12 @@ def main(args: list[str] | None = None) -> int:
                     rtf = (self.sim.time - last_diag_sim) / max(now - last_diag_wall, 1e-9)
                     last_diag_wall, last_diag_sim = now, self.sim.time
                     self.publish_diagnostics(rtf)
+                if self.pause_at > 0 and self.sim.time >= self.pause_at - 1e-9 and not self.paused:
+                    self.paused = True  # the mission's end: hold the clock there, final counts out
+                    self.pause_at = 0.0
+                    self.get_logger().info(f"paused at t = {self.sim.time:.3f} s (pause_at)")
+                    self.publish_diagnostics(0.0)
+                    continue
                 if self.duration > 0 and self.sim.time >= self.duration - 1e-9:
                     self.publish_diagnostics(0.0)
                     self.get_logger().info(f"duration {self.duration} s reached")

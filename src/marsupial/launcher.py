@@ -143,6 +143,8 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
         "noise_attitude": n.attitude, "wind_mean": list(w.mean), "wind_turbulence": w.turbulence,
         "reel_mount": mount6, "ugv_input": "wheel_cmd", "start_paused": True,
         "uav_start": list(start), "tether_initial_length": length0,
+        # hold the clock at the mission's end even if the executor lags behind a fast sim
+        "pause_at": mission.duration + 0.1,
     }
     phys = physical_params()
     localizer_params = {

@@ -70,7 +70,7 @@ def _cmdline(pid: int) -> str:
 @pytest.mark.slow
 def test_short_mission_end_to_end(ros_env: dict[str, str], tmp_path: Path) -> None:
     out = tmp_path / "run"
-    proc = subprocess.run(_cli(ros_env, "short_hover", "--out", str(out), "--speed", "2", "--json"),
+    proc = subprocess.run(_cli(ros_env, "short_hover", "--out", str(out), "--speed", "1", "--json"),
                           env=ros_env, capture_output=True, text=True, timeout=240)
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((out / "summary.json").read_text())
