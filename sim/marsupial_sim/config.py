@@ -76,8 +76,8 @@ class ReelConfig:
     mount_xyz_m: tuple[float, float, float] = (0.0, 0.0, 0.45)
     mount_rpy_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     max_speed_m_s: float = 0.5
-    tension_gain_m_s_per_n: float = 0.5
-    tension_filter_tau_s: float = 0.1
+    tension_gain_m_s_per_n: float = 0.2
+    tension_filter_tau_s: float = 0.2
     mode: str = "length"
     spool_mass_kg: float = 1.0
 

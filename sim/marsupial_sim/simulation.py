@@ -50,7 +50,8 @@ class SensorFrame:
         tether_length: paid-out length from the reel encoder [m].
         tether_elevation: tether tangent at the UAV end above the reel frame's x-y plane [rad].
         tether_azimuth: same tangent's azimuth from reel +x toward +y [rad].
-        tension: tether tension at the reel [N] (signed axial force; positive pulls).
+        tension: tether tension at the reel [N]: the control-period mean of the force the chain
+            pulls on the spool, plus noise.
         imu_orientation: UAV body attitude *relative to the reel frame*, quaternion (x, y, z, w):
             ``q_reel^-1 * q_uav``; so ``n = R(q) [0, 0, 1]`` is the thrust axis in the reel frame
             and the lean angle is ``asin(n_z)``.
@@ -84,8 +85,9 @@ class GroundTruth:
         uav_position, uav_orientation: UAV body (centre of mass).
         uav_velocity: [m/s] (3,) in map.
         tether_length: sum of the actual segment lengths [m].
-        tension_reel: axial force in the first segment [N]; tension_uav: force in the UAV
-            attachment constraint [N].
+        tension_reel: force the chain pulls on the reel [N], mean over the last control period
+            (a taut, inextensible chain's instantaneous tension rings at the physics rate);
+            tension_uav: force between tether and UAV now [N].
         tether_elevation, tether_azimuth: true end tangent angles in the reel frame [rad].
         uav_position_reel: UAV attachment point in the reel frame [m] (3,).
         uav_orientation_reel: UAV attitude relative to the reel frame (x, y, z, w).
@@ -179,6 +181,7 @@ class MarsupialSim:
         self._wheel_scale = 1.0 + self._rng.normal(0.0, n.wheel_scale_error_std, size=2)
         self._wheel_slip = np.zeros(2)
         self._wheel_true_prev = self._wheel_angles_true()
+        self._tension_reel_true = self._chain.tension_reel()
         self._read_state()
 
     # ------------------------------------------------------------------ construction
@@ -365,7 +368,6 @@ class MarsupialSim:
     def _read_state(self) -> None:
         p = self._p
         self._uav_pos, self._uav_orn, self._uav_vel, self._uav_angvel = self._chain.uav_state()
-        self._tension_reel_true = self._chain.tension_reel()
 
     def _update_reel(self, dt: float) -> None:
         rc, tc = self.config.reel, self.config.tether
@@ -421,12 +423,15 @@ class MarsupialSim:
         a = 1.0 - math.exp(-self._dt_phys / cfg.uav.rotor_time_constant_s)
         kyaw = cfg.uav.yaw_moment_coeff_m
         forces = np.zeros((4, 3))
+        tension = 0.0
         for _ in range(self._substeps):
             self._thrust += a * (self._thrust_cmd - self._thrust)
             forces[:, 2] = self._thrust
             tau_z = float(-np.dot(ROTOR_SPIN, self._thrust) * kyaw)
             self._chain.apply_uav_wrench(forces, self._rotor_pos, np.array([0.0, 0.0, tau_z]), drag)
             p.stepSimulation()
+            tension += self._chain.tension_reel()
+        self._tension_reel_true = tension / self._substeps
         self._steps += 1
         self._read_state()
         self._update_wheels()
