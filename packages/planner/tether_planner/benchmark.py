@@ -19,6 +19,7 @@ so OMPL's ``time REAL`` is the time to first solution.
 from __future__ import annotations
 
 import contextlib
+import gc
 import io
 import logging
 import math
@@ -42,6 +43,10 @@ LOG = logging.getLogger(__name__)
 #: OMPL's status enum line, as ompl::tools::Benchmark writes it.
 _STATUS_ENUM = ("status|Unknown status|Invalid start|Invalid goal|Unrecognized goal type|Timeout|"
                 "Approximate solution|Exact solution|Crash|Abort|Infeasible")
+
+
+#: OMPL renames k-nearest BIT* (its default) to "kBITstar"; results are reported under the name asked for.
+_REQUESTED_NAME = {"kBITstar": "BITstar"}
 
 
 @dataclass
@@ -170,7 +175,7 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
             extras: dict[str, list[dict[str, str]]] = {}
 
             def post_run(planner, run, _bundle=bundle, _truth=truth, _prob=prob, _mode=mode, _extras=extras) -> None:
-                pname = planner.getName()
+                pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
                 solved = bool(_bundle.ss.haveExactSolutionPath())
                 rec_extra = {"revalidated BOOLEAN": "0", "revalidation failure BOOLEAN": "0",
                              "max tether length REAL": "", "uav path length REAL": ""}
@@ -203,6 +208,7 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
             logs.append(path)
             del bench, data, ss, post_run
             bundle.release()
+            gc.collect()  # free the OMPL objects of this experiment now (cycles through C++ callbacks)
             done += 1
             if progress is not None:
                 progress(done, total, name)
@@ -257,6 +263,7 @@ def write_ompl_log(path: Path, data, extras: dict[str, list[dict[str, str]]],
         for k in sorted(common):
             lines.append(f"{k} = {common[k]}")
         short = pl.name.split("_", 1)[1] if pl.name.startswith("geometric_") else pl.name
+        short = _REQUESTED_NAME.get(short, short)
         runs = [r.to_dict() for r in pl.runs]
         ext = extras.get(short, [])
         for i, r in enumerate(runs):
@@ -348,7 +355,7 @@ def write_plots(result: BenchmarkResult, out: Path) -> list[Path]:
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
 
-    def box(metric: str, attr: str, ylabel: str, title: str, only_good: bool, fname: str) -> None:
+    def box(metric: str, attr: str, ylabel: str, title: str, only_good: bool, fname: str, log: bool = False) -> None:
         fig, ax = plt.subplots(figsize=(7, 4))
         for i, mode in enumerate(modes):
             data, pos = [], []
@@ -364,6 +371,8 @@ def write_plots(result: BenchmarkResult, out: Path) -> list[Path]:
             ax.plot([], [], color=colors.get(mode), label=mode, linewidth=6, alpha=0.6)
         ax.set_xticks(x, planners)
         ax.set_ylabel(ylabel)
+        if log:
+            ax.set_yscale("log")
         ax.set_title(title)
         ax.legend(fontsize=8)
         fig.tight_layout()
@@ -371,7 +380,8 @@ def write_plots(result: BenchmarkResult, out: Path) -> list[Path]:
         fig.savefig(paths[-1], dpi=110)
         plt.close(fig)
 
-    box("time", "time", "time [s]", "Time to first solution (solved runs)", False, "time_to_first_solution.png")
+    box("time", "time", "time [s]", "Time to first solution (solved runs)", False, "time_to_first_solution.png",
+        log=True)
     box("path", "path_length", "UAV path length [m]", "Path length (solved, tether-valid)", True, "path_length.png")
     box("tether", "max_tether_length", "max paid-out tether [m]", "Tether length used (solved, tether-valid)",
         True, "tether_length.png")

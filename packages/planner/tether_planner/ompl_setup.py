@@ -44,12 +44,8 @@ def make_planner(name: str, si):
 
     if name not in PLANNER_NAMES:
         raise ValueError(f"unknown planner {name!r}; known: {', '.join(PLANNER_NAMES)}")
-    if name == "BITstar":
-        planner = og.BITstar(si, "BITstar")  # its default name is "kBITstar"; keep the name users asked for
-    else:
-        planner = getattr(og, name)(si)
-        planner.setName(name)
-    return planner
+    # OMPL names its default (k-nearest) BIT* "kBITstar" and refuses "BITstar" for it.
+    return getattr(og, name)(si)
 
 
 @dataclass
