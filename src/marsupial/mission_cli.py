@@ -16,10 +16,22 @@ from pathlib import Path
 
 
 def _demo(args: argparse.Namespace) -> int:
-    # Until the simulated mission is the default demo, the demo runs the localizer on generated readings.
-    from tether_localizer.demo import run_demo
+    """The built-in ``demo`` mission, headless and as fast as the machine allows; ``--synthetic``:
+    the localizer alone on generated readings (no sim, no ROS)."""
+    if args.synthetic:
+        from tether_localizer.demo import run_demo
 
-    return run_demo(n=args.readings, seed=args.seed)
+        return run_demo(n=args.readings, seed=args.seed)
+    from marsupial.mission import builtin_mission_names
+
+    if "demo" not in builtin_mission_names():  # pragma: no cover - packaging error
+        print("no built-in 'demo' mission; running the synthetic demo", file=sys.stderr)
+        from tether_localizer.demo import run_demo
+
+        return run_demo(n=args.readings, seed=args.seed)
+    run_args = argparse.Namespace(mission="demo", out=args.out, speed=args.speed, gui=args.gui, json=False,
+                                  no_progress=False, domain_id=None)
+    return _run(run_args)
 
 
 def _load(name: str):
@@ -101,9 +113,16 @@ def _evaluate(args: argparse.Namespace) -> int:
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Register ``marsupial demo`` and ``marsupial mission``."""
     demo = sub.add_parser("demo", help="run the default mission headless",
-                          description="Run the default mission headless and print its results.")
-    demo.add_argument("--readings", type=int, default=2000, help="generated readings (default 2000)")
-    demo.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+                          description="Run the built-in 'demo' mission (sim, carrier, localizer, recorder "
+                                      "over ROS 2) headless and print its localization errors; with "
+                                      "--synthetic, run the localizer alone on generated readings.")
+    demo.add_argument("--synthetic", action="store_true",
+                      help="no sim, no ROS: the localizer methods on generated readings")
+    demo.add_argument("--readings", type=int, default=2000, help="--synthetic: generated readings (default 2000)")
+    demo.add_argument("--seed", type=int, default=0, help="--synthetic: random seed (default 0)")
+    demo.add_argument("--out", help="output folder (default missions_out/demo-<UTC time>)")
+    demo.add_argument("--speed", type=float, default=0.0, help="sim speed (default 0: as fast as possible)")
+    demo.add_argument("--gui", action="store_true", help="show the PyBullet window")
     demo.set_defaults(func=_demo)
 
     mission = sub.add_parser("mission", help="run, validate and evaluate simulated missions over ROS 2",
