@@ -51,7 +51,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from marsupial_sim.config import GustConfig, ReelConfig, SensorNoise, SimConfig, UavConfig
+from marsupial_sim.config import GustConfig, ReelConfig, SimConfig, UavConfig
 
 
 def build_config(get) -> SimConfig:

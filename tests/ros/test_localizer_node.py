@@ -256,3 +256,32 @@ def test_core_drops_stale_and_unpaired_readings() -> None:
     out = core.process(now=10.12)
     assert len(out) == 1 and out[0]["frame"] == "reel"
     np.testing.assert_allclose(out[0]["position"], r.position[0], atol=1e-9)
+
+
+def test_core_rotates_an_odom_referenced_attitude_into_the_reel_frame() -> None:
+    """imu_reference=odom: the attitude goes through odometry and mount before the estimate."""
+    from tether_localizer import LocalizerParams, SensorNoise
+    from tether_localizer.node import TetherReading
+    from ugv_carrier.mount import ReelMount
+    from ugv_carrier.pose import Pose3D
+
+    r = _readings()
+    mount = ReelMount.from_rpy((0.1, 0.0, 0.45), (0.0, 0.0, 0.3))
+    odom = Pose3D(np.array(ODOM_T), frames.quat_from_rpy(0, 0, ODOM_YAW))
+    q_odom_reel = frames.quat_multiply(odom.quaternion, mount.quaternion)
+    core = LocalizerCore("catenary", 0.02, 0.5, LocalizerParams(), SensorNoise(), mount, imu_reference="odom")
+    for i in range(len(GEOMETRY)):
+        t = 20.0 + i
+        core.imu.push(t, tuple(frames.quat_multiply(q_odom_reel, r.quat[i])), now=t)
+        core.odom.push(t, odom, now=t)
+        core.add_tether(TetherReading(t, float(r.length[i]), float(r.elevation[i]), float(r.azimuth[i]),
+                                      float(r.tension[i])), now=t)
+        out = core.process(now=t + 0.03)
+        reel = [o for o in out if o["frame"] == "reel"]
+        assert len(reel) == 1, core.counters
+        np.testing.assert_allclose(reel[0]["position"], r.position[i], atol=1e-6)
+    # without odometry the attitude cannot be used: no pose, counted
+    core = LocalizerCore("catenary", 0.02, 0.5, LocalizerParams(), SensorNoise(), mount, imu_reference="odom")
+    core.imu.push(30.0, tuple(r.quat[0]), now=30.0)
+    core.add_tether(TetherReading(30.0, float(r.length[0]), float(r.elevation[0]), float(r.azimuth[0])), now=30.0)
+    assert core.process(now=30.1) == [] and core.counters.no_odom == 1

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from marsupial.supervisor import ChildExited, StopTimeouts, Supervisor, python_target
+from marsupial.supervisor import ChildExited, StopTimeouts, Supervisor
 
 FAST = StopTimeouts(sigint=1.5, sigterm=1.5, sigkill=2.0)
 

@@ -25,10 +25,10 @@ Parameters (units): ``method`` (straight | paper | catenary), ``max_skew`` [s] (
 ``noise_elevation`` / ``noise_azimuth`` / ``noise_lean`` [rad], ``noise_tension`` [N] (defaults of
 :class:`tether_localizer.SensorNoise`), ``reel_mount`` (3, 6 or 7 numbers: xyz [m] + rpy [rad] or
 quaternion xyzw; default: :data:`ugv_carrier.mount.DEFAULT_REEL_TRANSLATION`),
-``imu_reference`` (``odom``: the IMU orientation is relative to a world frame aligned with
-``odom`` -- a flight controller initialised on the carrier -- and is rotated into the reel frame
-with the odometry and the mount; ``reel``: already relative to the level reel frame, no odometry
-needed), ``diagnostics_period`` [s] (1.0), ``use_sim_time``.
+``imu_reference`` (``reel``, the default: the orientation is relative to the level reel frame, as
+the sim's tether head reports it; no odometry needed; ``odom``: relative to a world frame aligned
+with ``odom`` -- a flight controller initialised on the carrier -- and rotated into the reel frame
+with the odometry and the mount), ``diagnostics_period`` [s] (1.0), ``use_sim_time``.
 
 Run alone in a team's stack (see src/marsupial/README_ros.md)::
 
@@ -151,7 +151,7 @@ class LocalizerCore:
     """
 
     def __init__(self, method: str, max_skew: float, stale_timeout: float, params: LocalizerParams,
-                 noise: SensorNoise, mount, imu_reference: str = "odom", use_tension: bool = True) -> None:
+                 noise: SensorNoise, mount, imu_reference: str = "reel", use_tension: bool = True) -> None:
         if method not in METHODS:
             raise ValueError(f"parameter method: expected one of {METHODS}, got {method!r}")
         if imu_reference not in ("odom", "reel"):
@@ -309,7 +309,7 @@ def main(args: list[str] | None = None) -> int:
             mount = ReelMount.from_list(list(g("reel_mount", [float(v) for v in DEFAULT_REEL_TRANSLATION]).value))
             self.core = LocalizerCore(method, float(g("max_skew", 0.05).value),
                                       float(g("stale_timeout", 0.5).value), params, noise, mount,
-                                      imu_reference=g("imu_reference", "odom").value,
+                                      imu_reference=g("imu_reference", "reel").value,
                                       use_tension=bool(g("use_tension", True).value))
             period = float(g("diagnostics_period", 1.0).value)
 
