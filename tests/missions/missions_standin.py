@@ -64,7 +64,7 @@ def solve_catenary(span: float, rise: float, tension: float) -> tuple[float, flo
 class StandInSim:
     """Parked reel at ``reel_p`` (level, heading +x), UAV, constant-tension reel."""
 
-    def __init__(self, tension: float, seed: int, reel_p=(-1.06, 1.06, 0.45), dt: float = 0.05,
+    def __init__(self, tension: float, seed: int, reel_p=(-1.2, 1.2, 0.45), dt: float = 0.05,
                  bounds=((-1.25, -1.25, 0.0), (1.25, 1.25, 2.5)), noise: float = 1.0,
                  diverge_method_after: float | None = None) -> None:
         self.bounds_min = np.asarray(bounds[0], float)

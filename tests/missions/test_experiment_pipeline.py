@@ -35,7 +35,9 @@ def test_park_pose_fits_the_studio_and_rejects_too_big_grids():
                                    np.zeros(2), t, margin=0.15)
     world_xy = t[:, :2] + [x, y]
     assert np.all(np.abs(world_xy) <= 1.25 - 0.15 + 1e-9)
-    assert np.all(np.abs([x, y]) <= 1.25 - 0.15 + 1e-9)   # reel inside the room too
+    assert x == pytest.approx(-1.2) and y == pytest.approx(1.2)   # reel 5 cm inside the corner
+    # the farthest target has room beyond it for set-point corrections
+    assert np.max(world_xy[:, 0]) < 1.25 - 0.25
     big = grid_targets(GridSpec(horizontal=(0.5, 4.0)), 0.45)
     with pytest.raises(ValueError, match="spans"):
         park_pose_for_grid(np.array([-1.25, -1.25, 0]), np.array([1.25, 1.25, 2.5]), np.zeros(2), big, 0.15)

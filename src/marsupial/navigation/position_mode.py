@@ -15,7 +15,7 @@ Pure numpy/Python: no ROS, no PyBullet.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -32,6 +32,8 @@ class SetpointCorrectorParams:
         bounds_max: upper corner [m]; None = unbounded.
         margin: kept between the set point and the bounds [m].
         max_dt: longest step integrated as continuous [s].
+        max_rate: the set point moves at most this fast [m/s] (None = jumps allowed); while it is
+            rate limited the integral is held (no wind-up during a transit).
     """
 
     kp: float = 0.0
@@ -41,6 +43,7 @@ class SetpointCorrectorParams:
     bounds_max: tuple[float, float, float] | None = None
     margin: float = 0.15
     max_dt: float = 0.5
+    max_rate: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("kp", "ki", "max_correction", "margin", "max_dt"):
@@ -49,6 +52,8 @@ class SetpointCorrectorParams:
                 raise ValueError(f"SetpointCorrectorParams.{name} must be finite and >= 0, got {v!r}")
         if (self.bounds_min is None) != (self.bounds_max is None):
             raise ValueError("SetpointCorrectorParams: give both bounds_min and bounds_max or neither")
+        if self.max_rate is not None and not (math.isfinite(self.max_rate) and self.max_rate > 0):
+            raise ValueError(f"SetpointCorrectorParams.max_rate must be > 0 or None, got {self.max_rate!r}")
         if self.bounds_min is not None:
             lo = np.asarray(self.bounds_min, float) + self.margin
             hi = np.asarray(self.bounds_max, float) - self.margin
@@ -64,6 +69,8 @@ class SetpointCommand:
         setpoint: UAV position set point [m] (same frame as target and estimate).
         correction: the current correction ``setpoint − target`` before clamping [m].
         clamped: True when the set point was limited to the bounds.
+        velocity: the set point's rate [m/s] (feed-forward for the UAV's controller).
+        moving: True while the set point is rate limited (in transit).
         status: ``"ok"``, ``"clamped to bounds"``, ``"no valid estimate, held"``,
             ``"target outside bounds, clamped"``.
     """
@@ -72,6 +79,8 @@ class SetpointCommand:
     correction: np.ndarray
     clamped: bool
     status: str
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    moving: bool = False
 
 
 class SetpointCorrector:
@@ -88,11 +97,24 @@ class SetpointCorrector:
             self._hi = np.full(3, np.inf)
         self.reset()
 
-    def reset(self) -> None:
-        """Zero the integral (call when the target jumps)."""
+    def reset(self, keep_setpoint: bool = True) -> None:
+        """Zero the integral (call when the target jumps). With ``keep_setpoint`` the rate
+        limiter keeps moving from the last set point instead of jumping."""
         self.integral = np.zeros(3)
         self._last_stamp: float | None = None
-        self._last_sp: np.ndarray | None = None
+        if not keep_setpoint or not hasattr(self, "_last_sp"):
+            self._last_sp: np.ndarray | None = None
+
+    def start_from(self, point: np.ndarray) -> None:
+        """Make the rate-limited set point start at ``point`` [m] (e.g. the UAV's estimate)."""
+        p = np.asarray(point, float).reshape(3)
+        if np.all(np.isfinite(p)):
+            self._last_sp = self.clamp(p)
+
+    @property
+    def has_setpoint(self) -> bool:
+        """True once a set point exists for the rate limiter to move from."""
+        return self._last_sp is not None
 
     def clamp(self, point: np.ndarray) -> np.ndarray:
         """``point`` limited to the bounds minus margin [m]."""
@@ -127,6 +149,18 @@ class SetpointCorrector:
         # Anti-windup at the bounds: do not integrate further into a bound the set point sits on.
         pushing = clamped_axes & (np.sign(err) == np.sign(raw - sp))
         new_int = np.where(pushing, self.integral, new_int)
+        moving = False
+        vel = np.zeros(3)
+        if p.max_rate is not None and self._last_sp is not None:
+            step = sp - self._last_sp
+            dist = float(np.linalg.norm(step))
+            max_step = p.max_rate * dt
+            if dist > max_step + 1e-12:
+                moving = True
+                sp = self._last_sp + step * (max_step / dist)
+                new_int = self.integral          # in transit: the error says nothing yet
+            if dt > 0:
+                vel = (sp - self._last_sp) / dt
         self.integral = new_int
         self._last_sp = sp
         clamped = bool(np.any(clamped_axes))
@@ -134,6 +168,8 @@ class SetpointCorrector:
             status = "target outside bounds, clamped"
         elif clamped:
             status = "clamped to bounds"
+        elif moving:
+            status = "in transit"
         else:
             status = "ok"
-        return SetpointCommand(sp, raw - target, clamped, status)
+        return SetpointCommand(sp, raw - target, clamped, status, vel, moving)

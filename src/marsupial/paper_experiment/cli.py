@@ -136,10 +136,11 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     pg.add_argument("--methods", nargs="+", choices=("straight", "paper", "catenary"),
                     default=["straight", "paper", "catenary"], help="localizers to fly (default: all three)")
     pg.add_argument("--hover", type=_positive_float, default=5.0, help="hover recorded per target [s] (default 5)")
-    pg.add_argument("--settle-max", type=_positive_float, default=10.0,
-                    help="longest settling time per target [s] (default 10)")
-    pg.add_argument("--settle-min", type=_positive_float, default=2.0,
-                    help="shortest settling time per target [s] (default 2)")
+    pg.add_argument("--settle-max", type=_positive_float, default=12.0,
+                    help="longest settling time per target after arriving [s] (default 12)")
+    pg.add_argument("--settle-min", type=_positive_float, default=5.0,
+                    help="shortest settling time per target after arriving [s] (default 5: the tether's "
+                         "swing must die out)")
     pg.add_argument("--seed", type=int, default=0, help="sim noise seed (default 0)")
     pg.add_argument("--world", default="studio", help="world (default studio, the paper's 2.5 m cube)")
     pg.add_argument("--quiet", action="store_true", help="no per-trial progress lines on stderr")

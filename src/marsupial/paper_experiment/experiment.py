@@ -28,7 +28,7 @@ log = logging.getLogger(__name__)
 #: tether that visibly sags, the straight localizer off by decimetres at 3-4 m of tether.
 DEFAULT_TENSION_N = 0.5
 #: Default tension sweep [N].
-DEFAULT_SWEEP_N = (0.25, 0.5, 1.0, 2.0, 4.0)
+DEFAULT_SWEEP_N = (0.35, 0.5, 1.0, 2.0, 3.0)
 
 
 @dataclass(frozen=True)
@@ -56,7 +56,7 @@ class ExperimentConfig:
     seed: int = 0
     trial: TrialSettings = field(default_factory=TrialSettings)
     corrector: SetpointCorrectorParams = field(default_factory=lambda: SetpointCorrectorParams(
-        kp=0.0, ki=0.8, max_correction=1.5, margin=0.1))
+        kp=0.0, ki=0.8, max_correction=1.5, margin=0.1, max_rate=0.3))
     grid: GridSpec = field(default_factory=GridSpec)
     park_margin_m: float = 0.15
 

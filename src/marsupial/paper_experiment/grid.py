@@ -5,8 +5,8 @@ Here the grid is 6 horizontal distances (0.5 … 3.0 m along the −45° directi
 in the REP-103 reel frame) × 4 heights above the floor (0.5 … 2.0 m, so the highest target keeps
 0.5 m below the 2.5 m ceiling whatever the reel's mount height): tether lengths about 0.5 … 3.5 m,
 like the paper's 0.5 … 4 m. A 3 m horizontal reach only fits the 2.5 m cube along its diagonal, so
-the UGV is parked with its reel near the studio's (−x, +y) corner, heading +x: the −45° plane is
-then the room's diagonal, as in the paper's studio where the targets' x and z both run 0.5 … 2.5 m.
+the UGV is parked with its reel 5 cm inside the studio's (−x, +y) corner, heading +x: the −45°
+plane is then the room's diagonal, as in the paper's studio where the targets' x and z both run 0.5 … 2.5 m.
 """
 
 from __future__ import annotations
@@ -67,27 +67,34 @@ def select_points(targets: np.ndarray, n: int | None) -> np.ndarray:
 
 
 def park_pose_for_grid(bounds_min: np.ndarray, bounds_max: np.ndarray, reel_offset_xy: np.ndarray,
-                       targets_reel: np.ndarray, margin: float) -> tuple[float, float, float]:
+                       targets_reel: np.ndarray, margin: float, reel_margin: float = 0.05) -> tuple[float, float, float]:
     """UGV pose ``(x, y, yaw)`` [m, m, rad] that puts every target ``margin`` inside the bounds.
 
     The UGV heads +x (yaw 0); its reel sits ``reel_offset_xy`` [m] from ``base_link`` (the mount's
-    x, y). The bounding box of the reel and the targets is centred in the room, which puts the
-    reel near the (−x, +y) corner and the grid along the −45° diagonal.
+    x, y). The reel goes into the corner the targets point away from, ``reel_margin`` [m] inside
+    the bounds, which leaves the most room beyond the farthest targets for the set-point
+    corrections (a biased localizer needs its set point beyond the target). The studio has no
+    walls, so the carrier's body may stand outside the flyable box.
 
     Raises:
         ValueError: the grid does not fit the bounds with that margin (names the extent).
     """
-    lo = np.asarray(bounds_min, float)[:2] + margin
-    hi = np.asarray(bounds_max, float)[:2] - margin
+    lo = np.asarray(bounds_min, float)[:2]
+    hi = np.asarray(bounds_max, float)[:2]
     pts = np.vstack([targets_reel[:, :2], np.zeros((1, 2))])   # the reel itself stays inside too
     t_min = pts.min(axis=0)
     t_max = pts.max(axis=0)
     extent = t_max - t_min
-    room = hi - lo
+    room = hi - lo - margin - reel_margin
     if np.any(extent > room + 1e-9):
         raise ValueError(f"target grid spans {extent.round(3).tolist()} m in x, y but the world only has "
-                         f"{room.round(3).tolist()} m inside a {margin} m margin")
-    # centre the targets' bounding box in the room
-    reel_xy = (lo + hi) / 2.0 - (t_min + t_max) / 2.0
+                         f"{room.round(3).tolist()} m inside the margins ({margin} m, reel {reel_margin} m)")
+    reel_xy = np.empty(2)
+    for k in range(2):
+        # targets mostly on the + side of the reel: reel near the low bound, else near the high one
+        if abs(t_max[k]) >= abs(t_min[k]):
+            reel_xy[k] = lo[k] + reel_margin - t_min[k]
+        else:
+            reel_xy[k] = hi[k] - reel_margin - t_max[k]
     base_xy = reel_xy - np.asarray(reel_offset_xy, float)[:2]
     return float(base_xy[0]), float(base_xy[1]), 0.0

@@ -92,16 +92,19 @@ class TrialSettings:
             above which the trial fails (``set point clamped``).
         restart_distance_m: after a failed trial with the UAV this far from its target [m], the
             sim is rebuilt before the next trial.
+        transit_max_s: longest flight to a target with the rate-limited set point [s] (settling
+            is timed from the arrival).
     """
 
     hover_s: float = 5.0
-    settle_min_s: float = 2.0
-    settle_max_s: float = 10.0
+    settle_min_s: float = 5.0
+    settle_max_s: float = 12.0
     settle_window_s: float = 1.0
-    settle_tol_m: float = 0.05
+    settle_tol_m: float = 0.03
     min_valid_fraction: float = 0.5
     max_clamped_fraction: float = 0.2
     restart_distance_m: float = 0.75
+    transit_max_s: float = 20.0
 
 
 @dataclass
@@ -117,6 +120,7 @@ class TrialRecord:
     reason: str = ""
     settled: bool = False
     settle_time_s: float = math.nan
+    transit_time_s: float = math.nan
     n_samples: int = 0
     valid_fraction: float = math.nan
     clamped_fraction: float = math.nan
@@ -160,13 +164,13 @@ class Flight:
             kp=corrector.kp, ki=corrector.ki, max_correction=corrector.max_correction,
             bounds_min=tuple(float(v) for v in sim.bounds_min),
             bounds_max=tuple(float(v) for v in sim.bounds_max),
-            margin=corrector.margin, max_dt=corrector.max_dt)
+            margin=corrector.margin, max_dt=corrector.max_dt, max_rate=corrector.max_rate)
         self.corrector = SetpointCorrector(bounds)
         self.sim.command_reel_tension(tension)
 
     def _estimate_map(self, r: Reading, reel_p: np.ndarray, reel_R: np.ndarray) -> tuple[np.ndarray, str]:
         if self.method == TRUTH:
-            return self.sim.uav_truth(), "truth"
+            return self.sim.uav_truth(), "ok"
         try:
             est = self.estimate_fn(self.method, r.length, r.elevation, r.azimuth,
                                    np.asarray(r.quat_xyzw, float),
@@ -198,32 +202,42 @@ class Flight:
         window: list[tuple[float, np.ndarray]] = []
         settled_at = math.nan
 
+        state = {"moving": True}
+
         def control(record: bool) -> tuple[Reading, np.ndarray, str, bool]:
             r = sim.reading()
             est_map, word = self._estimate_map(r, reel_p, reel_R)
-            if self.method == TRUTH:
-                sp = self.corrector.clamp(target_map)
-                clamped = bool(np.any(sp != target_map))
-            else:
-                cmd = self.corrector.update(r.stamp, target_map, est_map)
-                sp, clamped = cmd.setpoint, cmd.clamped
-            sim.command_uav(sp, np.zeros(3))
+            if not self.corrector.has_setpoint:
+                self.corrector.start_from(est_map if np.all(np.isfinite(est_map)) else sim.uav_truth())
+            # TRUTH flies the same loop closed on ground truth (it also absorbs the offset
+            # between the UAV's centre of mass, which its controller flies, and the tether end)
+            cmd = self.corrector.update(r.stamp, target_map, est_map)
+            state["moving"] = cmd.moving
+            sim.command_uav(cmd.setpoint, cmd.velocity)
             sim.step()
-            return r, est_map, word, clamped
+            return r, est_map, word, cmd.clamped
 
-        # settle
-        while sim.time - t0 < st.settle_max_s:
+        # transit (rate-limited set point), then settle
+        t_arrive = None
+        while sim.time - t0 < st.transit_max_s + st.settle_max_s:
             r, est_map, _, _ = control(False)
+            if t_arrive is None:
+                if state["moving"] and sim.time - t0 < st.transit_max_s:
+                    continue
+                t_arrive = sim.time
+            if sim.time - t_arrive >= st.settle_max_s:
+                break
             window.append((r.stamp, est_map))
             while window and window[0][0] < r.stamp - st.settle_window_s:
                 window.pop(0)
-            if sim.time - t0 >= st.settle_min_s and len(window) > 1:
+            if sim.time - t_arrive >= st.settle_min_s and len(window) > 1:
                 est_w = np.array([e for _, e in window])
                 if np.all(np.isfinite(est_w)) and np.linalg.norm(est_w.mean(axis=0) - target_map) < st.settle_tol_m:
-                    settled_at = sim.time - t0
+                    settled_at = sim.time - t_arrive
                     break
         rec.settled = math.isfinite(settled_at)
         rec.settle_time_s = settled_at if rec.settled else st.settle_max_s
+        rec.transit_time_s = (t_arrive if t_arrive is not None else sim.time) - t0
 
         # hover
         stream: dict[str, list] = {k: [] for k in ("stamp", "length", "elevation", "azimuth", "quat",

@@ -146,7 +146,7 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
         "reel_height_m": reel_height,
         "control_hz": base_cfg.control_hz,
         "physics_hz": base_cfg.physics_hz,
-        "tether_segments": base_cfg.tether.segment_count,
+        "tether_segment_length_m": getattr(base_cfg.tether, "segment_length_m", None),
         "tether_density_kg_m": base_cfg.tether.linear_density_kg_m,
         "uav_mass_kg": base_cfg.uav.mass_kg,
         "uav_position_means": "tether attachment point",
