@@ -34,7 +34,6 @@ class TetherConfig:
         initial_length_m: paid-out length at start [m]; None: 1.15 x reel-UAV distance.
         drag_per_s: velocity damping of the chain, a stand-in for air drag [1/s]
             (acts on velocity only, so it does not change any static shape).
-        attach_max_force_n: strength of the tether-to-UAV joint [N] (beyond it the joint gives).
         rebuild_step_m: the chain is rebuilt with a new segment length whenever the reel's
             paid-out length has moved this far from the built length [m].
         collide_with_ugv: whether the tether collides with the UGV's own links (default off: the
@@ -50,7 +49,6 @@ class TetherConfig:
     max_length_m: float = 6.0
     initial_length_m: float | None = None
     drag_per_s: float = 0.3
-    attach_max_force_n: float = 200.0
     rebuild_step_m: float = 0.001
     collide_with_ugv: bool = False
     lateral_friction: float = 0.5

@@ -38,3 +38,19 @@ def test_uav_leans_against_a_taut_tether(client):
     assert n[0] > 0.05, n
     assert 70.0 < lean < 88.0, lean
     assert np.linalg.norm(np.array(gt.uav_position) - sim.uav_setpoint) < 0.15
+
+
+def test_hover_holds_in_a_gusty_wind(client):
+    cfg = SimConfig(seed=3)
+    cfg.gusts.enabled = True
+    cfg.gusts.mean_wind_m_s = (2.0, 1.0, 0.0)
+    cfg.gusts.turbulence_std_m_s = 1.0
+    sim = MarsupialSim(client, cfg)
+    target = sim.uav_setpoint
+    errors = []
+    for _ in range(int(8.0 / sim.control_period)):
+        sim.step()
+        errors.append(float(np.linalg.norm(np.array(sim.ground_truth().uav_position) - target)))
+    assert max(errors) < 0.3                     # blown about, but held
+    assert max(errors[-120:]) < 0.15
+    assert max(errors) > 0.01                    # the wind does act

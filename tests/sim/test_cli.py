@@ -1,0 +1,32 @@
+"""The sim's CLI: ``marsupial bench sim --json`` prints exactly one JSON object with the four
+figures; ``marsupial sim run`` runs headless and reports bad worlds with exit code 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+
+def _marsupial(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "marsupial.cli", *args], capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_bench_json_is_one_object_with_the_four_figures():
+    out = _marsupial("bench", "sim", "--json", "--seconds", "1")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data) == {"rtf_hover", "rtf_driving", "shape_error_pct", "tangent_error_deg"}
+    assert all(isinstance(v, float) and v > 0 for v in data.values())
+    assert data["shape_error_pct"] <= 0.25 and data["tangent_error_deg"] <= 0.5
+
+
+def test_sim_run_headless_and_bad_world():
+    out = _marsupial("sim", "run", "--duration", "1", "--drive")
+    assert out.returncode == 0, out.stderr
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("t=")]
+    assert len(lines) == 1 and "L=" in lines[0]
+    bad = _marsupial("sim", "run", "--world", "/no/such/world.yaml")
+    assert bad.returncode == 2
+    assert "cannot read" in bad.stdout
