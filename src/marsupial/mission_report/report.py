@@ -234,6 +234,8 @@ def plot_map(an: Analysis, path: Path) -> Path:
     if len(d.gt_uav):
         truth = an.uav_truth_at(d.gt_uav.t)
         ax.plot(truth[:, 0], truth[:, 1], color="tab:purple", lw=2, label="UAV truth")
+        ax.plot(*truth[0, :2], "o", color="tab:purple", ms=6, label="UAV start")
+        ax.plot(*truth[-1, :2], "^", color="tab:purple", ms=7, label="UAV end")
     if "online" in an.estimates_map:
         pts = an.estimates_map["online"][1]
         ax.plot(pts[:, 0], pts[:, 1], color=COLORS["online"], lw=1, alpha=0.8, label="UAV estimate (online)")
@@ -265,8 +267,11 @@ def plot_errors(an: Analysis, path: Path) -> Path:
     if not an.errors:
         ax.text(0.5, 0.5, "no error series: tether or ground-truth topics missing", ha="center",
                 transform=ax.transAxes)
+    if an.errors:
+        ax.set_yscale("log")   # mm (a good estimator) to tens of m (a diverging one) on one plot
+        ax.set_ylim(bottom=1e-3)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("localization error [m]")
+    ax.set_ylabel("localization error [m] (log)")
     ax.set_title("Localization error (estimate vs ground truth)")
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
