@@ -214,7 +214,7 @@ def plot_map(an: Analysis, path: Path) -> Path:
 
     d = an.data
     world = _load_world(d.world)
-    fig, ax = plt.subplots(figsize=(7.5, 6))
+    fig, ax = plt.subplots(figsize=(9.5, 6))
     if world is not None:
         lo, hi = world.bounds_min, world.bounds_max
         ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, ls="--",
@@ -249,7 +249,7 @@ def plot_map(an: Analysis, path: Path) -> Path:
     ax.set_title("Top-down map")
     ax.grid(alpha=0.3)
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
