@@ -117,6 +117,10 @@ class ControllerGains:
         pos_kd: velocity gain per axis [1/s].
         pos_ki: integral gain per axis [1/s^3]; cancels the steady tether pull.
         integral_limit_m_s2: clamp of the integral term's acceleration [m/s^2].
+        integral_error_clip_m: the integral only accumulates on axes whose position error is
+            below this [m] (a far set point, or a tether holding the UAV back, does not wind it up).
+        max_speed_m_s: the position loop asks for at most this speed toward the set point [m/s]
+            (on top of the velocity feed-forward), so a set-point jump is flown, not leapt.
         max_tilt_rad: largest commanded tilt of the thrust axis [rad].
         max_accel_m_s2: clamp of the commanded horizontal acceleration [m/s^2].
         att_kp: attitude gain [1/s^2] (angular acceleration per radian of error).
@@ -128,6 +132,8 @@ class ControllerGains:
     pos_kd: tuple[float, float, float] = (4.5, 4.5, 5.0)
     pos_ki: tuple[float, float, float] = (3.0, 3.0, 4.0)
     integral_limit_m_s2: float = 6.0
+    integral_error_clip_m: float = 0.5
+    max_speed_m_s: float = 1.5
     max_tilt_rad: float = math.radians(35.0)
     max_accel_m_s2: float = 6.0
     att_kp: float = 250.0

@@ -5,7 +5,9 @@ The controller never touches the physics: the sim reads the UAV state, calls
 rotors on every physics sub-step (the gym-pybullet-drones split).
 
 Outer loop (position): commanded acceleration
-``a = kp (p* - p) + kd (v* - v) + ki integral(p* - p) + g z``; the thrust vector ``m a`` gives the
+``a = kd (v_c - v) + ki integral(p* - p) + g z`` with ``v_c = v* + clip(kp/kd (p* - p), max_speed)``,
+i.e. ``kp (p* - p) + kd (v* - v) + ...`` near the set point and a speed-limited approach far from
+it; the thrust vector ``m a`` gives the
 desired body z axis (tilt clamped) and the collective thrust. The integral term is what lets the
 UAV lean against the steady pull of the tether. Inner loop (attitude): geometric SO(3) error
 ``e_R = 1/2 vee(Rd^T R - R^T Rd)``, torque ``J (-att_kp e_R - att_kd w) + w x J w``. A mixer turns
@@ -120,14 +122,19 @@ def compute_rotor_thrusts(state: UavState, target_position: np.ndarray, target_v
         return hover, memory
     kp, kd, ki = (np.asarray(v, dtype=float) for v in (gains.pos_kp, gains.pos_kd, gains.pos_ki))
     err = np.asarray(target_position, float) - state.position
-    verr = np.asarray(target_velocity, float) - state.velocity
-    integral = memory.integral + err * dt
+    clip = gains.integral_error_clip_m
+    integral = memory.integral + np.where(np.abs(err) < clip, err, 0.0) * dt   # conditional integration
     # anti-windup: clamp the integral's contribution
     lim = gains.integral_limit_m_s2
     with np.errstate(divide="ignore", invalid="ignore"):
         bound = np.where(ki > 0, lim / np.maximum(ki, 1e-12), 0.0)
     integral = np.clip(integral, -bound, bound)
-    acc = kp * err + kd * verr + ki * integral
+    approach = np.where(kd > 0, kp / np.maximum(kd, 1e-12), 0.0) * err
+    speed = float(np.linalg.norm(approach))
+    if speed > gains.max_speed_m_s:
+        approach *= gains.max_speed_m_s / speed
+    v_cmd = np.asarray(target_velocity, float) + approach
+    acc = kd * (v_cmd - state.velocity) + ki * integral
     horiz = acc[:2]
     hn = float(np.linalg.norm(horiz))
     if hn > gains.max_accel_m_s2:

@@ -41,3 +41,17 @@ def test_non_finite_state_returns_safe_hover_thrust_and_keeps_memory():
     assert np.all(np.isfinite(f))
     assert abs(f.sum() - 0.61 * 9.81) < 1e-9
     assert mem2 is mem
+
+
+def test_far_set_point_is_approached_at_limited_speed_without_winding_up():
+    gains = ControllerGains()
+    far, mem_far = compute_rotor_thrusts(_state(), np.array([10.0, 0, 1.0]), np.zeros(3), 0.0,
+                                         initial_memory(), gains, PARAMS, 1 / 60)
+    farther, _ = compute_rotor_thrusts(_state(), np.array([20.0, 0, 1.0]), np.zeros(3), 0.0,
+                                       initial_memory(), gains, PARAMS, 1 / 60)
+    assert np.allclose(far, farther)           # both saturated at max_speed_m_s
+    assert np.allclose(mem_far.integral, 0.0)  # far from the set point: no integration
+    # already flying toward it at the speed limit: no further push
+    cruise, _ = compute_rotor_thrusts(_state(vel=(gains.max_speed_m_s, 0, 0)), np.array([10.0, 0, 1.0]),
+                                      np.zeros(3), 0.0, initial_memory(), gains, PARAMS, 1 / 60)
+    assert np.allclose(cruise, cruise[0], atol=1e-9)
