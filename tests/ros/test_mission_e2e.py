@@ -134,7 +134,7 @@ def test_killing_a_process_stops_everything(ros_env: dict[str, str], tmp_path: P
         while time.monotonic() < deadline and launcher.poll() is None:
             if sim_pid is None:
                 sim_pid = next((p for p in _descendants(launcher.pid) if victim in _cmdline(p)), None)
-            if sim_pid is not None and mcap.exists() and mcap.stat().st_size > 50_000:
+            if sim_pid is not None and mcap.exists() and mcap.stat().st_size > 150_000:
                 break
             time.sleep(0.1)
         assert sim_pid is not None and launcher.poll() is None, "mission never got going"
@@ -184,7 +184,7 @@ def test_ctrl_c_stops_everything_cleanly(ros_env: dict[str, str], tmp_path: Path
         mcap = out / "bag" / "bag.mcap"
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and launcher.poll() is None:
-            if mcap.exists() and mcap.stat().st_size > 50_000:
+            if mcap.exists() and mcap.stat().st_size > 150_000:
                 break
             time.sleep(0.1)
         assert launcher.poll() is None, "mission ended before the signal"
