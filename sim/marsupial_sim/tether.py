@@ -26,13 +26,14 @@ Model
 Variable length
     PyBullet cannot change a multibody's link lengths in place, so when the reel's paid-out length
     has moved by ``rebuild_step_m`` (1 mm) from the built length, the multibody is rebuilt with
-    the new segment length and the same joint angles and joint velocities. The chain's shape
-    scales along its length with its root fixed at the reel, so the UAV moves by the length
-    change (at most ``max_speed_m_s / control_hz``, 8 mm) along the end direction, as if the
-    winch had pulled or released it; its controller then holds its set point. When the segment
+    the new segment length, the same joint velocities, and joint angles turned slightly so that
+    the UAV end stays where it is (a few FABRIK inverse-kinematics passes between the fixed reel
+    exit and the old end point). Paying out adds sag without pushing the UAV; reeling in a slack
+    tether takes sag out; reeling in a taut tether cannot keep the end, so it pulls the UAV
+    toward the reel, as a winch does. When the segment
     count changes (every ``segment_length_m`` of pay-out) the shape is resampled onto the new
-    count and the chain's joint velocities restart from zero. Between rebuilds the length is
-    exact.
+    count. Joint velocities are recomputed so every link keeps its world angular velocity.
+    Between rebuilds the length is exact.
 """
 
 from __future__ import annotations
@@ -55,6 +56,35 @@ GROUP_STATIC = 2
 GROUP_TETHER = 4
 GROUP_UGV = 8
 GROUP_UAV = 16
+
+
+#: A chain whose chord is within this fraction of its length counts as taut when it is rebuilt.
+TAUT_SLACK = 0.02
+
+
+def fabrik(points: np.ndarray, root: np.ndarray, goal: np.ndarray, ds: float, iterations: int = 4) -> np.ndarray:
+    """FABRIK inverse kinematics: move the polyline ``points`` (N+1, 3) [m] as little as it
+    takes to have segments of length ``ds`` [m] from ``root`` toward ``goal``. An unreachable goal
+    leaves the chain stretched toward it, short of it."""
+    nodes = np.array(points, dtype=float)
+    ref = nodes.copy()
+    n = len(nodes) - 1
+
+    def unit(v: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+        norm = float(np.linalg.norm(v))
+        if norm > 1e-12:
+            return v / norm
+        fb = float(np.linalg.norm(fallback))
+        return fallback / fb if fb > 1e-12 else np.array([0.0, 0.0, 1.0])
+
+    for _ in range(iterations):
+        nodes[-1] = goal
+        for k in range(n - 1, -1, -1):
+            nodes[k] = nodes[k + 1] + ds * unit(nodes[k] - nodes[k + 1], ref[k] - ref[k + 1])
+        nodes[0] = root
+        for k in range(n):
+            nodes[k + 1] = nodes[k] + ds * unit(nodes[k + 1] - nodes[k], ref[k + 1] - ref[k])
+    return nodes
 
 
 class TetherChain:
@@ -225,19 +255,73 @@ class TetherChain:
         n_new = self.segments_for(length)
         pos, orn = p.getBasePositionAndOrientation(self.body)
         vel = p.getBaseVelocity(self.body)
+        links = p.getLinkStates(self.body, list(range(self.n + 1)), computeLinkVelocity=1,
+                                computeForwardKinematics=1)
+        omegas = [np.array(s[7]) for s in links]            # world angular velocities
+        base_w = np.array(vel[1])
         if n_new == self.n:
-            states = p.getJointStatesMultiDof(self.body, list(range(self.n + 1)))
-            qs = [s[0] for s in states]
-            ws = [s[1] for s in states]
-            self._create(self.n, length / self.n, pos, orn, qs, ws, base_vel=vel)
+            new_world = self._end_preserving_frames(length, links)
+            link_w = omegas
         else:
-            pts = self.points()
+            pts = np.array([s[4] for s in links])
             cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
             targets = np.linspace(0.0, cum[-1], n_new + 1)
             new = np.column_stack([np.interp(targets, cum, pts[:, k]) for k in range(3)])
-            _, uav_orn = self.uav_pose()
-            self.build_along(new, orn, uav_orn, length, base_vel=vel)
+            new = fabrik(new, pts[0], pts[-1], length / n_new)
+            new_world = self._frames_along(new, orn) + [np.array(links[-1][5])]
+            # each new segment takes the angular velocity of the old segment at its middle
+            mids = 0.5 * (targets[:-1] + targets[1:])
+            old_index = np.clip(np.searchsorted(cum, mids) - 1, 0, self.n - 1)
+            link_w = [omegas[i] for i in old_index] + [omegas[-1]]
+        qs, ws, prev_q, prev_w = [], [], np.asarray(orn, float), base_w
+        for q, w in zip(new_world, link_w):
+            qs.append(quat_multiply(quat_conjugate(prev_q), q))
+            # spherical joint velocity: child's angular velocity relative to its parent, in the
+            # child frame (checked against getLinkState); keeping world rates keeps the motion
+            ws.append(quat_to_matrix(q).T @ (w - prev_w))
+            prev_q, prev_w = q, w
+        self._create(n_new, length / n_new, pos, orn, qs, ws, base_vel=vel)
         self.rebuilds += 1
+
+    def _frames_along(self, points: np.ndarray, base_orn) -> list[np.ndarray]:
+        """World orientations of segments following ``points`` (N+1, 3), minimal twist."""
+        prev = np.asarray(base_orn, float)
+        out = []
+        for i in range(len(points) - 1):
+            z_prev = quat_to_matrix(prev)[:, 2]
+            prev = quat_multiply(quat_between(z_prev, points[i + 1] - points[i]), prev)
+            out.append(prev)
+        return out
+
+    def _end_preserving_frames(self, length: float, states, iterations: int = 4) -> list[np.ndarray]:
+        """World orientations of the links (segments, then the UAV) for the chain at the new
+        ``length`` [m] that keep the UAV end where it is as far as the length allows.
+
+        Rebuilding with unchanged joint angles would move the end along the chord by about the
+        length change. Instead the old nodes are fitted to the new segment length between the
+        fixed reel exit and the old end point by a few FABRIK passes (forward-and-backward reaching
+        inverse kinematics), which changes the shape as little as it can: paying out adds sag,
+        reeling in takes it out. A (nearly) taut tether (chord within ``TAUT_SLACK`` of its
+        length) keeps its joint angles instead: its end moves with the winch, pulling the UAV in
+        or letting it out, as a taut cable does. Each segment is then turned
+        by the small rotation from its old to its new direction, so twist, and with it the meaning
+        of the world angular velocities the joints are rebuilt from, is consistent.
+        """
+        n = self.n
+        ds = length / n
+        pts = np.array([s[4] for s in states])
+        world = [np.array(s[5]) for s in states]            # link frame orientations
+        chord = float(np.linalg.norm(pts[-1] - pts[0]))
+        if chord > (1.0 - TAUT_SLACK) * self.length:
+            # (nearly) taut: bending a straight chain to keep its end would kink it and ring its
+            # zig-zag mode; scale it instead (the end moves with the winch, as a taut cable does)
+            return world
+        nodes = fabrik(pts, pts[0], pts[-1], ds, iterations)
+        new_world = []
+        for k in range(n):
+            new_world.append(quat_multiply(quat_between(pts[k + 1] - pts[k], nodes[k + 1] - nodes[k]), world[k]))
+        new_world.append(world[n])                           # the UAV keeps its attitude
+        return new_world
 
     # ---------------------------------------------------------------- pin (validation)
     def _make_pin(self, pos, orn) -> int:

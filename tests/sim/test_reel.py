@@ -68,3 +68,19 @@ def test_non_finite_commands_are_ignored(client):
     assert sim.reel_length == length
     assert np.allclose(sim.uav_setpoint, target)
     assert np.linalg.norm(sim.ground_truth().ugv_linear_velocity) < 0.05
+
+
+def test_paying_out_slack_tether_does_not_push_the_uav(client):
+    cfg = SimConfig(world="hall")
+    sim = MarsupialSim(client, cfg)
+    sim.run_for(1.0)
+    target = sim.uav_setpoint
+    sim.set_reel_length_cmd(3.5)                  # 1.75 m -> 3.5 m at 0.5 m/s, segment count grows
+    worst = 0.0
+    for _ in range(int(4.0 / sim.control_period)):
+        sim.step()
+        worst = max(worst, float(np.linalg.norm(np.array(sim.ground_truth().uav_position) - target)))
+    assert abs(sim.reel_length - 3.5) < 1e-9
+    assert abs(sim.ground_truth().tether_length - 3.5) <= 0.0011
+    assert len(sim.tether_points()) == 15        # 3.5 m / 0.25 m segments + 1
+    assert worst < 0.15, worst
