@@ -1,5 +1,6 @@
 # CI-sized mission: the UGV drives 0.4 m forward while the UAV hovers tethered above and ahead
-# of the reel. About 12 s of simulated time. Schema: see marsupial/mission.py.
+# of the reel, the reel holding a constant 0.5 N. About 12 s of simulated time.
+# Schema: see marsupial/mission.py.
 name: short_hover
 description: UGV drives 0.4 m while the tethered UAV hovers 0.6 m ahead of and 1.0 m above the reel.
 world: studio
@@ -15,5 +16,5 @@ uav:
   targets:
     - {t: 0.0, position: [0.6, 0.0, 1.0], frame: reel}
 tether:
-  mode: length
-  slack: 0.0
+  mode: tension       # constant-tension winch, as on the paper's Fotokite
+  tension: 0.5
