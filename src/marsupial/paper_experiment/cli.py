@@ -50,7 +50,8 @@ def _command_line(args: argparse.Namespace) -> str:
     """The command that reproduces this run (every option spelled out)."""
     parts = ["marsupial", "experiment", "paper-grid", "--out", args.out, "--tension", f"{args.tension:g}",
              "--hover", f"{args.hover:g}", "--settle-min", f"{args.settle_min:g}",
-             "--settle-max", f"{args.settle_max:g}", "--seed", str(args.seed), "--world", args.world,
+             "--settle-max", f"{args.settle_max:g}", "--ki", f"{args.ki:g}", "--max-rate", f"{args.max_rate:g}",
+             "--seed", str(args.seed), "--world", args.world,
              "--methods", *args.methods]
     if args.points is not None:
         parts += ["--points", str(args.points)]
@@ -63,6 +64,7 @@ def _command_line(args: argparse.Namespace) -> str:
 
 
 def _paper_grid(args: argparse.Namespace) -> int:
+    from dataclasses import replace
     from pathlib import Path
 
     from marsupial.paper_experiment.experiment import ExperimentConfig
@@ -75,9 +77,11 @@ def _paper_grid(args: argparse.Namespace) -> int:
                           settle_max_s=args.settle_max)
     sweep = () if args.no_sweep else tuple(args.tensions)
     try:
+        base = ExperimentConfig()
+        corrector = replace(base.corrector, ki=args.ki, max_rate=args.max_rate)
         config = ExperimentConfig(methods=tuple(args.methods), tension_n=args.tension, sweep_tensions_n=sweep,
                                   points=args.points, sweep_points=args.sweep_points, seed=args.seed,
-                                  trial=trial)
+                                  trial=trial, corrector=corrector)
     except ValueError as exc:
         print(f"marsupial experiment paper-grid: {exc}", file=sys.stderr)
         return 2
@@ -136,11 +140,18 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     pg.add_argument("--methods", nargs="+", choices=("straight", "paper", "catenary"),
                     default=["straight", "paper", "catenary"], help="localizers to fly (default: all three)")
     pg.add_argument("--hover", type=_positive_float, default=5.0, help="hover recorded per target [s] (default 5)")
-    pg.add_argument("--settle-max", type=_positive_float, default=12.0,
-                    help="longest settling time per target after arriving [s] (default 12)")
+    pg.add_argument("--settle-max", type=_positive_float, default=15.0,
+                    help="longest settling time per target after arriving [s] (default 15)")
     pg.add_argument("--settle-min", type=_positive_float, default=5.0,
                     help="shortest settling time per target after arriving [s] (default 5: the tether's "
                          "swing must die out)")
+    from marsupial.paper_experiment.experiment import ExperimentConfig as _Cfg
+
+    _c = _Cfg().corrector
+    pg.add_argument("--ki", type=_positive_float, default=_c.ki,
+                    help=f"integral gain of the set-point correction on the estimate [1/s] (default {_c.ki:g})")
+    pg.add_argument("--max-rate", type=_positive_float, default=_c.max_rate,
+                    help=f"set point speed limit [m/s] (default {_c.max_rate:g})")
     pg.add_argument("--seed", type=int, default=0, help="sim noise seed (default 0)")
     pg.add_argument("--world", default="studio", help="world (default studio, the paper's 2.5 m cube)")
     pg.add_argument("--quiet", action="store_true", help="no per-trial progress lines on stderr")

@@ -56,7 +56,7 @@ class ExperimentConfig:
     seed: int = 0
     trial: TrialSettings = field(default_factory=TrialSettings)
     corrector: SetpointCorrectorParams = field(default_factory=lambda: SetpointCorrectorParams(
-        kp=0.0, ki=0.8, max_correction=1.5, margin=0.1, max_rate=0.3))
+        kp=0.0, ki=0.4, max_correction=1.5, margin=0.1, max_rate=0.3))
     grid: GridSpec = field(default_factory=GridSpec)
     park_margin_m: float = 0.15
 

@@ -98,9 +98,9 @@ class TrialSettings:
 
     hover_s: float = 5.0
     settle_min_s: float = 5.0
-    settle_max_s: float = 12.0
+    settle_max_s: float = 15.0
     settle_window_s: float = 1.0
-    settle_tol_m: float = 0.03
+    settle_tol_m: float = 0.02
     min_valid_fraction: float = 0.5
     max_clamped_fraction: float = 0.2
     restart_distance_m: float = 0.75
