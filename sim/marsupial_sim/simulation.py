@@ -30,7 +30,7 @@ import numpy as np
 from marsupial_sim.config import SimConfig
 from marsupial_sim.geometry import (quat_conjugate, quat_from_rotvec, quat_from_rpy, quat_multiply,
                                     quat_to_matrix, sag_polyline, wrap_angle)
-from marsupial_sim.tether import GROUP_STATIC, GROUP_UGV, TetherChain
+from marsupial_sim.tether import GROUP_STATIC, GROUP_TETHER, GROUP_UGV, TetherChain
 from marsupial_sim.uav_model import load_uav_body
 from marsupial_sim.uav_controller import (QuadrotorParams, UavState, compute_rotor_thrusts,
                                           initial_memory, rotor_positions_body, ROTOR_SPIN)
@@ -290,8 +290,9 @@ class MarsupialSim:
         for body in [getattr(self, "_ground", None), *self._obstacles]:
             if body is not None:
                 p.setCollisionFilterGroupMask(body, -1, GROUP_STATIC, static_mask)
+        ugv_mask = 0xFFFF if self.config.tether.collide_with_ugv else 0xFFFF ^ GROUP_TETHER
         for k in [-1, *range(p.getNumJoints(self._ugv))]:
-            p.setCollisionFilterGroupMask(self._ugv, k, GROUP_UGV, 0xFFFF)
+            p.setCollisionFilterGroupMask(self._ugv, k, GROUP_UGV, ugv_mask)
 
     # ------------------------------------------------------------------ commands
     def set_ugv_cmd(self, linear_m_s: float, angular_rad_s: float) -> None:

@@ -22,6 +22,8 @@ Model
 
     The chain collides with the static world (ground, walls, boxes), not with itself, the UAV or
     (unless ``collide_with_ugv``) the UGV. The UAV collides with everything but the tether.
+    Filtering is by collision group and mask, set consistently on both sides of every pair
+    (PyBullet let a pair collide when only one side's mask admitted the other's group).
 
 Variable length
     PyBullet cannot change a multibody's link lengths in place, so when the reel's paid-out length
@@ -71,10 +73,10 @@ def fabrik(points: np.ndarray, root: np.ndarray, goal: np.ndarray, ds: float, it
     n = len(nodes) - 1
 
     def unit(v: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-        norm = float(np.linalg.norm(v))
+        norm = math.sqrt(float(v @ v))
         if norm > 1e-12:
             return v / norm
-        fb = float(np.linalg.norm(fallback))
+        fb = math.sqrt(float(fallback @ fallback))
         return fallback / fb if fb > 1e-12 else np.array([0.0, 0.0, 1.0])
 
     for _ in range(iterations):
@@ -196,12 +198,6 @@ class TetherChain:
             p.changeDynamics(body, j, localInertiaDiagonal=[inertia] * 3,
                              lateralFriction=self.cfg.lateral_friction)
             p.setCollisionFilterGroupMask(body, j, GROUP_TETHER, mask)
-        if not self.cfg.collide_with_ugv:
-            # group/mask filtering alone did not stop tether-UGV contacts; pair filters do
-            ugv_links = [-1, *range(p.getNumJoints(self._ugv))]
-            for j in range(n):
-                for k in ugv_links:
-                    p.setCollisionFilterPair(body, self._ugv, j, k, 0)
         p.changeDynamics(body, n, localInertiaDiagonal=list(self.uav_inertia))
         p.setCollisionFilterGroupMask(body, n, GROUP_UAV, 0xFFFF ^ GROUP_TETHER)
         for j in range(nl):
