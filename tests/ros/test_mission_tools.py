@@ -50,3 +50,43 @@ def test_run_starts_in_hover_at_the_first_target(tmp_path) -> None:
     assert set(cmds) == {"recorder", "localizer", "carrier", "executor", "sim"}
     assert any("method:=catenary" in a for a in cmds["localizer"])
     assert any("start_paused:=true" in a for a in cmds["sim"])
+
+
+def test_bag_writer_flushes_and_recover_bag_rebuilds_a_killed_recording(tmp_path) -> None:
+    """A writer process killed outright leaves its flushed chunks; recover_bag makes them a bag."""
+    import subprocess
+    import sys
+    import textwrap
+
+    from marsupial.recording import read_messages, recover_bag, topic_counts
+
+    script = textwrap.dedent(f"""
+        import os
+        from marsupial.recording import BagWriter, Transform, serialize_tf
+        w = BagWriter({str(tmp_path / 'bag')!r}, flush_period=0)
+        w.add_topic("/tf", "tf2_msgs/msg/TFMessage")
+        for i in range(60):
+            w.write("/tf", i * 10**7, serialize_tf([Transform("odom", "base_link", i * 10**7, (i, 0, 0), (0, 0, 0, 1))]))
+            if i == 39:
+                w.flush()
+        os._exit(0)   # killed: no summary, no metadata.yaml
+    """)
+    subprocess.run([sys.executable, "-c", script], check=True, timeout=60)
+    assert not (tmp_path / "bag" / "metadata.yaml").exists()
+    fixed = recover_bag(tmp_path / "bag")
+    assert topic_counts(fixed) == {"/tf": 40}
+    xs = [m.transforms[0].transform.translation.x for _, _, _, m in read_messages(fixed)]
+    assert xs == [float(i) for i in range(40)]
+
+
+def test_localizer_core_straight_needs_no_imu() -> None:
+    from tether_localizer import LocalizerParams, SensorNoise
+    from tether_localizer.node import LocalizerCore, TetherReading
+    from ugv_carrier.mount import ReelMount
+
+    core = LocalizerCore("straight", 0.02, 0.5, LocalizerParams(), SensorNoise(), ReelMount())
+    core.add_tether(TetherReading(1.0, 2.0, math.pi / 6, 0.0), now=1.0)
+    out = core.process(now=1.0)
+    assert len(out) == 1
+    np.testing.assert_allclose(out[0]["position"], [2.0 * math.cos(math.pi / 6), 0.0, 1.0], atol=1e-12)
+    assert out[0]["rot_var"] > 1e3   # attitude unknown without an IMU
