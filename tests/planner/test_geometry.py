@@ -93,3 +93,13 @@ def test_boxset_from_builtin_worlds() -> None:
     assert cl.points_clear([[0.0, 0.0, 1.0]], 0.3)[0]
     assert not cl.points_clear([[0.0, 1.5, 1.0]], 0.0)[0]
     assert np.isinf(BoxSet.from_world(room()).distance([[0, 0, 0]])[0])
+
+
+def test_large_batches_agree_with_the_exact_distance() -> None:
+    """Many points take the per-box pre-filtered path; it must agree with the distance table."""
+    from tether_planner.problems import random_world
+
+    bs = BoxSet.from_world(random_world(9))
+    pts = np.random.default_rng(2).uniform([-4, -4, 0], [4, 4, 3], (5000, 3))
+    for clearance in (0.0, 0.05, 0.3):
+        np.testing.assert_array_equal(bs.points_clear(pts, clearance), bs.distance(pts) > clearance)

@@ -119,10 +119,32 @@ class BoxSet:
             boxes = self if near.all() else self.subset(near)
         else:
             boxes = self
-        local = boxes._local(flat)
-        q = np.maximum(np.abs(local) - boxes.half[None, :, :], 0.0)
-        hit = ((q * q).sum(axis=2) <= clearance * clearance).any(axis=1)
+        if flat.shape[0] > 300:  # measured crossover of the two methods
+            hit = boxes._hits_per_box(flat, clearance)
+        else:
+            local = boxes._local(flat)
+            q = np.maximum(np.abs(local) - boxes.half[None, :, :], 0.0)
+            hit = ((q * q).sum(axis=2) <= clearance * clearance).any(axis=1)
         return (~hit & finite).reshape(shape)
+
+    def _hits_per_box(self, flat: NDArray[np.float64], clearance: float) -> NDArray[np.bool_]:
+        """``(M,)`` points within ``clearance`` of some box: per box, a world-bounds pre-filter, then
+        the exact distance for the candidates only (faster than the full ``(M, N)`` table for many points)."""
+        hit = np.zeros(flat.shape[0], dtype=bool)
+        lo = self._aabb_lo - clearance
+        hi = self._aabb_hi + clearance
+        c2 = clearance * clearance
+        for j in range(len(self.names)):
+            idx = np.flatnonzero(((flat >= lo[j]) & (flat <= hi[j])).all(axis=1))
+            if idx.size == 0:
+                continue
+            d = flat[idx] - self.centers[j]
+            c, s = self.cos_yaw[j], self.sin_yaw[j]
+            qx = np.maximum(np.abs(c * d[:, 0] + s * d[:, 1]) - self.half[j, 0], 0.0)
+            qy = np.maximum(np.abs(-s * d[:, 0] + c * d[:, 1]) - self.half[j, 1], 0.0)
+            qz = np.maximum(np.abs(d[:, 2]) - self.half[j, 2], 0.0)
+            hit[idx[qx * qx + qy * qy + qz * qz <= c2]] = True
+        return hit
 
     def first_hit(self, points: ArrayLike, clearance: float = 0.0) -> str | None:
         """Name of a box within ``clearance`` of some point, or None (for diagnostics)."""
