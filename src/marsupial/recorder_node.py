@@ -16,7 +16,7 @@ the ROS graph every ``discovery_period`` wall seconds, with a QoS that matches t
 Parameters: ``output`` (bag folder, must not exist), ``topics`` (string list; empty = all),
 ``exclude`` (string list), ``discovery_period`` [s] (0.5), ``flush_period`` [s] (1.0),
 ``tf_pair_tolerance`` [s] (0.005: odometry and ground truth are paired by stamp for ``map -> odom``).
-On SIGINT/SIGTERM the bag is closed properly; per-topic counts go into ``metadata.yaml``
+On SIGINT/SIGTERM the bag is closed properly (the signal only sets a flag; no write is cut short); per-topic counts go into ``metadata.yaml``
 ``custom_data``.
 """
 
@@ -181,11 +181,21 @@ def main(args: list[str] | None = None) -> int:
             finally:
                 self.writer.close()
 
-    rclpy.init(args=args)
+    # Signals only set a flag: an exception raised in the middle of a write could leave a message
+    # index entry without its record. The loop then closes the bag properly.
+    import signal
+
+    from rclpy.signals import SignalHandlerOptions
+
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         node = Recorder()
-        rclpy.spin(node)
+        while rclpy.ok() and not stop:
+            rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
