@@ -57,6 +57,12 @@ def _run(args: argparse.Namespace) -> int:
     if error:
         print(f"marsupial mission run: invalid mission: {error}", file=sys.stderr)
         return 2
+    import os
+
+    if args.gui and sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
+                                                             or os.environ.get("WAYLAND_DISPLAY")):
+        print("marsupial mission run: --gui needs a display (DISPLAY is not set)", file=sys.stderr)
+        return 2
     from marsupial.launcher import RunOptions, default_out_dir, run_mission
     from marsupial.evaluation import format_table
 
