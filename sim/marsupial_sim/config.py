@@ -17,6 +17,10 @@ from dataclasses import dataclass, field
 MAX_TETHER_SEGMENTS = 29
 
 
+#: Scalar settings that may be negative (everything else numeric must be >= 0).
+_SIGNED_FIELDS = frozenset({"uav.start_yaw_rad", "noise.elevation_bias_rad", "noise.azimuth_bias_rad"})
+
+
 @dataclass
 class TetherConfig:
     """The tether: a chain of rigid segments of equal length (see :mod:`marsupial_sim.tether`).
@@ -286,6 +290,46 @@ class SimConfig:
         finite_pos("uav.max_rotor_thrust_n", self.uav.max_rotor_thrust_n)
         if 4 * self.uav.max_rotor_thrust_n <= self.uav.mass_kg * self.gravity_m_s2:
             raise ValueError("SimConfig.uav.max_rotor_thrust_n: four rotors cannot lift the UAV")
+        def vec3(name: str, value) -> None:
+            ok = (isinstance(value, (list, tuple)) and len(value) == 3
+                  and all(isinstance(v, (int, float)) and math.isfinite(v) for v in value))
+            if not ok:
+                raise ValueError(f"SimConfig.{name}: expected 3 finite numbers, got {value!r}")
+
+        def non_negative(name: str, value) -> None:
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"SimConfig.{name}: expected a finite number >= 0, got {value!r}")
+
+        vec3("reel.mount_xyz_m", self.reel.mount_xyz_m)
+        vec3("reel.mount_rpy_rad", self.reel.mount_rpy_rad)
+        vec3("uav.start_offset_reel_m", self.uav.start_offset_reel_m)
+        vec3("uav.tether_attach_body_m", self.uav.tether_attach_body_m)
+        vec3("gusts.mean_wind_m_s", self.gusts.mean_wind_m_s)
+        finite_pos("gusts.turbulence_time_constant_s", self.gusts.turbulence_time_constant_s)
+        finite_pos("uav.rotor_time_constant_s", self.uav.rotor_time_constant_s)
+        finite_pos("uav.arm_length_m", self.uav.arm_length_m)
+        finite_pos("reel.spool_mass_kg", self.reel.spool_mass_kg)
+        finite_pos("reel.tension_filter_tau_s", self.reel.tension_filter_tau_s)
+        finite_pos("tether.rebuild_step_m", t.rebuild_step_m)
+        finite_pos("ugv.wheel_radius_m", self.ugv.wheel_radius_m)
+        finite_pos("ugv.track_width_m", self.ugv.track_width_m)
+        finite_pos("ugv.skid_factor", self.ugv.skid_factor)
+        for group, obj in (("noise", self.noise), ("gusts", self.gusts), ("uav", self.uav),
+                           ("reel", self.reel), ("tether", t), ("ugv", self.ugv)):
+            for key, value in vars(obj).items():
+                if isinstance(value, (int, float)) and not isinstance(value, bool):
+                    if f"{group}.{key}" in _SIGNED_FIELDS:
+                        if not math.isfinite(value):
+                            raise ValueError(f"SimConfig.{group}.{key}: expected a finite number, got {value!r}")
+                    else:
+                        non_negative(f"{group}.{key}", value)
+        for key, value in vars(self.controller).items():
+            if isinstance(value, tuple):
+                vec3(f"controller.{key}", value)
+                for v in value:
+                    non_negative(f"controller.{key}", v)
+            else:
+                non_negative(f"controller.{key}", value)
         if self.reel.mode not in ("length", "tension"):
             raise ValueError(f"SimConfig.reel.mode: expected 'length' or 'tension', got {self.reel.mode!r}")
         finite_pos("reel.max_speed_m_s", self.reel.max_speed_m_s)

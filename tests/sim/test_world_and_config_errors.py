@@ -53,6 +53,24 @@ def test_bad_tether_config_names_the_field(client):
         MarsupialSim(client, cfg)
 
 
+@pytest.mark.parametrize("group,key,value", [
+    ("reel", "mount_xyz_m", (0.0, float("nan"), 0.4)),
+    ("uav", "start_offset_reel_m", (1.0, 0.0)),
+    ("noise", "angle_noise_rad", -0.1),
+    ("gusts", "turbulence_time_constant_s", 0.0),
+    ("controller", "pos_kp", (1.0, float("inf"), 1.0)),
+])
+def test_bad_sub_config_names_the_field(group, key, value):
+    cfg = SimConfig()
+    setattr(getattr(cfg, group), key, value)
+    with pytest.raises(ValueError, match=f"{group}.{key}"):
+        cfg.validate()
+
+
+def test_defaults_validate():
+    SimConfig().validate()
+
+
 def test_package_import_does_not_load_pybullet():
     code = ("import sys, marsupial_sim, marsupial_sim.world_file, marsupial_sim.config, "
             "marsupial_sim.catenary_reference; print('pybullet' in sys.modules)")
