@@ -138,3 +138,31 @@ def test_report_of_a_broken_folder_lists_the_problems(tmp_path):
     text = write_report(folder).read_text()
     assert "summary.json unreadable" in text and "no recording" in text
     assert (folder / "report.html").exists()
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_report_of_a_real_short_mission(tmp_path, ros_env):
+    """The launcher's own output folder (short_hover over real DDS) gets a complete report."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("marsupial.launcher")
+    out = tmp_path / "short"
+    proc = subprocess.run([sys.executable, "-m", "marsupial.cli", "mission", "run", "short_hover", "--out", str(out),
+                           "--speed", "0", "--no-progress", "--domain-id", ros_env["ROS_DOMAIN_ID"]],
+                          env=ros_env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    from marsupial.mission_report import write_report
+    from marsupial.mission_report.report import Analysis, load_mission
+
+    md = write_report(out)
+    text = md.read_text()
+    assert "Mission report: short_hover" in text and "Problems" not in text
+    stats = Analysis(load_mission(out)).stats()
+    assert {"straight", "paper", "catenary"} <= set(stats)
+    assert any(k.startswith("online (catenary") for k in stats)
+    for name in ("straight", "catenary"):
+        assert stats[name]["n"] > 50 and math.isfinite(stats[name]["mean_m"])
+    page = (out / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == 3

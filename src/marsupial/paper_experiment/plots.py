@@ -113,7 +113,6 @@ def plot_grid_plane(result: dict, path: Path) -> Path:
                        marker="o" if not t["failed"] else "s")
         ax.set_title(f"{m}: true hover position", fontsize=10)
         ax.set_xlabel("horizontal distance from the reel [m]")
-        ax.set_aspect("equal")
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("height above the floor [m]")
     axes[0][0].legend(fontsize=8)
