@@ -99,7 +99,8 @@ def _paper_grid(args: argparse.Namespace) -> int:
     paths = write_outputs(result, Path(args.out), command=_command_line(args))
     log.info("report: %s", paths["report"])
     if args.json:
-        keep = ("methods", "offline", "improvement", "checks", "sweep", "paper_table_i", "setup", "wall_time_s")
+        keep = ("methods", "offline", "offline_by_flight", "improvement", "checks", "sweep", "paper_table_i", "setup",
+                "wall_time_s")
         slim = {k: result[k] for k in keep}
         for m in slim["methods"].values():
             m.pop("failures", None)

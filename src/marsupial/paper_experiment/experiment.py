@@ -118,6 +118,8 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         methods_out[m] = summarize_closed_loop(dicts)
 
     offline_main = summarize_offline(trials, config.methods)
+    offline_by_flight = {flown: {m: v["loc_err_mean_m"] for m, v in summarize_offline(
+        [t for t in trials if t["method"] == flown], config.methods).items()} for flown in config.methods}
     for m in config.methods:
         methods_out[m]["offline_loc_err_mean_m"] = offline_main[m]["loc_err_mean_m"]
         methods_out[m]["offline_loc_err_max_m"] = offline_main[m]["loc_err_max_m"]
@@ -161,6 +163,7 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         "paper_table_i": PAPER_TABLE_I,
         "methods": methods_out,
         "offline": offline_main,
+        "offline_by_flight": offline_by_flight,
         "improvement": improvements,
         "sweep": sweep,
         "checks": checks,

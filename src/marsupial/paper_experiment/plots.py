@@ -23,12 +23,25 @@ def _nan(v):
     return math.nan if v is None else float(v)
 
 
+#: Fig. 7 of the paper spans 0 … 1.4 m; errors beyond the cap are drawn on the top edge.
+Y_CAP_M = 1.5
+
+
 def plot_error_vs_length(result: dict, path: Path) -> Path:
-    """Fig. 7 style: localization error against tether length, with a linear fit per method."""
+    """Fig. 7 style: localization error against tether length, with a linear fit per method.
+
+    The y axis stops at ``Y_CAP_M`` (or just above the largest error when all are smaller); larger
+    errors (a diverging estimate) are drawn as triangles on the top edge and counted in the legend.
+    """
     plt = _plt()
     methods = list(result["methods"])
     main_t = result["config"]["tension_n"]
     trials = [t for t in result["trials"] if t["method"] in methods]
+    every = [_nan(t["loc_err_m"]) for t in trials] + [_nan(v) for t in trials
+                                                      for v in t["offline_loc_err_m"].values()]
+    finite = [v for v in every if math.isfinite(v)]
+    top = min(Y_CAP_M, 1.15 * max(finite)) if finite else Y_CAP_M
+    top = max(top, 0.05)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     panels = (("closed loop: each method flies on its own estimate", None),
               ("offline: every estimator on the same recorded streams", "offline"))
@@ -43,7 +56,13 @@ def plot_error_vs_length(result: dict, path: Path) -> Path:
                 ys = [_nan(t["offline_loc_err_m"].get(m)) for t in rows]
                 fit = result["offline"][m]["loc_err_vs_length_fit"]
             xs = [_nan(t["tether_length_m"]) for t in rows]
-            ax.scatter(xs, ys, s=18, color=COLORS.get(m), alpha=0.8, label=m)
+            inside = [(x, y) for x, y in zip(xs, ys) if math.isfinite(y) and y <= top]
+            above = [x for x, y in zip(xs, ys) if math.isfinite(y) and y > top]
+            label = m + (f" ({len(above)} above {top:.2g} m)" if above else "")
+            ax.scatter([p[0] for p in inside], [p[1] for p in inside], s=18, color=COLORS.get(m), alpha=0.8,
+                       label=label)
+            if above:
+                ax.scatter(above, [top * 0.985] * len(above), s=30, marker="^", color=COLORS.get(m), alpha=0.8)
             slope, icpt = _nan(fit.get("slope")), _nan(fit.get("intercept"))
             finite_x = [x for x in xs if math.isfinite(x)]
             if math.isfinite(slope) and finite_x:
@@ -51,6 +70,7 @@ def plot_error_vs_length(result: dict, path: Path) -> Path:
                 ax.plot(gx, slope * gx + icpt, color=COLORS.get(m), lw=1.5,
                         label=f"{m} fit: {slope:+.3f} m/m")
         ax.set_title(title, fontsize=10)
+        ax.set_ylim(0.0, top)
         ax.set_xlabel("tether length [m]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)

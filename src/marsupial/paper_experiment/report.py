@@ -42,12 +42,13 @@ def render_markdown(result: dict, command: str = "") -> str:
     for k, v in setup.items():
         lines.append(f"- {k}: {v}")
     lines += ["", "## Table I: closed loop (each method flies on its own estimate)", "",
-              "| method | loc. err mean [m] | loc. err max [m] | hover err mean [m] | hover err max [m] "
-              "| failed | paper (Table I) [m] |",
-              "|---|---|---|---|---|---|---|"]
+              "| method | loc. err mean [m] | loc. err max [m] | loc. err median [m] | hover err mean [m] "
+              "| hover err max [m] | failed | paper (Table I) [m] |",
+              "|---|---|---|---|---|---|---|---|"]
     paper_ref = {"straight": paper["straight_m"], "paper": paper["proposed_m"]}
     for m, s in result["methods"].items():
         lines.append(f"| {m} | {_f(s['loc_err_mean_m'])} | {_f(s['loc_err_max_m'])} | "
+                     f"{_f(s.get('loc_err_median_m'))} | "
                      f"{_f(s['hover_err_mean_m'])} | {_f(s['hover_err_max_m'])} | {s['n_failed']}/{s['n_trials']} | "
                      f"{_f(paper_ref.get(m), 4)} |")
     imp = result["improvement"]
@@ -62,6 +63,15 @@ def render_markdown(result: dict, command: str = "") -> str:
     for m, s in result["offline"].items():
         lines.append(f"| {m} | {_f(s['loc_err_mean_m'])} | {_f(s['loc_err_max_m'])} | "
                      f"{_f(s['loc_err_vs_length_fit']['slope'])} | {s['n_no_estimate']} |")
+    by_flight = result.get("offline_by_flight") or {}
+    if by_flight:
+        ms = list(result["offline"])
+        lines += ["", "Split by the localizer that flew (a method that never settles leaves the tether "
+                  "swinging, which hurts every estimator on its streams):", "",
+                  "| flown with | " + " | ".join(f"{m} mean [m]" for m in ms) + " |",
+                  "|---|" + "---|" * len(ms)]
+        for flown, row in by_flight.items():
+            lines.append(f"| {flown} | " + " | ".join(_f(row.get(m)) for m in ms) + " |")
     lines += ["", "![error vs tether length](fig7_error_vs_length.png)", "",
               "![hover positions in the -45 deg plane](grid_plane.png)", ""]
     if result["sweep"]:

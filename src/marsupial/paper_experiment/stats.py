@@ -16,6 +16,12 @@ def _finite(values: Iterable[float]) -> np.ndarray:
     return arr[np.isfinite(arr)]
 
 
+def median(values: Iterable[float]) -> float:
+    """Median of the finite values (NaN when none)."""
+    arr = _finite(values)
+    return float(np.median(arr)) if arr.size else math.nan
+
+
 def mean_max(values: Iterable[float]) -> tuple[float, float, int]:
     """``(mean, max, count)`` of the finite values (NaN, NaN, 0 when none)."""
     arr = _finite(values)
@@ -66,7 +72,9 @@ def summarize_closed_loop(records: Sequence[dict]) -> dict[str, float | int | li
         "n_trials": len(records),
         "n_failed": len(records) - len(ok),
         "loc_err_mean_m": loc[0], "loc_err_max_m": loc[1],
+        "loc_err_median_m": median(r["loc_err_m"] for r in records),
         "hover_err_mean_m": hov[0], "hover_err_max_m": hov[1],
+        "hover_err_median_m": median(r["hover_err_m"] for r in records),
         "loc_err_mean_ok_m": loc_ok[0], "hover_err_mean_ok_m": hov_ok[0],
         "hover_std_mean_m": mean_max(r["hover_std_m"] for r in records)[0],
         "settle_time_mean_s": mean_max(r["settle_time_s"] for r in records)[0],
@@ -82,7 +90,7 @@ def summarize_offline(records: Sequence[dict], methods: Sequence[str]) -> dict[s
     for m in methods:
         errs = [r["offline_loc_err_m"].get(m, math.nan) for r in records]
         mean, mx, n = mean_max(errs)
-        out[m] = {"loc_err_mean_m": mean, "loc_err_max_m": mx, "n": n,
+        out[m] = {"loc_err_mean_m": mean, "loc_err_max_m": mx, "loc_err_median_m": median(errs), "n": n,
                   "n_no_estimate": len(errs) - n,
                   "loc_err_vs_length_fit": linear_fit(lengths, errs)}
     return out
