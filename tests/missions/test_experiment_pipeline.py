@@ -145,3 +145,19 @@ def test_a_crashing_sim_and_a_diverging_estimator_do_not_end_the_run():
     assert any("clamped" in t["reason"] for t in paper)
     for t in paper:   # the set point stayed in the world: the UAV never left it
         assert t["truth_mean"][2] >= 0.0 and "left the world" not in t["reason"]
+
+
+def test_tether_navigation_mode_flies_the_grid_on_standin():
+    """--nav tether: the paper's Eq. 21 loops close on the estimate as well as position mode does."""
+    from tether_localizer import LocalizerParams, estimate
+
+    cfg = ExperimentConfig(points=2, sweep_tensions_n=(), methods=("catenary",), nav="tether",
+                           trial=TrialSettings(hover_s=1.0, settle_min_s=1.0, settle_max_s=8.0))
+    targets = grid_targets(GridSpec(), reel_height=0.45)
+    result = run_experiment(cfg, lambda T, s: StandInSim(T, s), estimate, targets,
+                            localizer_params=LocalizerParams(uav_weight_n=0.61 * 9.81))
+    cat = result["methods"]["catenary"]
+    assert cat["n_failed"] == 0, cat["failures"]
+    assert cat["hover_err_max_m"] < 0.05
+    with pytest.raises(ValueError, match="nav"):
+        ExperimentConfig(nav="bogus")

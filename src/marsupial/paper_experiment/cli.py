@@ -51,7 +51,7 @@ def _command_line(args: argparse.Namespace) -> str:
     parts = ["marsupial", "experiment", "paper-grid", "--out", args.out, "--tension", f"{args.tension:g}",
              "--hover", f"{args.hover:g}", "--settle-min", f"{args.settle_min:g}",
              "--settle-max", f"{args.settle_max:g}", "--ki", f"{args.ki:g}", "--max-rate", f"{args.max_rate:g}",
-             "--seed", str(args.seed), "--world", args.world,
+             "--nav", args.nav, "--seed", str(args.seed), "--world", args.world,
              "--methods", *args.methods]
     if args.points is not None:
         parts += ["--points", str(args.points)]
@@ -81,7 +81,7 @@ def _paper_grid(args: argparse.Namespace) -> int:
         corrector = replace(base.corrector, ki=args.ki, max_rate=args.max_rate)
         config = ExperimentConfig(methods=tuple(args.methods), tension_n=args.tension, sweep_tensions_n=sweep,
                                   points=args.points, sweep_points=args.sweep_points, seed=args.seed,
-                                  trial=trial, corrector=corrector)
+                                  trial=trial, corrector=corrector, nav=args.nav)
     except ValueError as exc:
         print(f"marsupial experiment paper-grid: {exc}", file=sys.stderr)
         return 2
@@ -153,6 +153,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                     help=f"integral gain of the set-point correction on the estimate [1/s] (default {_c.ki:g})")
     pg.add_argument("--max-rate", type=_positive_float, default=_c.max_rate,
                     help=f"set point speed limit [m/s] (default {_c.max_rate:g})")
+    pg.add_argument("--nav", choices=("position", "tether"), default="position",
+                    help="position: the UAV's set point corrected until the estimate sits on the target "
+                         "(default); tether: the paper's Eq. 21 PID loops on length, elevation, azimuth")
     pg.add_argument("--seed", type=int, default=0, help="sim noise seed (default 0)")
     pg.add_argument("--world", default="studio", help="world (default studio, the paper's 2.5 m cube)")
     pg.add_argument("--quiet", action="store_true", help="no per-trial progress lines on stderr")

@@ -15,10 +15,12 @@ from typing import Any
 
 import numpy as np
 
+from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
+from marsupial.navigation.tether_nav import TetherNavParams
 from marsupial.paper_experiment.grid import GridSpec, grid_targets, select_points
-from marsupial.paper_experiment.runner import (METHODS, TRUTH, EstimateFn, SimFactory, TrialSettings,
-                                               fly_grid)
+from marsupial.paper_experiment.runner import (METHODS, NAV_MODES, TRUTH, EstimateFn, SimFactory,
+                                               TrialSettings, fly_grid)
 from marsupial.paper_experiment.stats import (PAPER_TABLE_I, improvement_pct, summarize_closed_loop,
                                               summarize_offline)
 
@@ -46,6 +48,9 @@ class ExperimentConfig:
         corrector: the set-point correction loop closed on the estimate.
         grid: the target grid.
         park_margin_m: the grid stays this far inside the world's walls [m].
+        nav: ``position`` (set point corrected on the estimate, the default) or ``tether`` (the
+            paper's Eq. 21 loops on length, elevation and azimuth of the estimate).
+        tether_nav: the Eq. 21 loops' gains (``tether`` mode).
     """
 
     methods: tuple[str, ...] = METHODS
@@ -59,8 +64,15 @@ class ExperimentConfig:
         kp=0.0, ki=0.4, max_correction=1.5, margin=0.1, max_rate=0.3))
     grid: GridSpec = field(default_factory=GridSpec)
     park_margin_m: float = 0.15
+    nav: str = "position"
+    tether_nav: TetherNavParams = field(default_factory=lambda: TetherNavParams(
+        length_gains=PIDGains(kp=0.0, ki=0.4, out_min=-1.5, out_max=1.5),
+        elevation_gains=PIDGains(kp=0.0, ki=0.4, out_min=-0.6, out_max=0.6),
+        azimuth_gains=PIDGains(kp=0.0, ki=0.4, out_min=-0.6, out_max=0.6)))
 
     def __post_init__(self) -> None:
+        if self.nav not in NAV_MODES:
+            raise ValueError(f"nav must be one of {NAV_MODES}, got {self.nav!r}")
         bad = [m for m in self.methods if m not in METHODS]
         if bad or not self.methods:
             raise ValueError(f"methods must be a non-empty subset of {METHODS}, got {self.methods}")
@@ -107,7 +119,8 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
                               else config.points)
     common = dict(estimate_fn=estimate_fn, seed=config.seed, corrector=config.corrector,
                   settings=config.trial, localizer_params=localizer_params,
-                  localizer_noise=localizer_noise, offline_methods=config.methods, progress=progress)
+                  localizer_noise=localizer_noise, offline_methods=config.methods, progress=progress,
+                  nav=config.nav, tether_nav=config.tether_nav)
 
     trials: list[dict] = []
     methods_out: dict[str, dict] = {}

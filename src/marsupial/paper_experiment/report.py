@@ -36,6 +36,9 @@ def render_markdown(result: dict, command: str = "") -> str:
         "localization = |mean estimate − mean truth|, hover = |mean truth − target|.",
         "",
         f"- reel tension (constant-tension reel): **{cfg['tension_n']:g} N**; seed {cfg['seed']}",
+        f"- navigation: `{cfg.get('nav', 'position')}` "
+        + ("(the paper's Eq. 21: PID loops on chord length, elevation and azimuth of the estimate)"
+           if cfg.get("nav") == "tether" else "(set point corrected until the estimate sits on the target)"),
         f"- targets: {len(result['selected_indices'])} of {len(result['targets_reel'])} grid points "
         "(−45° azimuth plane, 0.5 m grid)",
     ]

@@ -21,6 +21,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrectorParams
+from marsupial.navigation.tether_nav import TetherNavigator, TetherNavParams
 
 log = logging.getLogger(__name__)
 
@@ -67,6 +68,9 @@ class SimHandle(Protocol):
     def command_reel_tension(self, tension: float) -> None: ...
     def close(self) -> None: ...
 
+
+#: navigation modes: ``position`` (set point corrected on the estimate) or ``tether`` (Eq. 21)
+NAV_MODES: tuple[str, ...] = ("position", "tether")
 
 #: ``make_sim(tension [N], seed) -> SimHandle``
 SimFactory = Callable[[float, int], SimHandle]
@@ -150,9 +154,14 @@ class Flight:
 
     def __init__(self, sim: SimHandle, method: str, estimate_fn: EstimateFn, *, tension: float,
                  corrector: SetpointCorrectorParams, localizer_params: Any = None,
-                 localizer_noise: Any = None, settings: TrialSettings | None = None) -> None:
+                 localizer_noise: Any = None, settings: TrialSettings | None = None,
+                 nav: str = "position", tether_nav: TetherNavParams | None = None) -> None:
         if method not in METHODS + (TRUTH,):
             raise ValueError(f"method must be one of {METHODS + (TRUTH,)}, got {method!r}")
+        if nav not in NAV_MODES:
+            raise ValueError(f"nav must be one of {NAV_MODES}, got {nav!r}")
+        # ground truth always flies in position mode (it is the reference, not a navigator test)
+        self.nav = nav if method != TRUTH else "position"
         self.sim = sim
         self.method = method
         self.estimate_fn = estimate_fn
@@ -166,6 +175,12 @@ class Flight:
             bounds_max=tuple(float(v) for v in sim.bounds_max),
             margin=corrector.margin, max_dt=corrector.max_dt, max_rate=corrector.max_rate)
         self.corrector = SetpointCorrector(bounds)
+        # tether mode: the Eq. 21 loops make the set point; a corrector without gains only
+        # clamps it to the world and limits its rate
+        self.tether_nav = TetherNavigator(tether_nav)
+        from dataclasses import replace
+
+        self.limiter = SetpointCorrector(replace(bounds, kp=0.0, ki=0.0))
         self.sim.command_reel_tension(tension)
 
     def _estimate_map(self, r: Reading, reel_p: np.ndarray, reel_R: np.ndarray) -> tuple[np.ndarray, str]:
@@ -203,15 +218,25 @@ class Flight:
         settled_at = math.nan
 
         state = {"moving": True}
+        target_reel = np.asarray(target_reel, float)
 
         def control(record: bool) -> tuple[Reading, np.ndarray, str, bool]:
             r = sim.reading()
             est_map, word = self._estimate_map(r, reel_p, reel_R)
-            if not self.corrector.has_setpoint:
-                self.corrector.start_from(est_map if np.all(np.isfinite(est_map)) else sim.uav_truth())
-            # TRUTH flies the same loop closed on ground truth (it also absorbs the offset
-            # between the UAV's centre of mass, which its controller flies, and the tether end)
-            cmd = self.corrector.update(r.stamp, target_map, est_map)
+            ctl = self.corrector if self.nav == "position" else self.limiter
+            if not ctl.has_setpoint:
+                ctl.start_from(est_map if np.all(np.isfinite(est_map)) else sim.uav_truth())
+            if self.nav == "position":
+                # TRUTH flies the same loop closed on ground truth (it also absorbs the offset
+                # between the UAV's centre of mass, which its controller flies, and the tether end)
+                cmd = self.corrector.update(r.stamp, target_map, est_map)
+            else:
+                est_reel = reel_R.T @ (est_map - reel_p)
+                if state["moving"]:           # in transit: hold the loops (no wind-up)
+                    est_reel = np.full(3, np.nan)
+                nav = self.tether_nav.update(r.stamp, target_reel, est_reel)
+                sp = reel_p + reel_R @ nav.setpoint_reel
+                cmd = self.limiter.update(r.stamp, sp, sp)
             state["moving"] = cmd.moving
             sim.command_uav(cmd.setpoint, cmd.velocity)
             sim.step()
@@ -338,7 +363,8 @@ def offline_errors(stream: dict[str, np.ndarray], estimate_fn: EstimateFn, metho
 def fly_grid(make_sim: SimFactory, method: str, targets_reel: np.ndarray, indices: np.ndarray,
              estimate_fn: EstimateFn, *, tension: float, seed: int, corrector: SetpointCorrectorParams,
              settings: TrialSettings, localizer_params: Any = None, localizer_noise: Any = None,
-             offline_methods: tuple[str, ...] = METHODS,
+             offline_methods: tuple[str, ...] = METHODS, nav: str = "position",
+             tether_nav: TetherNavParams | None = None,
              progress: Callable[[str], None] | None = None) -> list[TrialRecord]:
     """Fly the selected grid targets in order with one method; never raises for one bad trial.
 
@@ -360,7 +386,8 @@ def fly_grid(make_sim: SimFactory, method: str, targets_reel: np.ndarray, indice
         sim = make_sim(tension, seed + 1000 * restarts)
         restarts += 1
         return Flight(sim, method, estimate_fn, tension=tension, corrector=corrector,
-                      localizer_params=localizer_params, localizer_noise=localizer_noise, settings=settings)
+                      localizer_params=localizer_params, localizer_noise=localizer_noise, settings=settings,
+                      nav=nav, tether_nav=tether_nav)
 
     try:
         for idx in indices:
