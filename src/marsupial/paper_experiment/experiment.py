@@ -19,8 +19,8 @@ from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavParams
 from marsupial.paper_experiment.grid import GridSpec, grid_targets, select_points
-from marsupial.paper_experiment.runner import (METHODS, NAV_MODES, TRUTH, EstimateFn, SimFactory,
-                                               TrialSettings, fly_grid)
+from marsupial.paper_experiment.runner import (CATENARY_LEAN, METHODS, NAV_MODES, TRUTH, EstimateFn,
+                                               SimFactory, TrialSettings, fly_grid)
 from marsupial.paper_experiment.stats import (PAPER_TABLE_I, improvement_pct, summarize_closed_loop,
                                               summarize_offline)
 
@@ -117,9 +117,10 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
     idx = select_points(targets_reel, config.points)
     sweep_idx = select_points(targets_reel, config.sweep_points if config.sweep_points is not None
                               else config.points)
+    offline_methods = tuple(config.methods) + ((CATENARY_LEAN,) if "catenary" in config.methods else ())
     common = dict(estimate_fn=estimate_fn, seed=config.seed, corrector=config.corrector,
                   settings=config.trial, localizer_params=localizer_params,
-                  localizer_noise=localizer_noise, offline_methods=config.methods, progress=progress,
+                  localizer_noise=localizer_noise, offline_methods=offline_methods, progress=progress,
                   nav=config.nav, tether_nav=config.tether_nav)
 
     trials: list[dict] = []
@@ -130,9 +131,9 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         trials.extend(dicts)
         methods_out[m] = summarize_closed_loop(dicts)
 
-    offline_main = summarize_offline(trials, config.methods)
+    offline_main = summarize_offline(trials, offline_methods)
     offline_by_flight = {flown: {m: v["loc_err_mean_m"] for m, v in summarize_offline(
-        [t for t in trials if t["method"] == flown], config.methods).items()} for flown in config.methods}
+        [t for t in trials if t["method"] == flown], offline_methods).items()} for flown in config.methods}
     for m in config.methods:
         methods_out[m]["offline_loc_err_mean_m"] = offline_main[m]["loc_err_mean_m"]
         methods_out[m]["offline_loc_err_max_m"] = offline_main[m]["loc_err_max_m"]
@@ -146,7 +147,7 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
                  "n_failed": sum(1 for d in dicts if d["failed"]),
                  "tether_length_mean_m": float(np.nanmean([d["tether_length_m"] for d in dicts]))
                  if dicts else math.nan,
-                 "offline": summarize_offline(dicts, config.methods)}
+                 "offline": summarize_offline(dicts, offline_methods)}
         sweep.append(entry)
 
     base = methods_out.get("straight", {}).get("loc_err_mean_m", math.nan)

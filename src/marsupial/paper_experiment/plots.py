@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-COLORS = {"straight": "tab:red", "paper": "tab:orange", "catenary": "tab:green", "truth": "tab:gray"}
+COLORS = {"straight": "tab:red", "paper": "tab:orange", "catenary": "tab:green", "truth": "tab:gray",
+          "catenary_lean": "tab:olive"}
 
 
 def _plt():
@@ -46,7 +47,7 @@ def plot_error_vs_length(result: dict, path: Path) -> Path:
     panels = (("closed loop: each method flies on its own estimate", None),
               ("offline: every estimator on the same recorded streams", "offline"))
     for ax, (title, mode) in zip(axes, panels):
-        for m in methods:
+        for m in (methods if mode is None else list(result["offline"])):
             if mode is None:
                 rows = [t for t in trials if t["method"] == m]
                 ys = [_nan(t["loc_err_m"]) for t in rows]

@@ -60,7 +60,8 @@ def render_markdown(result: dict, command: str = "") -> str:
               + f" (paper: proposed {paper['improvement_pct']} %).", ""]
     lines += ["## The same recorded data through every estimator", "",
               "All trials above (every method's flights), each estimator run on the identical sensor "
-              "stream:", "",
+              "stream. `catenary_lean` is the general catenary denied the reel's tension reading (tension "
+              "from the lean angle only, like the paper's hardware): what the measured tension is worth.", "",
               "| estimator | loc. err mean [m] | loc. err max [m] | slope vs length [m/m] | no estimate |",
               "|---|---|---|---|---|"]
     for m, s in result["offline"].items():

@@ -69,6 +69,10 @@ class SimHandle(Protocol):
     def close(self) -> None: ...
 
 
+#: offline-only variant: the general catenary given no reel tension (lean-angle tension only),
+#: to show what the measured reel tension is worth
+CATENARY_LEAN = "catenary_lean"
+
 #: navigation modes: ``position`` (set point corrected on the estimate) or ``tether`` (Eq. 21)
 NAV_MODES: tuple[str, ...] = ("position", "tether")
 
@@ -339,8 +343,10 @@ def offline_errors(stream: dict[str, np.ndarray], estimate_fn: EstimateFn, metho
     tension_arg = tension if np.all(np.isfinite(tension)) else None
     for m in methods:
         try:
-            est = estimate_fn(m, stream["length"], stream["elevation"], stream["azimuth"], stream["quat"],
-                              tension=tension_arg, params=localizer_params, noise=localizer_noise)
+            real = "catenary" if m == CATENARY_LEAN else m
+            est = estimate_fn(real, stream["length"], stream["elevation"], stream["azimuth"], stream["quat"],
+                              tension=None if m == CATENARY_LEAN else tension_arg,
+                              params=localizer_params, noise=localizer_noise)
             pos = np.asarray(est.position, float).reshape(-1, 3)
             words = _status_words(est)
         except Exception as exc:
