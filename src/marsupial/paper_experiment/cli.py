@@ -130,7 +130,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                     help="fly only N grid targets spread over the tether lengths (default: all 24)")
     pg.add_argument("--sweep-points", type=_positive_int, default=None,
                     help="targets per sweep tension (default: same as --points)")
-    from marsupial.paper_experiment.experiment import DEFAULT_SWEEP_N, DEFAULT_TENSION_N
+    from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SWEEP_N,
+                                                     DEFAULT_TENSION_N)
 
     pg.add_argument("--tension", type=_positive_float, default=DEFAULT_TENSION_N,
                     help=f"reel tension of the main run [N] (default {DEFAULT_TENSION_N}: the paper's regime)")
@@ -146,13 +147,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     pg.add_argument("--settle-min", type=_positive_float, default=5.0,
                     help="shortest settling time per target after arriving [s] (default 5: the tether's "
                          "swing must die out)")
-    from marsupial.paper_experiment.experiment import ExperimentConfig as _Cfg
-
-    _c = _Cfg().corrector
-    pg.add_argument("--ki", type=_positive_float, default=_c.ki,
-                    help=f"integral gain of the set-point correction on the estimate [1/s] (default {_c.ki:g})")
-    pg.add_argument("--max-rate", type=_positive_float, default=_c.max_rate,
-                    help=f"set point speed limit [m/s] (default {_c.max_rate:g})")
+    pg.add_argument("--ki", type=_positive_float, default=DEFAULT_KI,
+                    help=f"integral gain of the set-point correction on the estimate [1/s] (default {DEFAULT_KI:g})")
+    pg.add_argument("--max-rate", type=_positive_float, default=DEFAULT_MAX_RATE_M_S,
+                    help=f"set point speed limit [m/s] (default {DEFAULT_MAX_RATE_M_S:g})")
     pg.add_argument("--nav", choices=("position", "tether"), default="position",
                     help="position: the UAV's set point corrected until the estimate sits on the target "
                          "(default); tether: the paper's Eq. 21 PID loops on length, elevation, azimuth")

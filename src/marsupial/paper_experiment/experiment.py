@@ -18,6 +18,8 @@ import numpy as np
 from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavParams
+from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SWEEP_N,
+                                                 DEFAULT_TENSION_N)
 from marsupial.paper_experiment.grid import GridSpec, grid_targets, select_points
 from marsupial.paper_experiment.runner import (CATENARY_LEAN, METHODS, NAV_MODES, TRUTH, EstimateFn,
                                                SimFactory, TrialSettings, fly_grid)
@@ -25,12 +27,6 @@ from marsupial.paper_experiment.stats import (PAPER_TABLE_I, improvement_pct, su
                                               summarize_offline)
 
 log = logging.getLogger(__name__)
-
-#: Default reel tension [N] in constant-tension mode: the paper's regime (see README): a light
-#: tether that visibly sags, the straight localizer off by decimetres at 3-4 m of tether.
-DEFAULT_TENSION_N = 0.5
-#: Default tension sweep [N].
-DEFAULT_SWEEP_N = (0.35, 0.5, 1.0, 2.0, 3.0)
 
 
 @dataclass(frozen=True)
@@ -61,7 +57,7 @@ class ExperimentConfig:
     seed: int = 0
     trial: TrialSettings = field(default_factory=TrialSettings)
     corrector: SetpointCorrectorParams = field(default_factory=lambda: SetpointCorrectorParams(
-        kp=0.0, ki=0.4, max_correction=1.5, margin=0.1, max_rate=0.3))
+        kp=0.0, ki=DEFAULT_KI, max_correction=1.5, margin=0.1, max_rate=DEFAULT_MAX_RATE_M_S))
     grid: GridSpec = field(default_factory=GridSpec)
     park_margin_m: float = 0.15
     nav: str = "position"
