@@ -20,7 +20,7 @@ from marsupial.navigation.position_mode import SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavParams
 from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SWEEP_N,
                                                  DEFAULT_TENSION_N)
-from marsupial.paper_experiment.grid import GridSpec, grid_targets, select_points
+from marsupial.paper_experiment.grid import GridSpec, select_points
 from marsupial.paper_experiment.runner import (CATENARY_LEAN, METHODS, NAV_MODES, TRUTH, EstimateFn,
                                                SimFactory, TrialSettings, fly_grid)
 from marsupial.paper_experiment.stats import (PAPER_TABLE_I, improvement_pct, summarize_closed_loop,
