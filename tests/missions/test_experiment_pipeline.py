@@ -161,3 +161,25 @@ def test_tether_navigation_mode_flies_the_grid_on_standin():
     assert cat["hover_err_max_m"] < 0.05
     with pytest.raises(ValueError, match="nav"):
         ExperimentConfig(nav="bogus")
+
+
+def test_obstacles_in_the_way_of_the_grid_are_named():
+    from types import SimpleNamespace
+
+    targets = grid_targets(GridSpec(), reel_height=0.45)
+    reel = np.array([-1.2, 1.2, 0.45])
+    crate = SimpleNamespace(name="crate", center=(0.0, 0.0, 1.0), half_extents=(0.2, 0.2, 0.2), yaw=0.3)
+    far = SimpleNamespace(name="far", center=(5.0, 5.0, 1.0), half_extents=(0.2, 0.2, 0.2), yaw=0.0)
+    from marsupial.paper_experiment.grid import obstacles_in_the_way
+
+    assert obstacles_in_the_way([crate, far], reel, targets + reel) == ["crate"]
+
+
+def test_cluttered_world_is_refused_with_a_clear_error(tmp_path):
+    pytest.importorskip("marsupial_sim.config")
+    from marsupial.paper_experiment.sim_adapter import prepare_setup
+
+    with pytest.raises(ValueError, match="in the way"):
+        prepare_setup(ExperimentConfig(), "cluttered", tmp_path)
+    make_sim, targets, setup, _ = prepare_setup(ExperimentConfig(), "studio", tmp_path)
+    assert targets.shape == (24, 3) and setup["reel_map"][:2] == [-1.2, 1.2]

@@ -98,3 +98,26 @@ def park_pose_for_grid(bounds_min: np.ndarray, bounds_max: np.ndarray, reel_offs
             reel_xy[k] = hi[k] - reel_margin - t_max[k]
     base_xy = reel_xy - np.asarray(reel_offset_xy, float)[:2]
     return float(base_xy[0]), float(base_xy[1]), 0.0
+
+
+def obstacles_in_the_way(obstacles, reel_map: np.ndarray, targets_map: np.ndarray,
+                         clearance: float = 0.15, samples: int = 20) -> list[str]:
+    """Names of world obstacles within ``clearance`` [m] of a target or of the straight line from
+    the reel to it (a sagging tether hangs below that line, so this is a lower bound on trouble).
+
+    Args:
+        obstacles: ``world_file.Box`` objects (``center``, ``half_extents``, ``yaw``).
+        reel_map: the reel in ``map`` [m].
+        targets_map: ``(N, 3)`` targets in ``map`` [m].
+    """
+    pts = [reel_map + (t - reel_map) * f for t in targets_map for f in np.linspace(0.1, 1.0, samples)]
+    pts = np.asarray(pts, float)
+    hits = []
+    for box in obstacles:
+        d = pts - np.asarray(box.center, float)
+        c, s = np.cos(-box.yaw), np.sin(-box.yaw)
+        local = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1], d[:, 2]], axis=1)
+        outside = np.maximum(np.abs(local) - np.asarray(box.half_extents, float), 0.0)
+        if np.any(np.linalg.norm(outside, axis=1) < clearance):
+            hits.append(box.name)
+    return hits

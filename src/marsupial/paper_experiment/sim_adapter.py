@@ -19,7 +19,7 @@ import numpy as np
 import yaml
 
 from marsupial.paper_experiment.experiment import ExperimentConfig, run_experiment
-from marsupial.paper_experiment.grid import grid_targets, park_pose_for_grid
+from marsupial.paper_experiment.grid import grid_targets, obstacles_in_the_way, park_pose_for_grid
 from marsupial.paper_experiment.runner import Reading
 
 log = logging.getLogger(__name__)
@@ -112,6 +112,12 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
                          f"{w.bounds_min[2]}..{w.bounds_max[2]} m with a {config.park_margin_m} m margin")
     x, y, yaw = park_pose_for_grid(np.asarray(w.bounds_min), np.asarray(w.bounds_max), mount[:2], targets,
                                    config.park_margin_m)
+    reel = np.array([x + mount[0], y + mount[1], reel_height])
+    blocked = obstacles_in_the_way(w.obstacles, reel, targets + reel)
+    if blocked:
+        raise ValueError(f"world {w.name!r}: obstacles {blocked} are in the way of the grid (targets or the "
+                         f"tether to them, reel parked at {reel.round(2).tolist()}); the experiment needs open "
+                         "space like the studio")
     source = Path(w.source)
     if w.source and source.exists():
         data = yaml.safe_load(source.read_text())
