@@ -146,6 +146,63 @@ class BoxSet:
             hit[idx[qx * qx + qy * qy + qz * qz <= c2]] = True
         return hit
 
+    def strip_distance_bound(self, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64],
+                             z_lo: NDArray[np.float64], z_hi: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(K, N)`` lower bound of the distance [m] from each vertical strip to each box.
+
+        Strip ``k`` is the set of points over the plan-view segment ``a_xy[k] -> b_xy[k]`` with
+        height in ``[z_lo[k], z_hi[k]]`` (a monotone tether arc lies in one). The plan-view gap is
+        the largest separating-axis gap over the box's two axes and the segment's normal (a lower
+        bound of the plan-view distance); the height gap is the interval gap; both combine as
+        ``hypot`` because a box is a rectangle times an interval. 0 where they may touch.
+
+        Args:
+            a_xy, b_xy: ``(K, 2)`` segment ends [m].
+            z_lo, z_hi: ``(K,)`` height range [m].
+        """
+        c, s = self.cos_yaw[None, :], self.sin_yaw[None, :]
+        cx, cy = self.centers[None, :, 0], self.centers[None, :, 1]
+        hx, hy = self.half[None, :, 0], self.half[None, :, 1]
+        dax, day = a_xy[:, 0, None] - cx, a_xy[:, 1, None] - cy
+        dbx, dby = b_xy[:, 0, None] - cx, b_xy[:, 1, None] - cy
+        ax, ay = c * dax + s * day, -s * dax + c * day
+        bx, by = c * dbx + s * dby, -s * dbx + c * dby
+        gap = np.maximum(np.minimum(ax, bx), -np.maximum(ax, bx)) - hx
+        gap = np.maximum(gap, np.maximum(np.minimum(ay, by), -np.maximum(ay, by)) - hy)
+        ex, ey = bx - ax, by - ay
+        norm = np.hypot(ex, ey)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            nx, ny = -ey / norm, ex / norm
+            gap_n = np.abs(nx * ax + ny * ay) - (hx * np.abs(nx) + hy * np.abs(ny))
+        gap = np.maximum(gap, np.where(norm > 1e-12, gap_n, -np.inf))
+        gxy = np.maximum(gap, 0.0)
+        zc, hz = self.centers[None, :, 2], self.half[None, :, 2]
+        gz = np.maximum(np.maximum(z_lo[:, None] - (zc + hz), (zc - hz) - z_hi[:, None]), 0.0)
+        return np.hypot(gxy, gz)
+
+    def points_hit_boxes(self, points: NDArray[np.float64], pairs: NDArray[np.bool_],
+                         clearance: float = 0.0) -> NDArray[np.bool_]:
+        """``(K,)``: some point of group ``k`` is within ``clearance`` [m] of a box ``j`` with
+        ``pairs[k, j]`` (the exact test of :meth:`points_clear`, restricted to the given pairs).
+
+        Args:
+            points: ``(K, n, 3)`` groups of points [m] (e.g. one tether each); NaN counts as a hit.
+            pairs: ``(K, N)`` which boxes to test for each group.
+        """
+        hit = ~np.isfinite(points).all(axis=(1, 2))
+        c2 = clearance * clearance
+        for j in np.flatnonzero(pairs.any(axis=0)):
+            rows = np.flatnonzero(pairs[:, j] & ~hit)
+            if rows.size == 0:
+                continue
+            d = points[rows] - self.centers[j]
+            cj, sj = self.cos_yaw[j], self.sin_yaw[j]
+            qx = np.maximum(np.abs(cj * d[..., 0] + sj * d[..., 1]) - self.half[j, 0], 0.0)
+            qy = np.maximum(np.abs(-sj * d[..., 0] + cj * d[..., 1]) - self.half[j, 1], 0.0)
+            qz = np.maximum(np.abs(d[..., 2]) - self.half[j, 2], 0.0)
+            hit[rows[(qx * qx + qy * qy + qz * qz <= c2).any(axis=1)]] = True
+        return hit
+
     def first_hit(self, points: ArrayLike, clearance: float = 0.0) -> str | None:
         """Name of a box within ``clearance`` of some point, or None (for diagnostics)."""
         p = np.atleast_2d(np.asarray(points, dtype=float)).reshape(-1, 3)

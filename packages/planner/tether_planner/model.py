@@ -36,7 +36,11 @@ from numpy.typing import ArrayLike, NDArray
 from marsupial_sim.world_file import World
 
 from tether_planner.geometry import BoxSet, footprint_corners, in_bounds
-from tether_planner.tether_shape import TetherShapes, catenary_shapes, straight_shapes
+from tether_planner.tether_shape import TetherShapes, catenary_shapes, straight_shapes, tether_bounds, lowest_bound
+
+#: Extra margin [m] by which a tether's enclosure must clear a box (or the floor) before the tether is
+#: accepted without sampling: covers rounding between the enclosure and the sampled points.
+BOUND_MARGIN = 1e-4
 
 
 class Reason(IntEnum):
@@ -206,6 +210,15 @@ class TeamChecker:
         self.bounds_min = np.asarray(world.bounds_min, dtype=float)
         self.bounds_max = np.asarray(world.bounds_max, dtype=float)
         self._offset = np.asarray(self.model.ugv.reel_offset, dtype=float)
+        ug = self.model.ugv
+        # conservative shortcuts (see _cheap_motion_sure): the boxes a UGV body can touch at all (same
+        # z test as BoxSet.footprints_clear), the reach of its grown footprint, of its plain body
+        zlo = self.boxes.centers[:, 2] - self.boxes.half[:, 2]
+        zhi = self.boxes.centers[:, 2] + self.boxes.half[:, 2]
+        self._ugv_boxes = self.boxes.subset(~((zhi < -ug.clearance) | (zlo > ug.height + ug.clearance)))
+        self._ugv_reach = math.hypot(ug.length / 2 + ug.clearance, ug.width / 2 + ug.clearance)
+        self._body_reach = math.hypot(ug.length / 2, ug.width / 2)
+        self._r_uav = self.model.uav.radius + self.model.uav.clearance
 
     # --- geometry of the team ---------------------------------------------------------------
     def reel_positions(self, ugv: ArrayLike) -> NDArray[np.float64]:
@@ -281,7 +294,92 @@ class TeamChecker:
         return code
 
     def tether_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
-        """Tether rules only (reach, shape, floor, collision) for ``(K, 3)`` UGV poses and UAV positions."""
+        """Tether rules only (reach, shape, floor, collision) for ``(K, 3)`` UGV poses and UAV positions.
+
+        Same codes as :meth:`tether_reasons_dense`; see :meth:`_tether_codes` for how.
+        """
+        return self._tether_codes(np.atleast_2d(np.asarray(ugv, dtype=float)),
+                                  np.atleast_2d(np.asarray(uav, dtype=float)), early_exit=False)
+
+    def _tether_codes(self, g: NDArray[np.float64], u: NDArray[np.float64], early_exit: bool) -> NDArray[np.int_]:
+        """Tether codes for ``(K, 3)`` UGV poses and UAV positions; with ``early_exit`` it returns as soon
+        as one tether fails (the other codes may then be left 0: only "all valid?" is meaningful).
+
+        The same codes as :meth:`tether_reasons_dense` (the same sampled points, the same test), with
+        sampling only where it can matter. Each tether is enclosed without sampling, in two levels:
+        (0) the vertical strip over its plan-view chord between the lowest point of its focal
+        spheroid and its higher end (:func:`~tether_planner.tether_shape.lowest_bound`, no solve);
+        (1) for the doubtful ones, one catenary solve splits the curve at its vertex into two
+        monotone arcs, each in a narrower strip (:func:`~tether_planner.tether_shape.tether_bounds`).
+        A tether whose enclosure keeps ``clearance + BOUND_MARGIN`` [m] from every box and whose
+        enclosure bottom is ``BOUND_MARGIN`` above the floor margin is valid as is (its sampled
+        points, inside the enclosure, would all pass); the others are sampled with the spacing the
+        dense check uses for this batch and tested against the boxes their enclosure comes near.
+        """
+        m = self.model
+        reel = self.reel_positions(g)
+        L = self.tether_lengths(reel, u)
+        too_long = L > m.tether.max_length
+        sub = np.zeros(g.shape[0], dtype=int)
+        sub[too_long] = int(Reason.TETHER_TOO_LONG)
+        if early_exit and too_long.any():
+            return sub
+        idx = np.flatnonzero(~too_long)
+        if idx.size == 0:
+            return sub
+        straight = m.tether.model == "straight"
+        p0, p1 = reel[idx], u[idx]
+        c = m.tether.clearance
+        # level 0, no solve: the curve lies in the vertical strip over its plan-view chord, between
+        # the lowest point of its focal spheroid (min end height when straight) and the higher end
+        z_hi = np.maximum(p0[:, 2], p1[:, 2])
+        z_lo = np.minimum(p0[:, 2], p1[:, 2]) if straight else lowest_bound(p0, p1, L[idx])
+        ok = np.isfinite(p0).all(axis=1) & np.isfinite(p1).all(axis=1) & np.isfinite(z_lo)
+        if len(self.boxes):
+            near = ~(self.boxes.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi) > c + BOUND_MARGIN)
+        else:
+            near = np.zeros((idx.size, 0), dtype=bool)
+        floor_ok = (z_lo >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
+        doubt = np.flatnonzero(~(ok & floor_ok & ~near.any(axis=1)))
+        if doubt.size and not straight:
+            # level 1, one solve per tether: split at the vertex into two monotone arcs
+            bd = tether_bounds(p0[doubt], p1[doubt], L[idx][doubt])
+            nd = near[doubt]
+            if len(self.boxes):
+                lb = np.minimum(self.boxes.strip_distance_bound(bd.a_xy[0], bd.b_xy[0], bd.z_lo[0], bd.z_hi[0]),
+                                self.boxes.strip_distance_bound(bd.a_xy[1], bd.b_xy[1], bd.z_lo[1], bd.z_hi[1]))
+                nd = nd & ~(lb > c + BOUND_MARGIN)
+            near[doubt] = nd
+            fl = (bd.lowest_z >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
+            sure1 = bd.ok & fl & ~nd.any(axis=1)
+            doubt = doubt[~sure1]
+        todo = doubt
+        if todo.size == 0:
+            return sub
+        # sample the doubtful tethers with the spacing the dense check would use for this batch
+        res = m.tether.resolution
+        finite_L = L[idx][np.isfinite(L[idx])]
+        longest = float(finite_L.max()) if finite_L.size else 0.0
+        n = int(min(max(2, math.ceil(longest / res) + 1), m.tether.max_points))
+        # coarse to fine when only "all valid?" is asked: every 8th doubtful tether first
+        chunks = [todo[::8], np.setdiff1d(todo, todo[::8])] if early_exit and todo.size > 8 else [todo]
+        for chunk in chunks:
+            sel = idx[chunk]
+            shapes = (straight_shapes(reel[sel], u[sel], n) if straight
+                      else catenary_shapes(reel[sel], u[sel], L[sel], n))
+            s2 = np.zeros(chunk.size, dtype=int)
+            s2[~shapes.valid] = int(Reason.TETHER_SHAPE)
+            if self.world.ground:
+                s2[(s2 == 0) & (shapes.lowest_z < m.tether.ground_margin)] = int(Reason.TETHER_BELOW_FLOOR)
+            hit = self.boxes.points_hit_boxes(shapes.points, near[chunk], c)
+            s2[(s2 == 0) & hit] = int(Reason.TETHER_COLLISION)
+            sub[sel] = s2
+            if early_exit and s2.any():
+                return sub
+        return sub
+
+    def tether_reasons_dense(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
+        """Reference for :meth:`tether_reasons`: every tether sampled and tested against every box."""
         m = self.model
         g = np.atleast_2d(ugv)
         u = np.atleast_2d(uav)
@@ -359,21 +457,91 @@ class TeamChecker:
         """True if every interpolated state of ``a -> b`` is valid, the end state included.
 
         The start state is assumed valid (OMPL only asks from valid states); it is not re-checked.
+        Same answer as :meth:`motion_valid_dense`, faster: the UGV, UAV and UGV-body rules are first
+        decided for the whole motion at once by conservative sweeps (:meth:`_cheap_motion_sure`), per
+        state only when those are not conclusive; then every state's tether by :meth:`_tether_codes`
+        (enclosures first, sampling coarse to fine only where an enclosure comes near a box).
         """
+        ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
+        ua, ub = np.asarray(uav_a, dtype=float), np.asarray(uav_b, dtype=float)
+        n = self.motion_steps(ga, ua, gb, ub, resolution)
+        if n < 0:
+            return False
+        t = np.arange(1, n + 1, dtype=float) / n
+        ugv, uav = interpolate_states(ga, ua, gb, ub, t)
+        if not self._cheap_motion_sure(ga, ua, gb, ub):
+            if not bool((self.reasons(ugv, uav, with_tether=False) == 0).all()):
+                return False
+        if not self.tether_aware:
+            return True
+        return not bool(self._tether_codes(ugv, uav, early_exit=True).any())
+
+    def motion_valid_dense(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
+                           resolution: float | None = None) -> bool:
+        """Reference for :meth:`motion_valid`: every interpolated state checked by every rule, each
+        tether sampled (spacing from the motion's longest tether) against every box."""
         n = self.motion_steps(ugv_a, uav_a, ugv_b, uav_b, resolution)
         if n < 0:
             return False
         t = np.arange(1, n + 1, dtype=float) / n
         ugv, uav = interpolate_states(ugv_a, uav_a, ugv_b, uav_b, t)
-        # Cheap rules first on every state, the tether only if those all pass.
         if not bool((self.reasons(ugv, uav, with_tether=False) == 0).all()):
             return False
         if not self.tether_aware:
             return True
-        # coarse to fine: every 8th state (the end state included) first, so most invalid motions
-        # are rejected before the whole batch of tether shapes is built
-        coarse = np.arange(n - 1, -1, -8)[::-1]
-        if not bool((self.tether_reasons(ugv[coarse], uav[coarse]) == 0).all()):
+        return bool((self.tether_reasons_dense(ugv, uav) == 0).all())
+
+    def state_valid(self, ugv: ArrayLike, uav: ArrayLike) -> bool:
+        """Validity of one state (``(3,)`` UGV pose, ``(3,)`` UAV position): the answer of
+        ``reasons(ugv, uav)[0] == 0``, with the conservative shortcuts of :meth:`motion_valid`."""
+        g = np.asarray(ugv, dtype=float).reshape(3)
+        u = np.asarray(uav, dtype=float).reshape(3)
+        if not self._cheap_motion_sure(g, u, g, u):
+            return bool(self.reasons(g, u)[0] == 0)
+        if not self.tether_aware:
+            return True
+        return not bool(self._tether_codes(g[None, :], u[None, :], early_exit=True).any())
+
+    def _cheap_motion_sure(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
+                           ub: NDArray[np.float64]) -> bool:
+        """True when rules 1-2 (UGV footprint, UAV sphere, UAV vs UGV body) surely hold at every state
+        of the straight motion ``a -> b``; False means "not sure" (check each state).
+
+        The UGV's grown footprint stays within ``_ugv_reach`` of its centre, which moves on the plan
+        segment ``ga -> gb``; the UAV moves on the segment ``ua -> ub``; their plan offset moves on a
+        segment too. Each sweep is tested against the world bounds and the boxes with a lower bound
+        of the distance (:meth:`BoxSet.strip_distance_bound`) and ``BOUND_MARGIN`` to spare.
+        """
+        if not (np.isfinite(ga).all() and np.isfinite(gb).all() and np.isfinite(ua).all() and np.isfinite(ub).all()):
             return False
-        fine = np.setdiff1d(np.arange(n), coarse)
-        return bool((self.tether_reasons(ugv[fine], uav[fine]) == 0).all()) if fine.size else True
+        eps = BOUND_MARGIN
+        lo, hi = self.bounds_min, self.bounds_max
+        if self.check_ugv:
+            R = self._ugv_reach
+            if (min(ga[0], gb[0]) - R < lo[0] + eps or max(ga[0], gb[0]) + R > hi[0] - eps
+                    or min(ga[1], gb[1]) - R < lo[1] + eps or max(ga[1], gb[1]) + R > hi[1] - eps):
+                return False
+            if len(self._ugv_boxes):
+                ug = self.model.ugv
+                lb = self._ugv_boxes.strip_distance_bound(ga[None, :2], gb[None, :2], np.array([-ug.clearance]),
+                                                          np.array([ug.height + ug.clearance]))
+                if not bool((lb > R + eps).all()):
+                    return False
+        r = self._r_uav
+        zmin, zmax = min(ua[2], ub[2]), max(ua[2], ub[2])
+        for i in range(3):
+            if min(ua[i], ub[i]) < lo[i] + r + eps or max(ua[i], ub[i]) > hi[i] - r - eps:
+                return False
+        if len(self.boxes):
+            lb = self.boxes.strip_distance_bound(ua[None, :2], ub[None, :2], np.array([zmin]), np.array([zmax]))
+            if not bool((lb > r + eps).all()):
+                return False
+        if zmin - self.model.ugv.height <= r + eps:
+            # plan offset UAV - UGV centre moves linearly: its least norm against the body's reach
+            d0 = ua[:2] - ga[:2]
+            dd = (ub[:2] - gb[:2]) - d0
+            den = float(dd @ dd)
+            tt = min(max(-float(d0 @ dd) / den, 0.0), 1.0) if den > 0 else 0.0
+            if math.hypot(*(d0 + tt * dd)) <= self._body_reach + r + eps:
+                return False
+        return True

@@ -140,7 +140,7 @@ def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> 
     def is_valid(state) -> bool:
         try:
             g, u = bundle.to_arrays(state)
-            return bool(checker.reasons(g, u)[0] == 0)
+            return checker.state_valid(g, u)
         except Exception:  # never let an exception cross into C++; an unknown state is invalid
             LOG.exception("state validity check failed")
             return False
