@@ -65,6 +65,27 @@ class BoxSet:
         object.__setattr__(self, "_aabb_lo", self.centers - ext)
         object.__setattr__(self, "_aabb_hi", self.centers + ext)
         object.__setattr__(self, "_radius_xy", np.hypot(self.half[:, 0], self.half[:, 1]))
+        object.__setattr__(self, "_subsets", {})
+        # for strip_distance_bound: box-frame plan coordinates are p @ _frame_m - _frame_k (x | y)
+        c, sn = self.cos_yaw, self.sin_yaw
+        cx, cy = self.centers[:, 0], self.centers[:, 1]
+        object.__setattr__(self, "_frame_m", np.block([[c, -sn], [sn, c]]) if len(self.names) else np.zeros((2, 0)))
+        object.__setattr__(self, "_frame_k", np.concatenate([c * cx + sn * cy, -sn * cx + c * cy]))
+        object.__setattr__(self, "_half_xy", np.concatenate([self.half[:, 0], self.half[:, 1]]))
+        object.__setattr__(self, "_axes_m", np.block([[c, -sn], [sn, c]]) if len(self.names) else np.zeros((2, 0)))
+        object.__setattr__(self, "_centers_xy_t", self.centers[:, :2].T.copy())
+        object.__setattr__(self, "_ztop", self.centers[:, 2] + self.half[:, 2])
+        object.__setattr__(self, "_zbot", self.centers[:, 2] - self.half[:, 2])
+
+    def subset_cached(self, mask: NDArray[np.bool_]) -> "BoxSet":
+        """:meth:`subset`, memoized per mask (a world has few distinct near-box sets)."""
+        key = np.packbits(mask).tobytes()
+        sub = self._subsets.get(key)
+        if sub is None:
+            sub = self if mask.all() else self.subset(mask)
+            if len(self._subsets) < 4096:
+                self._subsets[key] = sub
+        return sub
 
     def subset(self, mask: NDArray[np.bool_]) -> "BoxSet":
         """The boxes where ``mask`` is True."""
@@ -160,25 +181,27 @@ class BoxSet:
             a_xy, b_xy: ``(K, 2)`` segment ends [m].
             z_lo, z_hi: ``(K,)`` height range [m].
         """
-        c, s = self.cos_yaw[None, :], self.sin_yaw[None, :]
-        cx, cy = self.centers[None, :, 0], self.centers[None, :, 1]
-        hx, hy = self.half[None, :, 0], self.half[None, :, 1]
-        dax, day = a_xy[:, 0, None] - cx, a_xy[:, 1, None] - cy
-        dbx, dby = b_xy[:, 0, None] - cx, b_xy[:, 1, None] - cy
-        ax, ay = c * dax + s * day, -s * dax + c * day
-        bx, by = c * dbx + s * dby, -s * dbx + c * dby
-        gap = np.maximum(np.minimum(ax, bx), -np.maximum(ax, bx)) - hx
-        gap = np.maximum(gap, np.maximum(np.minimum(ay, by), -np.maximum(ay, by)) - hy)
-        ex, ey = bx - ax, by - ay
-        norm = np.hypot(ex, ey)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            nx, ny = -ey / norm, ex / norm
-            gap_n = np.abs(nx * ax + ny * ay) - (hx * np.abs(nx) + hy * np.abs(ny))
-        gap = np.maximum(gap, np.where(norm > 1e-12, gap_n, -np.inf))
-        gxy = np.maximum(gap, 0.0)
-        zc, hz = self.centers[None, :, 2], self.half[None, :, 2]
-        gz = np.maximum(np.maximum(z_lo[:, None] - (zc + hz), (zc - hz) - z_hi[:, None]), 0.0)
-        return np.hypot(gxy, gz)
+        n = len(self.names)
+        k = a_xy.shape[0]
+        # plan coordinates of both ends in every box frame at once: (2K, 2) @ (2, 2N) - offsets
+        ends = np.concatenate([a_xy, b_xy])
+        loc = ends @ self._frame_m - self._frame_k                                   # (2K, 2N)
+        la, lb_ = loc[:k], loc[k:]
+        gap2 = np.maximum(np.minimum(la, lb_), -np.maximum(la, lb_)) - self._half_xy   # (K, 2N)
+        gap = np.maximum(gap2[:, :n], gap2[:, n:])
+        # the segment's own normal
+        e = b_xy - a_xy
+        norm = np.hypot(e[:, 0], e[:, 1])
+        good = norm > 1e-12
+        if good.any():
+            nrm = np.zeros_like(e)
+            nrm[good, 0] = -e[good, 1] / norm[good]
+            nrm[good, 1] = e[good, 0] / norm[good]
+            sup = np.abs(nrm @ self._axes_m) * self._half_xy                         # (K, 2N)
+            gap_n = np.abs((nrm * a_xy).sum(axis=1)[:, None] - nrm @ self._centers_xy_t) - (sup[:, :n] + sup[:, n:])
+            gap = np.maximum(gap, np.where(good[:, None], gap_n, -np.inf))
+        gz = np.maximum(np.maximum(z_lo[:, None] - self._ztop, self._zbot - z_hi[:, None]), 0.0)
+        return np.hypot(np.maximum(gap, 0.0), gz)
 
     def points_hit_boxes(self, points: NDArray[np.float64], pairs: NDArray[np.bool_],
                          clearance: float = 0.0) -> NDArray[np.bool_]:

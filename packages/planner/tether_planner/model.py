@@ -211,7 +211,7 @@ class TeamChecker:
         self.bounds_max = np.asarray(world.bounds_max, dtype=float)
         self._offset = np.asarray(self.model.ugv.reel_offset, dtype=float)
         ug = self.model.ugv
-        # conservative shortcuts (see _cheap_motion_sure): the boxes a UGV body can touch at all (same
+        # conservative shortcuts (see _cheap_motion_valid): the boxes a UGV body can touch at all (same
         # z test as BoxSet.footprints_clear), the reach of its grown footprint, of its plain body
         zlo = self.boxes.centers[:, 2] - self.boxes.half[:, 2]
         zhi = self.boxes.centers[:, 2] + self.boxes.half[:, 2]
@@ -458,8 +458,8 @@ class TeamChecker:
 
         The start state is assumed valid (OMPL only asks from valid states); it is not re-checked.
         Same answer as :meth:`motion_valid_dense`, faster: the UGV, UAV and UGV-body rules are first
-        decided for the whole motion at once by conservative sweeps (:meth:`_cheap_motion_sure`), per
-        state only when those are not conclusive; then every state's tether by :meth:`_tether_codes`
+        decided for the whole motion at once by conservative sweeps (:meth:`_cheap_motion_valid`),
+        per state only when those are not conclusive; then every state's tether by :meth:`_tether_codes`
         (enclosures first, sampling coarse to fine only where an enclosure comes near a box).
         """
         ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
@@ -469,9 +469,8 @@ class TeamChecker:
             return False
         t = np.arange(1, n + 1, dtype=float) / n
         ugv, uav = interpolate_states(ga, ua, gb, ub, t)
-        if not self._cheap_motion_sure(ga, ua, gb, ub):
-            if not bool((self.reasons(ugv, uav, with_tether=False) == 0).all()):
-                return False
+        if not self._cheap_motion_valid(ga, ua, gb, ub, ugv, uav):
+            return False
         if not self.tether_aware:
             return True
         return not bool(self._tether_codes(ugv, uav, early_exit=True).any())
@@ -496,52 +495,63 @@ class TeamChecker:
         ``reasons(ugv, uav)[0] == 0``, with the conservative shortcuts of :meth:`motion_valid`."""
         g = np.asarray(ugv, dtype=float).reshape(3)
         u = np.asarray(uav, dtype=float).reshape(3)
-        if not self._cheap_motion_sure(g, u, g, u):
-            return bool(self.reasons(g, u)[0] == 0)
+        if not self._cheap_motion_valid(g, u, g, u, g[None, :], u[None, :]):
+            return False
         if not self.tether_aware:
             return True
         return not bool(self._tether_codes(g[None, :], u[None, :], early_exit=True).any())
 
-    def _cheap_motion_sure(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
-                           ub: NDArray[np.float64]) -> bool:
-        """True when rules 1-2 (UGV footprint, UAV sphere, UAV vs UGV body) surely hold at every state
-        of the straight motion ``a -> b``; False means "not sure" (check each state).
+    def _cheap_motion_valid(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
+                            ub: NDArray[np.float64], ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> bool:
+        """Rules 1-2 (UGV footprint, UAV sphere, UAV vs UGV body) at the states ``ugv``, ``uav``
+        (``(K, 3)``) of the straight motion ``a -> b``: the answer of
+        ``(reasons(ugv, uav, with_tether=False) == 0).all()``, mostly without per-state work.
 
-        The UGV's grown footprint stays within ``_ugv_reach`` of its centre, which moves on the plan
-        segment ``ga -> gb``; the UAV moves on the segment ``ua -> ub``; their plan offset moves on a
-        segment too. Each sweep is tested against the world bounds and the boxes with a lower bound
-        of the distance (:meth:`BoxSet.strip_distance_bound`) and ``BOUND_MARGIN`` to spare.
+        The UGV's grown footprint stays within ``_ugv_reach`` [m] of its centre, which moves on the
+        plan segment ``ga -> gb``; the UAV moves on the segment ``ua -> ub``; the plan offset between
+        them moves on a segment too. Each sweep is tested against the world bounds and each box
+        with a lower bound of the distance (:meth:`BoxSet.strip_distance_bound`) and ``BOUND_MARGIN``
+        to spare; only a rule (and only the boxes) the sweep cannot clear is checked state by state.
         """
-        if not (np.isfinite(ga).all() and np.isfinite(gb).all() and np.isfinite(ua).all() and np.isfinite(ub).all()):
+        if not (np.isfinite(ugv).all() and np.isfinite(uav).all()):
             return False
         eps = BOUND_MARGIN
         lo, hi = self.bounds_min, self.bounds_max
+        m = self.model
+        ug = m.ugv
         if self.check_ugv:
             R = self._ugv_reach
             if (min(ga[0], gb[0]) - R < lo[0] + eps or max(ga[0], gb[0]) + R > hi[0] - eps
                     or min(ga[1], gb[1]) - R < lo[1] + eps or max(ga[1], gb[1]) + R > hi[1] - eps):
-                return False
-            if len(self._ugv_boxes):
-                ug = self.model.ugv
-                lb = self._ugv_boxes.strip_distance_bound(ga[None, :2], gb[None, :2], np.array([-ug.clearance]),
-                                                          np.array([ug.height + ug.clearance]))
-                if not bool((lb > R + eps).all()):
+                corners = footprint_corners(ugv, ug.length + 2 * ug.clearance, ug.width + 2 * ug.clearance)
+                if not bool(in_bounds(corners, lo[:2], hi[:2]).all()):
                     return False
+            if len(self._ugv_boxes):
+                lb = self._ugv_boxes.strip_distance_bound(ga[None, :2], gb[None, :2], np.array([-ug.clearance]),
+                                                          np.array([ug.height + ug.clearance]))[0]
+                close = ~(lb > R + eps)
+                if close.any():
+                    boxes = self._ugv_boxes.subset_cached(close)
+                    if not bool(boxes.footprints_clear(ugv, ug.length, ug.width, ug.height, ug.clearance).all()):
+                        return False
         r = self._r_uav
-        zmin, zmax = min(ua[2], ub[2]), max(ua[2], ub[2])
-        for i in range(3):
-            if min(ua[i], ub[i]) < lo[i] + r + eps or max(ua[i], ub[i]) > hi[i] - r - eps:
+        zmin = min(ua[2], ub[2])
+        if any(min(ua[i], ub[i]) < lo[i] + r + eps or max(ua[i], ub[i]) > hi[i] - r - eps for i in range(3)):
+            if not bool(in_bounds(uav, lo, hi, r).all()):
                 return False
         if len(self.boxes):
-            lb = self.boxes.strip_distance_bound(ua[None, :2], ub[None, :2], np.array([zmin]), np.array([zmax]))
-            if not bool((lb > r + eps).all()):
+            lb = self.boxes.strip_distance_bound(ua[None, :2], ub[None, :2], np.array([zmin]),
+                                                 np.array([max(ua[2], ub[2])]))[0]
+            close = ~(lb > r + eps)
+            if close.any() and not bool(self.boxes.subset_cached(close).points_clear(uav, r).all()):
                 return False
-        if zmin - self.model.ugv.height <= r + eps:
+        if zmin - ug.height <= r + eps:
             # plan offset UAV - UGV centre moves linearly: its least norm against the body's reach
             d0 = ua[:2] - ga[:2]
             dd = (ub[:2] - gb[:2]) - d0
             den = float(dd @ dd)
             tt = min(max(-float(d0 @ dd) / den, 0.0), 1.0) if den > 0 else 0.0
             if math.hypot(*(d0 + tt * dd)) <= self._body_reach + r + eps:
-                return False
+                if bool(self._uav_hits_ugv(ugv, uav, r).any()):
+                    return False
         return True
