@@ -11,7 +11,7 @@ from marsupial_sim.world_file import Box
 from planner_worlds import room
 from tether_planner.model import TeamChecker, TeamModel, TetherOptions, interpolate_states
 from tether_planner.problems import random_world
-from tether_planner.tether_shape import catenary_shapes, lowest_bound, straight_shapes, tether_bounds
+from tether_planner.tether_shape import arc_bounds, catenary_shapes, lowest_bound, straight_shapes
 
 
 def _states(rng: np.random.Generator, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -114,26 +114,29 @@ def test_enclosures_contain_the_sampled_points() -> None:
     shapes = catenary_shapes(p0, p1, L, 120)
     low = lowest_bound(p0, p1, L)
     assert (shapes.points[..., 2].min(axis=1) >= low - 1e-9).all()
-    b = tether_bounds(p0, p1, L)
-    assert b.ok.all()
-    np.testing.assert_allclose(b.lowest_z, shapes.lowest_z, atol=1e-9)
     pts = shapes.points
-    inside = np.zeros(pts.shape[:2], dtype=bool)
-    for arc in (0, 1):
-        a, e = b.a_xy[arc], b.b_xy[arc]
-        seg = e - a
-        len2 = np.maximum((seg * seg).sum(axis=1), 1e-300)
-        tt = np.clip(((pts[..., :2] - a[:, None]) * seg[:, None]).sum(-1) / len2[:, None], 0, 1)
-        off = np.linalg.norm(pts[..., :2] - (a[:, None] + tt[..., None] * seg[:, None]), axis=-1)
-        inz = (pts[..., 2] >= b.z_lo[arc][:, None] - 1e-9) & (pts[..., 2] <= b.z_hi[arc][:, None] + 1e-9)
-        inside |= (off < 1e-7) & inz
-    assert inside.all()
+    # the coarse sub-arc enclosures hold every sampled point too
+    for m in (3, 9):
+        ab = arc_bounds(p0, p1, L, m)
+        assert ab.ok.all()
+        arcs = m - 1
+        a, e = ab.a_xy.reshape(k, arcs, 2), ab.b_xy.reshape(k, arcs, 2)
+        zl, zh = ab.z_lo.reshape(k, arcs), ab.z_hi.reshape(k, arcs)
+        inside = np.zeros(pts.shape[:2], dtype=bool)
+        for i in range(arcs):
+            seg = e[:, i] - a[:, i]
+            len2 = np.maximum((seg * seg).sum(axis=1), 1e-300)
+            tt = np.clip(((pts[..., :2] - a[:, i, None]) * seg[:, None]).sum(-1) / len2[:, None], 0, 1)
+            off = np.linalg.norm(pts[..., :2] - (a[:, i, None] + tt[..., None] * seg[:, None]), axis=-1)
+            inz = (pts[..., 2] >= zl[:, i, None] - 1e-9) & (pts[..., 2] <= zh[:, i, None] + 1e-9)
+            inside |= (off < 1e-7) & inz
+        assert inside.all()
     # straight shapes: no vertex
     s = straight_shapes(p0, p1, 30)
-    bs = tether_bounds(p0, p1, None)
-    assert (s.points[..., 2] >= bs.z_lo[0][:, None] - 1e-12).all()
-    assert (s.points[..., 2] <= bs.z_hi[0][:, None] + 1e-12).all()
-
+    bs = arc_bounds(p0, p1, None, 5)
+    zl, zh = bs.z_lo.reshape(k, 4), bs.z_hi.reshape(k, 4)
+    assert (s.points[..., 2] >= zl.min(axis=1)[:, None] - 1e-12).all()
+    assert (s.points[..., 2] <= zh.max(axis=1)[:, None] + 1e-12).all()
 
 def test_strip_bound_never_exceeds_the_true_distance() -> None:
     world = random_world(4)

@@ -36,11 +36,13 @@ from numpy.typing import ArrayLike, NDArray
 from marsupial_sim.world_file import World
 
 from tether_planner.geometry import BoxSet, footprint_corners, in_bounds
-from tether_planner.tether_shape import TetherShapes, catenary_shapes, straight_shapes, tether_bounds, lowest_bound
+from tether_planner.tether_shape import TetherShapes, catenary_shapes, straight_shapes, arc_bounds, lowest_bound
 
 #: Extra margin [m] by which a tether's enclosure must clear a box (or the floor) before the tether is
 #: accepted without sampling: covers rounding between the enclosure and the sampled points.
 BOUND_MARGIN = 1e-4
+#: Points per tether of the coarse (level 1) enclosure in :meth:`TeamChecker._tether_codes`.
+ARC_POINTS = 9
 
 
 class Reason(IntEnum):
@@ -309,8 +311,8 @@ class TeamChecker:
         sampling only where it can matter. Each tether is enclosed without sampling, in two levels:
         (0) the vertical strip over its plan-view chord between the lowest point of its focal
         spheroid and its higher end (:func:`~tether_planner.tether_shape.lowest_bound`, no solve);
-        (1) for the doubtful ones, one catenary solve splits the curve at its vertex into two
-        monotone arcs, each in a narrower strip (:func:`~tether_planner.tether_shape.tether_bounds`).
+        (1) for the doubtful ones, ``ARC_POINTS`` points of the curve (one solve each) split it into
+        sub-arcs, each in a narrower strip (:func:`~tether_planner.tether_shape.arc_bounds`).
         A tether whose enclosure keeps ``clearance + BOUND_MARGIN`` [m] from every box and whose
         enclosure bottom is ``BOUND_MARGIN`` above the floor margin is valid as is (its sampled
         points, inside the enclosure, would all pass); the others are sampled with the spacing the
@@ -341,17 +343,18 @@ class TeamChecker:
             near = np.zeros((idx.size, 0), dtype=bool)
         floor_ok = (z_lo >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
         doubt = np.flatnonzero(~(ok & floor_ok & ~near.any(axis=1)))
-        if doubt.size and not straight:
-            # level 1, one solve per tether: split at the vertex into two monotone arcs
-            bd = tether_bounds(p0[doubt], p1[doubt], L[idx][doubt])
+        if doubt.size:
+            # level 1: a few points per tether (one solve each), the curve enclosed sub-arc by sub-arc
+            arcs = ARC_POINTS - 1
+            ab = arc_bounds(p0[doubt], p1[doubt], None if straight else L[idx][doubt], ARC_POINTS)
             nd = near[doubt]
             if len(self.boxes):
-                lb = np.minimum(self.boxes.strip_distance_bound(bd.a_xy[0], bd.b_xy[0], bd.z_lo[0], bd.z_hi[0]),
-                                self.boxes.strip_distance_bound(bd.a_xy[1], bd.b_xy[1], bd.z_lo[1], bd.z_hi[1]))
+                lb = self.boxes.strip_distance_bound(ab.a_xy, ab.b_xy, ab.z_lo, ab.z_hi)   # (K'' * arcs, N)
+                lb = lb.reshape(doubt.size, arcs, -1).min(axis=1)
                 nd = nd & ~(lb > c + BOUND_MARGIN)
             near[doubt] = nd
-            fl = (bd.lowest_z >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
-            sure1 = bd.ok & fl & ~nd.any(axis=1)
+            fl = (ab.lowest_z >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
+            sure1 = ab.ok & fl & ~nd.any(axis=1)
             doubt = doubt[~sure1]
         todo = doubt
         if todo.size == 0:

@@ -278,95 +278,6 @@ def _pair(p0: ArrayLike, p1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np
     return np.ascontiguousarray(a), np.ascontiguousarray(b)
 
 
-@dataclass(frozen=True)
-class TetherBounds:
-    """Conservative enclosure of a batch of tether curves, without sampling them.
-
-    Each curve is split at its lowest point (the catenary's vertex when it lies between the ends)
-    into at most two arcs that are monotone in horizontal position and in height, so arc ``i``
-    lies in the vertical strip over the plan-view segment ``a_xy[i] -> b_xy[i]`` between heights
-    ``z_lo[i]`` and ``z_hi[i]``, and so do its sampled points. Arc 2 is a single point (the UAV
-    end) when the curve has no interior vertex.
-
-    Attributes:
-        a_xy, b_xy: ``(2, K, 2)`` plan-view ends of the two arcs [m].
-        z_lo, z_hi: ``(2, K)`` height range of each arc [m].
-        lowest_z: ``(K,)`` lowest height of each curve [m] (the same formula as
-            :func:`catenary_shapes`).
-        ok: ``(K,)`` False where the bound could not be computed safely (non-finite input, an
-            extreme shape); such tethers must be sampled.
-    """
-
-    a_xy: NDArray[np.float64]
-    b_xy: NDArray[np.float64]
-    z_lo: NDArray[np.float64]
-    z_hi: NDArray[np.float64]
-    lowest_z: NDArray[np.float64]
-    ok: NDArray[np.bool_]
-
-
-def tether_bounds(p0: ArrayLike, p1: ArrayLike, length: ArrayLike | None) -> TetherBounds:
-    """Enclosures (see :class:`TetherBounds`) of the tethers ``p0 -> p1`` of arc length ``length``.
-
-    Args:
-        p0: ``(K, 3)`` reel exit points [m].
-        p1: ``(K, 3)`` UAV attachment points [m].
-        length: ``(K,)`` arc lengths [m] (catenary, as :func:`catenary_shapes`); None for straight
-            tethers (as :func:`straight_shapes`).
-
-    Costs one vectorized parameter solve per tether instead of the ``n`` points of a shape.
-    """
-    p0a, p1a = _pair(p0, p1)
-    k = p0a.shape[0]
-    d = p1a - p0a
-    z0, z1 = p0a[:, 2], p1a[:, 2]
-    zmin, zmax = np.minimum(z0, z1), np.maximum(z0, z1)
-    finite = np.isfinite(p0a).all(axis=1) & np.isfinite(p1a).all(axis=1)
-    vx, vy = p1a[:, 0].copy(), p1a[:, 1].copy()
-    lowest = zmin.copy()
-    inside = np.zeros(k, dtype=bool)
-    if length is not None:
-        lengths = np.broadcast_to(np.asarray(length, dtype=float), (k,))
-        chord = np.sqrt((d * d).sum(axis=1))
-        finite &= np.isfinite(lengths) & np.isfinite(chord)
-        hang = finite & (lengths > chord * (1.0 + TAUT_SLACK))
-        if hang.any():
-            old = np.seterr(all="ignore")
-            try:
-                i = np.flatnonzero(hang)
-                dd, L = d[i], lengths[i]
-                h_true = np.hypot(dd[:, 0], dd[:, 1])
-                h = np.maximum(h_true, MIN_SPAN)
-                v = dd[:, 2]
-                A = np.maximum(solve_catenary_parameter(np.sqrt(np.maximum(L * L - v * v, 0.0)) / h), 1e-12)
-                a = h / (2.0 * A)
-                s_m = h / 2.0 - a * np.arctanh(np.clip(v / L, -1.0 + 1e-15, 1.0 - 1e-15))
-                cm = np.cosh(s_m / a)
-                inner = (s_m > 0) & (s_m < h)
-                low = np.where(inner, z0[i] + a * (1.0 - cm), zmin[i])
-                # the sampled points use sinh(s_m / a) squared: keep far from overflow, else sample
-                sane = (np.isfinite(low) & np.isfinite(cm) & (np.abs(s_m / a) < 300.0)
-                        & (L / a < 1e100))
-                frac = np.where(h_true > 0, s_m / h, 0.0)
-                vx[i] = np.where(inner, p0a[i, 0] + dd[:, 0] * frac, vx[i])
-                vy[i] = np.where(inner, p0a[i, 1] + dd[:, 1] * frac, vy[i])
-                lowest[i] = low
-                inside[i] = inner
-                finite[i] &= sane
-            finally:
-                np.seterr(**old)
-    a_xy = np.empty((2, k, 2))
-    b_xy = np.empty((2, k, 2))
-    a_xy[0] = p0a[:, :2]
-    b_xy[0, :, 0], b_xy[0, :, 1] = vx, vy
-    a_xy[1] = b_xy[0]
-    b_xy[1] = p1a[:, :2]
-    z_lo = np.stack([lowest, lowest])
-    z_hi = np.stack([np.where(inside, z0, zmax), np.where(inside, z1, z1)])
-    z_lo[1] = np.where(inside, lowest, z1)
-    return TetherBounds(a_xy=a_xy, b_xy=b_xy, z_lo=z_lo, z_hi=z_hi, lowest_z=lowest, ok=finite)
-
-
 def lowest_bound(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArray[np.float64]) -> NDArray[np.float64]:
     """A lower bound of the lowest height [m] of any curve of arc length ``length`` from ``p0`` to
     ``p1`` (``(K, 3)``, ``(K, 3)``, ``(K,)``), without solving the catenary.
@@ -382,3 +293,50 @@ def lowest_bound(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArr
     with np.errstate(invalid="ignore", divide="ignore"):
         wz2 = np.where(chord2 > 0, d[:, 2] * d[:, 2] / chord2, 0.0)
     return 0.5 * (p0[:, 2] + p1[:, 2]) - np.sqrt(half_major * half_major * wz2 + minor2 * (1.0 - wz2))
+
+
+@dataclass(frozen=True)
+class ArcBounds:
+    """Enclosure of tethers by ``m - 1`` sub-arcs between ``m`` coarse points (see :func:`arc_bounds`).
+
+    Attributes:
+        a_xy, b_xy: ``(K * (m - 1), 2)`` plan-view ends of each sub-arc [m] (tether-major order).
+        z_lo, z_hi: ``(K * (m - 1),)`` height range of each sub-arc [m].
+        lowest_z: ``(K,)`` lowest height of each curve [m] (as :func:`catenary_shapes`).
+        ok: ``(K,)`` False where the shape is not valid (such tethers must be sampled).
+    """
+
+    a_xy: NDArray[np.float64]
+    b_xy: NDArray[np.float64]
+    z_lo: NDArray[np.float64]
+    z_hi: NDArray[np.float64]
+    lowest_z: NDArray[np.float64]
+    ok: NDArray[np.bool_]
+
+
+def arc_bounds(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArray[np.float64] | None,
+               m: int = 9) -> ArcBounds:
+    """Enclose each tether ``p0 -> p1`` (``(K, 3)``; arc length ``length``, None for straight) by the
+    ``m - 1`` sub-arcs between ``m`` points uniform in arc length.
+
+    A catenary is convex in height along its arc and monotone in plan position, so a sub-arc that
+    does not hold the vertex lies in the vertical strip over the plan segment between its end points,
+    between their heights; the vertex lies in one of the two sub-arcs next to the lowest coarse point,
+    whose strips are extended down to the curve's lowest height. The sampled points of the dense
+    check lie on these sub-arcs.
+    """
+    shapes = straight_shapes(p0, p1, m) if length is None else catenary_shapes(p0, p1, length, m)
+    pts = shapes.points
+    k = pts.shape[0]
+    z = pts[:, :, 2]
+    z_lo = np.minimum(z[:, :-1], z[:, 1:])
+    z_hi = np.maximum(z[:, :-1], z[:, 1:])
+    if length is not None:
+        j = np.argmin(np.where(np.isfinite(z), z, np.inf), axis=1)
+        rows = np.arange(k)
+        low = shapes.lowest_z
+        z_lo[rows, np.maximum(j - 1, 0)] = np.minimum(z_lo[rows, np.maximum(j - 1, 0)], low)
+        z_lo[rows, np.minimum(j, m - 2)] = np.minimum(z_lo[rows, np.minimum(j, m - 2)], low)
+    return ArcBounds(a_xy=pts[:, :-1, :2].reshape(-1, 2), b_xy=pts[:, 1:, :2].reshape(-1, 2),
+                     z_lo=z_lo.reshape(-1), z_hi=z_hi.reshape(-1), lowest_z=shapes.lowest_z,
+                     ok=shapes.valid & np.isfinite(shapes.lowest_z))
