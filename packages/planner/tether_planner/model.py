@@ -217,7 +217,7 @@ class TeamChecker:
         # z test as BoxSet.footprints_clear), the reach of its grown footprint, of its plain body
         zlo = self.boxes.centers[:, 2] - self.boxes.half[:, 2]
         zhi = self.boxes.centers[:, 2] + self.boxes.half[:, 2]
-        self._ugv_boxes = self.boxes.subset(~((zhi < -ug.clearance) | (zlo > ug.height + ug.clearance)))
+        self._ugv_mask = ~((zhi < -ug.clearance) | (zlo > ug.height + ug.clearance))
         self._ugv_reach = math.hypot(ug.length / 2 + ug.clearance, ug.width / 2 + ug.clearance)
         self._body_reach = math.hypot(ug.length / 2, ug.width / 2)
         self._r_uav = self.model.uav.radius + self.model.uav.clearance
@@ -522,6 +522,8 @@ class TeamChecker:
         lo, hi = self.bounds_min, self.bounds_max
         m = self.model
         ug = m.ugv
+        r = self._r_uav
+        zmin, zmax = min(ua[2], ub[2]), max(ua[2], ub[2])
         if self.check_ugv:
             R = self._ugv_reach
             if (min(ga[0], gb[0]) - R < lo[0] + eps or max(ga[0], gb[0]) + R > hi[0] - eps
@@ -529,23 +531,21 @@ class TeamChecker:
                 corners = footprint_corners(ugv, ug.length + 2 * ug.clearance, ug.width + 2 * ug.clearance)
                 if not bool(in_bounds(corners, lo[:2], hi[:2]).all()):
                     return False
-            if len(self._ugv_boxes):
-                lb = self._ugv_boxes.strip_distance_bound(ga[None, :2], gb[None, :2], np.array([-ug.clearance]),
-                                                          np.array([ug.height + ug.clearance]))[0]
-                close = ~(lb > R + eps)
-                if close.any():
-                    boxes = self._ugv_boxes.subset_cached(close)
-                    if not bool(boxes.footprints_clear(ugv, ug.length, ug.width, ug.height, ug.clearance).all()):
-                        return False
-        r = self._r_uav
-        zmin = min(ua[2], ub[2])
         if any(min(ua[i], ub[i]) < lo[i] + r + eps or max(ua[i], ub[i]) > hi[i] - r - eps for i in range(3)):
             if not bool(in_bounds(uav, lo, hi, r).all()):
                 return False
         if len(self.boxes):
-            lb = self.boxes.strip_distance_bound(ua[None, :2], ub[None, :2], np.array([zmin]),
-                                                 np.array([max(ua[2], ub[2])]))[0]
-            close = ~(lb > r + eps)
+            # both sweeps in one call: row 0 the UAV segment, row 1 the UGV centre's plan segment
+            lb = self.boxes.strip_distance_bound(np.array([ua[:2], ga[:2]]), np.array([ub[:2], gb[:2]]),
+                                                 np.array([zmin, -ug.clearance]),
+                                                 np.array([zmax, ug.height + ug.clearance]))
+            if self.check_ugv:
+                close = self._ugv_mask & ~(lb[1] > self._ugv_reach + eps)
+                if close.any():
+                    boxes = self.boxes.subset_cached(close)
+                    if not bool(boxes.footprints_clear(ugv, ug.length, ug.width, ug.height, ug.clearance).all()):
+                        return False
+            close = ~(lb[0] > r + eps)
             if close.any() and not bool(self.boxes.subset_cached(close).points_clear(uav, r).all()):
                 return False
         if zmin - ug.height <= r + eps:
