@@ -337,10 +337,19 @@ class TeamChecker:
         z_hi = np.maximum(p0[:, 2], p1[:, 2])
         z_lo = np.minimum(p0[:, 2], p1[:, 2]) if straight else lowest_bound(p0, p1, L[idx])
         ok = np.isfinite(p0).all(axis=1) & np.isfinite(p1).all(axis=1) & np.isfinite(z_lo)
+        near = np.zeros((idx.size, len(self.boxes)), dtype=bool)
         if len(self.boxes):
-            near = ~(self.boxes.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi) > c + BOUND_MARGIN)
-        else:
-            near = np.zeros((idx.size, 0), dtype=bool)
+            # the boxes near the batch's bounding box at all, then each tether against those
+            if ok.all():
+                lo = np.minimum(p0.min(axis=0), p1.min(axis=0))
+                hi = np.maximum(p0.max(axis=0), p1.max(axis=0))
+                lo[2], hi[2] = z_lo.min(), z_hi.max()
+                cols = self.boxes.near(lo, hi, c + BOUND_MARGIN)
+            else:
+                cols = np.ones(len(self.boxes), dtype=bool)
+            if cols.any():
+                sb = self.boxes.subset_cached(cols)
+                near[:, cols] = ~(sb.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi) > c + BOUND_MARGIN)
         floor_ok = (z_lo >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
         doubt = np.flatnonzero(~(ok & floor_ok & ~near.any(axis=1)))
         if doubt.size:
