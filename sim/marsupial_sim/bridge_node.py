@@ -39,7 +39,9 @@ otherwise the sim pauses itself at that time, as after a ``/sim/pause`` True), `
 ``wind_mean`` [m/s] (3 numbers), ``wind_turbulence`` [m/s], ``reel_mount`` (xyz [m] + rpy [rad]),
 ``uav_start`` (3 numbers: start offset from the reel, reel frame [m]),
 ``tether_initial_length`` [m] (0 = the sim's default, 1.15 x the start distance), ``ugv_input``,
-``cmd_timeout`` [s] (0.5), ``start_paused``.
+``cmd_timeout`` [s] (0.5), ``start_paused``, ``reel_tension_gain`` [m/s/N] (the sim's 0.2: the
+constant-tension winch's pay-out speed per newton above the set point; it reels in at
+``gain x set point`` at most when the tether goes slack).
 """
 
 from __future__ import annotations
@@ -75,8 +77,12 @@ def build_config(get) -> SimConfig:
     mount = [float(v) for v in get("reel_mount", list(ReelConfig().mount_xyz_m) + list(ReelConfig().mount_rpy_rad))]
     if len(mount) not in (3, 6):
         raise ValueError("parameter reel_mount: expected xyz [m] or xyz + rpy [rad] (3 or 6 numbers)")
+    gain = float(get("reel_tension_gain", ReelConfig().tension_gain_m_s_per_n))
+    if not (math.isfinite(gain) and gain > 0):
+        raise ValueError(f"parameter reel_tension_gain must be > 0 [m/s/N], got {gain}")
     reel = replace(ReelConfig(), mount_xyz_m=tuple(mount[:3]),
-                   mount_rpy_rad=tuple(mount[3:6]) if len(mount) == 6 else (0.0, 0.0, 0.0))
+                   mount_rpy_rad=tuple(mount[3:6]) if len(mount) == 6 else (0.0, 0.0, 0.0),
+                   tension_gain_m_s_per_n=gain)
     start = [float(v) for v in get("uav_start", list(UavConfig().start_offset_reel_m))]
     if len(start) != 3:
         raise ValueError("parameter uav_start: expected 3 numbers [m]")

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from marsupial.executor_node import EXIT_PLAN_FAILED
 from marsupial.mission import Mission
 from marsupial.recording import bag_path, recover_bag
 from marsupial.ros_env import isolated_ros_env
@@ -41,9 +42,12 @@ log = logging.getLogger(__name__)
 
 #: process name -> ROS node name
 NODE_NAMES = {"recorder": "mission_recorder", "localizer": "tether_localizer", "carrier": "ugv_carrier",
-              "executor": "mission_executor", "sim": "sim_bridge"}
-#: stop order: the sim first (time stops), the recorder last (it must see everything)
-STOP_ORDER = ("executor", "sim", "localizer", "carrier", "recorder")
+              "planner": "planner", "navigation": "navigation", "executor": "mission_executor",
+              "sim": "sim_bridge"}
+#: start order (the sim last, paused); planner and navigation only when the mission needs them
+START_ORDER = ("recorder", "localizer", "carrier", "planner", "navigation", "executor", "sim")
+#: stop order: the commanders first, then the sim (time stops), the recorder last (it must see everything)
+STOP_ORDER = ("executor", "navigation", "planner", "sim", "localizer", "carrier", "recorder")
 SENSOR_TOPICS = ("/tether/state", "/uav/imu", "/ugv/wheel_states", "/sim/ground_truth/tether_end")
 
 
@@ -71,12 +75,14 @@ class RunOptions:
 @dataclass
 class RunResult:
     """Outcome of :func:`run_mission`: exit ``code`` (0 ok, 1 failed, 130 Ctrl-C, 143 SIGTERM), ``reason``,
-    ``summary`` (the content of summary.json) and the child return codes."""
+    ``summary`` (the content of summary.json), the child return codes and the ``report`` path
+    (``report.md``; None when it could not be written)."""
 
     code: int
     reason: str
     summary: dict[str, Any]
     children: dict[str, int | None]
+    report: Path | None = None
 
 
 def physical_params():
@@ -116,8 +122,10 @@ def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], flo
     return (float(p[0]), float(p[1]), float(p[2])), length
 
 
-def _ros_args(params: dict[str, Any]) -> list[str]:
+def _ros_args(params: dict[str, Any], remap: dict[str, str] | None = None) -> list[str]:
     out = ["--ros-args"]
+    for src, dst in (remap or {}).items():
+        out += ["-r", f"{src}:={dst}"]
     for k, v in params.items():
         if isinstance(v, bool):
             val = "true" if v else "false"
@@ -146,6 +154,8 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
         # hold the clock at the mission's end even if the executor lags behind a fast sim
         "pause_at": mission.duration + 0.1,
     }
+    if mission.tether.winch_gain > 0:
+        sim_params["reel_tension_gain"] = mission.tether.winch_gain
     phys = physical_params()
     localizer_params = {
         "use_sim_time": True, "uav_weight": phys.uav_weight_n, "tether_density": phys.tether_density_kg_m,
@@ -158,7 +168,7 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
     carrier_params = {"use_sim_time": True, "reel_mount": mount6,
                       "max_linear_speed": max(mission.ugv.max_speed, 0.01),
                       "max_angular_speed": max(mission.ugv.max_turn_rate, 0.01)}
-    return {
+    cmds = {
         "recorder": python_target("marsupial.recorder_node:main", *_ros_args(
             {"use_sim_time": True, "output": str(bag_path(opts.out_dir))})),
         "localizer": python_target("tether_localizer.node:main", *_ros_args(localizer_params)),
@@ -167,6 +177,32 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
             {"use_sim_time": True, "mission": str(mission_file)})),
         "sim": python_target("marsupial_sim.bridge_node:main", *_ros_args(sim_params)),
     }
+    from marsupial_sim.world_file import load_world
+
+    s = load_world(mission.world).ugv_start
+    map_to_odom = [s.x, s.y, s.yaw]
+    if mission.planned:
+        pl = mission.planner
+        cmds["planner"] = python_target("tether_planner.node:main", *_ros_args({
+            "use_sim_time": True, "world": mission.world, "planner": pl.planner, "time_budget": pl.time_budget,
+            "kind": pl.kind, "clearance": pl.clearance, "max_tether_length": pl.max_tether_length,
+            "slack": pl.slack, "tether_model": "catenary", "reel_offset": list(mission.reel_mount.xyz),
+            "path_step": 0.25, "map_to_odom": map_to_odom, "frame_id": "odom"}))
+    if mission.uses_navigation:
+        from marsupial.executor_node import HOLD_TOPIC
+        from marsupial_sim.config import UavConfig
+
+        nav = mission.navigation
+        attach = UavConfig().tether_attach_body_m
+        cmds["navigation"] = python_target("marsupial.navigation.node:main", *_ros_args({
+            "use_sim_time": True, "mode": "position", "world": mission.world, "map_to_odom": map_to_odom,
+            "ki": nav.ki, "kp": 0.0, "reel_mount": list(mission.reel_mount.xyz),
+            "command_reel": mission.tether.mode == "length", "length_slack": mission.tether.slack,
+            "lookahead": nav.lookahead, "max_linear": mission.ugv.max_speed,
+            "max_angular": mission.ugv.max_turn_rate, "cruise_speed": nav.cruise_speed,
+            "max_rate": mission.uav_max_speed, "estimate_offset": [-float(a) for a in attach],
+            "stale_timeout": max(1.0, mission.localizer.stale_timeout)}, remap={"/uav/goal": HOLD_TOPIC}))
+    return {name: cmds[name] for name in START_ORDER if name in cmds}
 
 
 class _LauncherNode:
@@ -195,6 +231,8 @@ class _LauncherNode:
         self.Bool = Bool
         self.sim_time = 0.0
         self.sim_paused_ack = False
+        self.executor_error = ""
+        self.planner_error = ""
         self.node.create_subscription(Clock, "/clock", self._on_clock,
                                       QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
         from diagnostic_msgs.msg import DiagnosticArray
@@ -204,6 +242,11 @@ class _LauncherNode:
         for st in msg.status:
             if st.name.startswith("sim_bridge") and st.message == "paused":
                 self.sim_paused_ack = True
+            level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+            if level >= 2 and st.name == "mission_executor: mission":
+                self.executor_error = st.message
+            elif level >= 2 and st.name == "planner":
+                self.planner_error = st.message
 
     def _on_clock(self, msg) -> None:
         self.sim_time = msg.clock.sec + 1e-9 * msg.clock.nanosec
@@ -279,10 +322,10 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
     bar = None
     try:
         ros = _LauncherNode(env)
-        for name in ("recorder", "localizer", "carrier", "executor", "sim"):
+        for name in cmds:
             sup.start(name, cmds[name], env=env)
         # ---- wait until every node is up (bounded)
-        expect = set(NODE_NAMES.values())
+        expect = {NODE_NAMES[name] for name in cmds}
 
         def ready() -> bool:
             ros.spin(0.02)
@@ -314,6 +357,11 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
                 if executor.returncode == 0:
                     ros.pause()
                     break
+                if executor.returncode == EXIT_PLAN_FAILED:
+                    why = ros.executor_error or _last_line(executor.log_tail(2000), "mission_executor: ") \
+                        or ros.planner_error or "planning failed"
+                    raise MissionFailed(f"planning failed at sim time {ros.sim_time:.2f} s: "
+                                        f"{why.removeprefix('failed: ')}", "executor")
                 raise MissionFailed(f"mission executor exited with code {executor.returncode}", "executor")
             dead = [c for c in sup.children.values() if c.name != "executor" and not c.alive()]
             if dead:
@@ -355,7 +403,28 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
         summary["failed_process"] = {"name": failed, "log": str(sup.children[failed].log_path),
                                      "log_tail": sup.children[failed].log_tail(1500)}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
-    return RunResult(code=code, reason=reason, summary=summary, children=children)
+    report = write_mission_report(out) if bag_path(out).exists() else None
+    if report is not None:
+        summary["report"] = str(report)
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    return RunResult(code=code, reason=reason, summary=summary, children=children, report=report)
+
+
+def write_mission_report(out: Path) -> Path | None:
+    """:func:`marsupial.mission_report.write_report` into ``out``; a failure is logged as a
+    warning and gives None (a report must never cost the run its exit code or summary)."""
+    try:
+        from marsupial.mission_report import write_report
+
+        return write_report(out)
+    except Exception as exc:  # noqa: BLE001 - any report failure is only a warning
+        log.warning("mission report not written: %s: %s", type(exc).__name__, exc)
+        return None
+
+
+def _last_line(text: str, prefix: str) -> str:
+    lines = [ln[len(prefix):].strip() for ln in text.splitlines() if ln.startswith(prefix)]
+    return lines[-1] if lines else ""
 
 
 def threading_main() -> bool:
@@ -409,6 +478,15 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
     except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
         log.exception("evaluation failed")
         summary["evaluation_error"] = f"{type(exc).__name__}: {exc}"
+    if not mission.planned:
+        return summary
+    try:
+        from marsupial.planning_eval import planning_summary
+
+        summary["planning"] = planning_summary(bag, mission)
+    except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
+        log.exception("planning evaluation failed")
+        summary["planning_error"] = f"{type(exc).__name__}: {exc}"
     return summary
 
 

@@ -44,6 +44,33 @@ Schema::
         - t: 0.0                      #   start time [s], strictly increasing, first must be 0
           position: [0.6, 0.0, 1.0]   #   set point [m]
           frame: reel                 #   map | odom | reel (default reel: moves with the carrier)
+      goals:                          #   optional: PLANNED goals. At ``t`` the executor publishes the
+        - t: 3.0                      #   goal on /uav/goal; the planner node plans (tether-aware OMPL),
+          position: [2.6, -0.3, 1.5]  #   the navigation node flies /uav/path, drives /ugv/path and
+          frame: map                  #   commands the reel; held until the next target or goal.
+                                      #   ``t`` > 0, strictly increasing, distinct from every target's
+                                      #   ``t``; frame map | odom | reel (reel: relative to the reel
+                                      #   when the goal is sent). Needs an empty ``ugv.route``
+                                      #   (the planner moves the UGV).
+      closed_loop: false              #   position loop closed on /uav/pose (the localizer's estimate)
+                                      #   by the navigation node instead of the sim's own controller
+                                      #   on ground truth; forced true when ``goals`` are given
+      max_speed: 0.3                  #   [m/s] > 0: the set point moves toward a new target at most
+                                      #   this fast (no jumps: a jump yanks the tether)
+    planner:                          # optional: the planner node (used with ``uav.goals``)
+      planner: RRTConnect             #   OMPL planner by name (see tether_planner)
+      kind: marsupial                 #   marsupial (UGV and UAV planned) | uav (UGV parked)
+      time_budget: 1.0                #   [s wall] per attempt, > 0
+      max_tether_length: 6.0          #   [m] > 0 (the sim's spool holds 6 m)
+      slack: 0.05                     #   planned tether slack fraction, >= 0 (length schedule)
+      clearance: 0.05                 #   [m] >= 0
+      retries: 2                      #   re-plans after a failed attempt (int >= 0)
+      answer_timeout: 30.0            #   [s sim] > 0: no answer from the planner by then = failure
+    navigation:                       # optional: the navigation node (closed loop / goals)
+      ki: 0.4                         #   set-point correction integral gain [1/s], >= 0
+      cruise_speed: 0.25              #   carrot speed along /uav/path [m/s], > 0
+      lookahead: 0.5                  #   UGV pure-pursuit look-ahead [m], > 0
+      goal_tolerance: 0.3             #   [m] > 0: the UAV "reached" a goal within this (summary)
     tether:                           # optional: how the executor commands the reel
       mode: length                    #   length: /tether/length_cmd = |reel->attachment at target|
                                       #     * (1 + slack) + extra
@@ -51,6 +78,9 @@ Schema::
       slack: 0.0                      #   fraction (default 0), >= 0
       extra: 0.0                      #   [m] (default 0)
       tension: 0.5                    #   [N] set point of the tension mode (default 0.5), > 0
+      winch_gain: 0.0                 #   [m/s/N] >= 0: tension-mode pay-out speed per newton above
+                                      #     the set point (0 = the sim's 0.2); the winch reels a slack
+                                      #     tether in at gain x tension at most
     limits:                           # optional: launcher bounds
       startup_timeout: 60.0           #   wall seconds for every node to come up (default 60)
       wall_timeout: 0.0               #   wall seconds for the whole run; 0 = automatic
@@ -72,6 +102,7 @@ import yaml
 METHODS = ("straight", "paper", "catenary")
 TARGET_FRAMES = ("map", "odom", "reel")
 TETHER_MODES = ("length", "tension")
+PLAN_KINDS = ("marsupial", "uav")
 
 
 class MissionError(ValueError):
@@ -146,6 +177,42 @@ class UavTarget:
 
 
 @dataclass(frozen=True)
+class UavGoal:
+    """A planned UAV goal sent on ``/uav/goal`` at ``t`` [s], in ``frame`` (map | odom | reel) [m]."""
+
+    t: float
+    position: tuple[float, float, float]
+    frame: str = "map"
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """The planner node: OMPL ``planner`` name, ``kind``, ``time_budget`` [s wall],
+    ``max_tether_length`` [m], ``slack`` [-], ``clearance`` [m], ``retries`` after a failure,
+    ``answer_timeout`` [s sim]."""
+
+    planner: str = "RRTConnect"
+    kind: str = "marsupial"
+    time_budget: float = 1.0
+    max_tether_length: float = 6.0
+    slack: float = 0.05
+    clearance: float = 0.05
+    retries: int = 2
+    answer_timeout: float = 30.0
+
+
+@dataclass(frozen=True)
+class NavigationSettings:
+    """The navigation node: set-point ``ki`` [1/s], ``cruise_speed`` along /uav/path [m/s],
+    UGV ``lookahead`` [m], ``goal_tolerance`` [m] (reached-goal check of the summary)."""
+
+    ki: float = 0.4
+    cruise_speed: float = 0.25
+    lookahead: float = 0.5
+    goal_tolerance: float = 0.3
+
+
+@dataclass(frozen=True)
 class TetherSettings:
     """Reel command policy: ``length = |reel -> target| * (1 + slack) + extra`` [m] in ``length``
     mode, a constant ``tension`` [N] in ``tension`` mode."""
@@ -154,6 +221,7 @@ class TetherSettings:
     slack: float = 0.0
     extra: float = 0.0
     tension: float = 0.5
+    winch_gain: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -184,6 +252,27 @@ class Mission:
     tether: TetherSettings = field(default_factory=TetherSettings)
     limits: Limits = field(default_factory=Limits)
     source: str = ""
+    goals: tuple[UavGoal, ...] = ()
+    closed_loop: bool = False
+    uav_max_speed: float = 0.3
+    planner: PlannerSettings = field(default_factory=PlannerSettings)
+    navigation: NavigationSettings = field(default_factory=NavigationSettings)
+
+    @property
+    def planned(self) -> bool:
+        """True when the mission has planned goals (the planner node runs)."""
+        return bool(self.goals)
+
+    @property
+    def uses_navigation(self) -> bool:
+        """True when the navigation node flies the UAV (closed on /uav/pose)."""
+        return self.closed_loop or self.planned
+
+    def schedule(self) -> list[tuple[float, str, int]]:
+        """Targets and goals merged in time order: ``(t [s], "target" | "goal", index)``."""
+        items = [(t.t, "target", i) for i, t in enumerate(self.targets)]
+        items += [(g.t, "goal", i) for i, g in enumerate(self.goals)]
+        return sorted(items)
 
     def target_at(self, t: float) -> UavTarget:
         """The target active at sim time ``t`` [s]."""
@@ -270,7 +359,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
         MissionError: naming ``source`` and the field that is wrong.
     """
     top = {"name", "description", "world", "duration", "seed", "settle_time", "sim", "noise", "wind", "localizer",
-           "reel_mount", "ugv", "uav", "tether", "limits"}
+           "reel_mount", "ugv", "uav", "tether", "limits", "planner", "navigation"}
     if not isinstance(data, dict):
         raise MissionError(f"{source}: top level must be a mapping, got {type(data).__name__}")
     data = _mapping(data, source, top, {"name", "world", "duration", "uav"})
@@ -334,7 +423,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
         max_turn_rate=_number(ugv_raw.get("max_turn_rate", 0.8), f"{s}ugv.max_turn_rate", positive=True),
     )
 
-    uav_raw = _mapping(data["uav"], f"{s}uav", {"targets"}, {"targets"})
+    uav_raw = _mapping(data["uav"], f"{s}uav", {"targets", "goals", "closed_loop", "max_speed"}, {"targets"})
     targets_raw = uav_raw["targets"]
     if not isinstance(targets_raw, list) or not targets_raw:
         raise MissionError(f"{s}uav.targets: expected a non-empty list")
@@ -357,12 +446,63 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                                f"got {pos[2]}")
         targets.append(UavTarget(t=t, position=pos, frame=frame))
 
-    tether_raw = _mapping(data.get("tether"), f"{s}tether", {"mode", "slack", "extra", "tension"})
+    goals_raw = uav_raw.get("goals", []) or []
+    if not isinstance(goals_raw, list):
+        raise MissionError(f"{s}uav.goals: expected a list of {{t, position, frame}} goals")
+    goals: list[UavGoal] = []
+    target_times = {tg.t for tg in targets}
+    for i, gr in enumerate(goals_raw):
+        where = f"{s}uav.goals[{i}]"
+        gr = _mapping(gr, where, {"t", "position", "frame"}, {"t", "position"})
+        t = _number(gr["t"], f"{where}.t", positive=True)
+        if goals and t <= goals[-1].t:
+            raise MissionError(f"{where}.t: must be greater than the previous goal's t ({goals[-1].t}), got {t}")
+        if t >= duration:
+            raise MissionError(f"{where}.t: {t} s is not before the mission's duration {duration} s")
+        if t in target_times:
+            raise MissionError(f"{where}.t: {t} s is also a target's t; a goal and a target cannot start together")
+        frame = _choice(gr.get("frame", "map"), f"{where}.frame", TARGET_FRAMES)
+        pos = _vec(gr["position"], f"{where}.position", 3)
+        if frame == "reel" and pos[2] <= 0.0:
+            raise MissionError(f"{where}.position[2]: a reel-frame goal must be above the reel (> 0), got {pos[2]}")
+        goals.append(UavGoal(t=t, position=pos, frame=frame))
+    closed_loop = uav_raw.get("closed_loop", False)
+    if not isinstance(closed_loop, bool):
+        raise MissionError(f"{s}uav.closed_loop: expected true or false, got {closed_loop!r}")
+    if goals and route:
+        raise MissionError(f"{s}ugv.route: cannot be combined with uav.goals (the planner moves the UGV); "
+                           f"leave the route empty")
+    uav_max_speed = _number(uav_raw.get("max_speed", 0.3), f"{s}uav.max_speed", positive=True)
+
+    plan_raw = _mapping(data.get("planner"), f"{s}planner", set(PlannerSettings.__dataclass_fields__))
+    planner_name = plan_raw.get("planner", "RRTConnect")
+    if not isinstance(planner_name, str) or not planner_name.strip():
+        raise MissionError(f"{s}planner.planner: expected a planner name, got {planner_name!r}")
+    retries = plan_raw.get("retries", 2)
+    if isinstance(retries, bool) or not isinstance(retries, int) or retries < 0:
+        raise MissionError(f"{s}planner.retries: expected a non-negative integer, got {retries!r}")
+    planner = PlannerSettings(
+        planner=planner_name, kind=_choice(plan_raw.get("kind", "marsupial"), f"{s}planner.kind", PLAN_KINDS),
+        time_budget=_number(plan_raw.get("time_budget", 1.0), f"{s}planner.time_budget", positive=True),
+        max_tether_length=_number(plan_raw.get("max_tether_length", 6.0), f"{s}planner.max_tether_length",
+                                  positive=True),
+        slack=_number(plan_raw.get("slack", 0.05), f"{s}planner.slack", nonneg=True),
+        clearance=_number(plan_raw.get("clearance", 0.05), f"{s}planner.clearance", nonneg=True),
+        retries=retries,
+        answer_timeout=_number(plan_raw.get("answer_timeout", 30.0), f"{s}planner.answer_timeout", positive=True),
+    )
+    navigation = _numbers_section(data.get("navigation"), f"{s}navigation", NavigationSettings, nonneg=True)
+    for key in ("cruise_speed", "lookahead", "goal_tolerance"):
+        if getattr(navigation, key) <= 0:
+            raise MissionError(f"{s}navigation.{key}: expected a number > 0")
+
+    tether_raw = _mapping(data.get("tether"), f"{s}tether", {"mode", "slack", "extra", "tension", "winch_gain"})
     tether = TetherSettings(
         mode=_choice(tether_raw.get("mode", "length"), f"{s}tether.mode", TETHER_MODES),
         slack=_number(tether_raw.get("slack", 0.0), f"{s}tether.slack", nonneg=True),
         extra=_number(tether_raw.get("extra", 0.0), f"{s}tether.extra"),
         tension=_number(tether_raw.get("tension", 0.5), f"{s}tether.tension", positive=True),
+        winch_gain=_number(tether_raw.get("winch_gain", 0.0), f"{s}tether.winch_gain", nonneg=True),
     )
     limits = _numbers_section(data.get("limits"), f"{s}limits", Limits, nonneg=True)
     if limits.startup_timeout <= 0:
@@ -375,15 +515,18 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
             if not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]):
                 raise MissionError(f"{s}ugv.route[{i}]: ({x}, {y}) is outside world {w.name!r} bounds "
                                    f"x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]}")
-        for i, tgt in enumerate(targets):
-            if tgt.frame == "map" and not all(lo[k] <= tgt.position[k] <= hi[k] for k in range(3)):
-                raise MissionError(f"{s}uav.targets[{i}].position: {list(tgt.position)} is outside world "
-                                   f"{w.name!r} bounds {list(lo)}..{list(hi)}")
+        for kind, items in (("targets", targets), ("goals", goals)):
+            for i, tgt in enumerate(items):
+                if tgt.frame == "map" and not all(lo[k] <= tgt.position[k] <= hi[k] for k in range(3)):
+                    raise MissionError(f"{s}uav.{kind}[{i}].position: {list(tgt.position)} is outside world "
+                                       f"{w.name!r} bounds {list(lo)}..{list(hi)}")
 
     return Mission(name=name, description=description, world=world, duration=duration, seed=seed,
                    settle_time=settle_time,
                    sim=sim, noise=noise, wind=wind, localizer=localizer, reel_mount=reel_mount, ugv=ugv,
-                   targets=tuple(targets), tether=tether, limits=limits, source=source)
+                   targets=tuple(targets), tether=tether, limits=limits, source=source,
+                   goals=tuple(goals), closed_loop=bool(closed_loop or goals), uav_max_speed=uav_max_speed,
+                   planner=planner, navigation=navigation)
 
 
 def builtin_mission_names() -> list[str]:

@@ -80,7 +80,20 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(result.summary, indent=2))
     else:
         print(format_table(result.summary))
+        planning = result.summary.get("planning")
+        if planning:
+            for i, g in enumerate(planning["goals"]):
+                fin = g.get("final_m")
+                print(f"goal {i} at t = {g['t_s']:g} s {g['position']} ({g['frame']}): "
+                      + ("reached" if g["reached"] else "NOT reached")
+                      + (f", final distance {fin:.2f} m" if fin is not None else ""))
+            print(f"planner: {len(planning['planner_answers'])} answer(s), {planning['planner_failures']} failure(s), "
+                  f"{len(planning['uav_paths'])} UAV path(s)")
         print(f"status: {result.summary['status']} ({result.reason}); summary: {out / 'summary.json'}")
+    if result.report is not None:
+        print(f"report: {result.report} (and {result.report.with_suffix('.html')})")
+    else:
+        print("report: not written (see the warning above)", file=sys.stderr)
     failed = result.summary.get("failed_process")
     if failed:
         print(f"--- last lines of {failed['log']} ---\n{failed['log_tail']}", file=sys.stderr)
@@ -93,7 +106,7 @@ def _validate(args: argparse.Namespace) -> int:
         print(f"invalid: {error}", file=sys.stderr)
         return 2
     print(f"ok: {mission.name} ({mission.duration:g} s, world {mission.world}, "
-          f"{len(mission.ugv.route)} waypoints, {len(mission.targets)} UAV targets, "
+          f"{len(mission.ugv.route)} waypoints, {len(mission.targets)} UAV targets, {len(mission.goals)} planned goals, "
           f"method {mission.localizer.method})")
     return 0
 
@@ -127,7 +140,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     demo.add_argument("--readings", type=int, default=2000, help="--synthetic: generated readings (default 2000)")
     demo.add_argument("--seed", type=int, default=0, help="--synthetic: random seed (default 0)")
     demo.add_argument("--out", help="output folder (default missions_out/demo-<UTC time>)")
-    demo.add_argument("--speed", type=float, default=0.0, help="sim speed (default 0: as fast as possible)")
+    demo.add_argument("--speed", type=float, default=2.0,
+                      help="sim time per wall time (default 2; 0 = as fast as possible, which on a loaded "
+                           "machine starves the closed loop of fresh estimates)")
     demo.add_argument("--gui", action="store_true", help="show the PyBullet window")
     demo.set_defaults(func=_demo)
 

@@ -48,10 +48,18 @@ def test_mission_parses_and_keeps_clear_of_obstacles(name):
 
 def test_demo_passes_the_doorway_under_the_lintel():
     mission_mod = pytest.importorskip("marsupial.mission")
+    world_file = pytest.importorskip("marsupial_sim.world_file")
     m = mission_mod.load_mission(MISSIONS / "demo.yaml")
-    xs = [wp[0] for wp in m.ugv.route]
-    assert min(xs) < 0.0 < max(xs)                          # the carrier crosses the dividing wall
     riding = m.targets[0]
     assert riding.frame == "reel" and abs(riding.position[1]) < 0.5
     assert riding.position[2] + m.reel_mount.xyz[2] < 2.1 - 0.3   # UAV under the 2.1 m lintel
-    assert any(t.frame == "map" and t.position[0] > 1.0 for t in m.targets)   # beyond the door
+    # the inspection point beyond the door is a PLANNED goal, out of tether reach from room A:
+    # the plan must drive the carrier through the doorway (the dividing wall is at x = 0)
+    assert m.planned and m.uses_navigation and not m.ugv.route
+    inspect = [g for g in m.goals if g.frame == "map" and g.position[0] > 1.0]
+    assert inspect
+    start = world_file.load_world(m.world).ugv_start
+    reel0 = np.array([start.x, start.y, m.reel_mount.xyz[2]])
+    assert np.linalg.norm(np.asarray(inspect[0].position) - reel0) > m.planner.max_tether_length
+    # the reel pays out and in: a later target close above the carrier
+    assert any(t.t > inspect[0].t and t.frame == "reel" for t in m.targets)

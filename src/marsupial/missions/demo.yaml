@@ -1,29 +1,46 @@
-# The default mission (`make demo`): the cluttered world. The UGV drives from room A through the
-# 1.2 m doorway into room B while the tethered UAV flies ahead of it, low enough (1.45 m) to pass
-# under the 2.1 m lintel with its tether; then the UAV goes to an inspection point beyond the door
-# and holds there while the reel pays out; at the end it comes back and the reel pays in.
-# About 60 s of simulated time. Schema: see marsupial/mission.py.
+# The default mission (`make demo`): the cluttered world. The tethered UAV starts riding 0.8 m ahead
+# of the carrier in room A; at t = 2 s it is given an inspection point in room B, beyond the 1.2 m
+# doorway. The planner node plans it (tether-aware OMPL, UGV and UAV together): with at most 2.5 m
+# of tether the inspection point cannot be reached from room A, so the plan drives the UGV through
+# the doorway. The navigation node follows the plan (UGV: pure pursuit on /ugv/path; UAV: along
+# /uav/path, its position loop closed on /uav/pose, the localizer's estimate) and the UAV holds
+# the point; the constant-tension reel pays out on the way there and in on the way back (at t = 45 s
+# the UAV comes straight back above the carrier: a plain target, flown at 0.2 m/s -- a second
+# planned goal would start at the very edge of the 2.5 m reach the plan parked the UGV at, and the
+# planner refuses a start whose tether is a few centimetres over it).
+#
+# Why a constant-tension reel (0.5 N, the paper's regime) and not a length schedule with slack:
+# with 5 % slack the tether hangs with only ~0.05 N at the reel, within the load cell's noise
+# (0.02 N), and the catenary localizer's error was 0.36 m mean (see navigation/README.md).
+# About 70 s of simulated time. Schema: see marsupial/mission.py.
 name: demo
-description: UGV through the doorway, tethered UAV to an inspection point beyond it and back.
+description: UGV through the doorway, tethered UAV planned to an inspection point beyond it and back.
 world: cluttered
-duration: 60.0
+duration: 70.0
 seed: 0
 localizer:
   method: catenary
 ugv:
   max_speed: 0.2
-  max_turn_rate: 0.8
-  route:
-    - {x: -1.0, y: 0.0}
-    - {x: 1.0, y: 0.0}
+  max_turn_rate: 0.6
 uav:
   targets:
-    # ahead of the reel while the carrier drives through the door (moves with the carrier)
+    # riding ahead of the reel in room A (moves with the carrier)
     - {t: 0.0, position: [0.8, 0.0, 1.0], frame: reel}
-    # inspection point in room B, beyond the door: held; the reel pays out
-    - {t: 25.0, position: [2.6, -0.3, 1.5], frame: map}
-    # back close to the carrier: the reel pays in
-    - {t: 48.0, position: [0.6, 0.0, 0.8], frame: reel}
+    # back close above the carrier: the reel pays in
+    - {t: 45.0, position: [0.6, 0.0, 0.8], frame: reel}
+  goals:
+    # inspection point in room B, beyond the door: planned, flown, held
+    - {t: 2.0, position: [2.6, -0.3, 1.5], frame: map}
+  max_speed: 0.2
+planner:
+  planner: RRTConnect
+  time_budget: 1.0
+  max_tether_length: 2.5
+navigation:
+  ki: 0.4
+  cruise_speed: 0.2
 tether:
-  mode: length
-  slack: 0.05
+  mode: tension
+  tension: 0.5
+  winch_gain: 0.6

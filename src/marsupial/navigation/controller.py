@@ -218,6 +218,8 @@ class NavigationController:
         reel = self.reel_pose_odom()
 
         if p.mode == "position":
+            if p.corrector.max_rate is not None and not self.corrector.has_setpoint and est is not None:
+                self.corrector.start_from(est)   # rate limited: move off from where the UAV is
             cmd = self.corrector.update(stamp, target, est if est is not None else np.full(3, np.nan))
             setpoint = cmd.setpoint
             status["uav"] = cmd.status if est is not None else "no fresh /uav/pose: set point held"

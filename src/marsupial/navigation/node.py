@@ -22,7 +22,10 @@ Parameters
     ``command_reel`` (true), ``length_slack`` (0.05), ``horizontal_tension`` [N] (1.0),
     ``stale_timeout`` [s] (0.5), ``ki_length`` / ``ki_elevation`` / ``ki_azimuth`` (0.6, tether
     mode), ``lookahead`` [m] (0.5), ``max_linear`` [m/s] (0.3), ``max_angular`` [rad/s] (0.8),
-    ``cruise_speed`` [m/s] (0.4).
+    ``cruise_speed`` [m/s] (0.4), ``max_rate`` [m/s] (0 = none: the set point may jump; otherwise
+    it moves toward a new target at most this fast), ``estimate_offset`` ([x, y, z] [m] added to
+    ``/uav/pose`` before use, [0, 0, 0]; ``[0, 0, 0.05]`` turns the sim's tether attachment point
+    into the UAV centre that ``/uav/cmd`` commands).
 
 Run alone: ``python -m marsupial.navigation.node --ros-args -p mode:=position -p world:=studio``.
 """
@@ -80,7 +83,10 @@ def main(args: list[str] | None = None) -> int:
             corrector = SetpointCorrectorParams(
                 kp=float(g("kp", 0.0).value), ki=float(g("ki", 0.8).value),
                 max_correction=float(g("max_correction", 1.5).value),
-                bounds_min=bounds[0], bounds_max=bounds[1], margin=float(g("margin", 0.1).value))
+                bounds_min=bounds[0], bounds_max=bounds[1], margin=float(g("margin", 0.1).value),
+                max_rate=(float(g("max_rate", 0.0).value) or None))
+            # /uav/pose is the tether's attachment point on the UAV; /uav/cmd is the UAV's centre
+            self.estimate_offset = np.array([float(v) for v in g("estimate_offset", [0.0, 0.0, 0.0]).value])
 
             def loop(name: str, limit: float) -> PIDGains:
                 return PIDGains(kp=0.0, ki=float(g(f"ki_{name}", 0.6).value), out_min=-limit, out_max=limit)
@@ -128,7 +134,7 @@ def main(args: list[str] | None = None) -> int:
 
         def _on_pose(self, msg) -> None:
             p = msg.pose.pose.position
-            self.ctl.on_uav_pose(self._stamp(msg.header), (p.x, p.y, p.z))
+            self.ctl.on_uav_pose(self._stamp(msg.header), np.array([p.x, p.y, p.z]) + self.estimate_offset)
 
         def _on_pose_reel(self, msg) -> None:
             p = msg.pose.pose.position
