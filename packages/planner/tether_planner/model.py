@@ -221,6 +221,7 @@ class TeamChecker:
         self._ugv_reach = math.hypot(ug.length / 2 + ug.clearance, ug.width / 2 + ug.clearance)
         self._body_reach = math.hypot(ug.length / 2, ug.width / 2)
         self._r_uav = self.model.uav.radius + self.model.uav.clearance
+        self._step_radius = max(self._ugv_reach, math.hypot(ug.reel_offset[0], ug.reel_offset[1]))
 
     # --- geometry of the team ---------------------------------------------------------------
     def reel_positions(self, ugv: ArrayLike) -> NDArray[np.float64]:
@@ -228,7 +229,11 @@ class TeamChecker:
         g = np.atleast_2d(np.asarray(ugv, dtype=float))
         c, s = np.cos(g[:, 2]), np.sin(g[:, 2])
         ox, oy, oz = self._offset
-        return np.stack([g[:, 0] + c * ox - s * oy, g[:, 1] + s * ox + c * oy, np.full(len(g), oz)], axis=1)
+        out = np.empty((g.shape[0], 3))
+        out[:, 0] = g[:, 0] + c * ox - s * oy
+        out[:, 1] = g[:, 1] + s * ox + c * oy
+        out[:, 2] = oz
+        return out
 
     def tether_lengths(self, reel: ArrayLike, uav: ArrayLike) -> NDArray[np.float64]:
         """Planned paid-out length [m] by the slack rule ``max(min_length, chord * (1 + slack))``."""
@@ -452,14 +457,16 @@ class TeamChecker:
         """Number of segments a motion is split into so no robot point moves more than
         ``resolution`` [m] (default ``TeamModel.motion_resolution``) between checked states."""
         res = self.model.motion_resolution if resolution is None else resolution
-        ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
-        d_uav = float(np.linalg.norm(np.asarray(uav_b, dtype=float) - np.asarray(uav_a, dtype=float)))
-        d_xy = float(np.hypot(gb[0] - ga[0], gb[1] - ga[1]))
+        return self._steps(np.asarray(ugv_a, dtype=float), np.asarray(uav_a, dtype=float),
+                           np.asarray(ugv_b, dtype=float), np.asarray(uav_b, dtype=float), res)
+
+    def _steps(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
+               ub: NDArray[np.float64], res: float) -> int:
+        """:meth:`motion_steps` in scalar arithmetic (the same formula, for the hot path)."""
+        d_uav = math.sqrt(float((ub[0] - ua[0]) ** 2 + (ub[1] - ua[1]) ** 2 + (ub[2] - ua[2]) ** 2))
+        d_xy = math.hypot(float(gb[0] - ga[0]), float(gb[1] - ga[1]))
         dyaw = abs(float(wrap_angle(gb[2] - ga[2])))
-        u = self.model.ugv
-        radius = max(math.hypot(u.length / 2 + u.clearance, u.width / 2 + u.clearance),
-                     math.hypot(u.reel_offset[0], u.reel_offset[1]))
-        d = max(d_uav, d_xy + radius * dyaw)
+        d = max(d_uav, d_xy + self._step_radius * dyaw)
         if not math.isfinite(d):
             return -1
         return max(1, math.ceil(d / max(res, 1e-6)))
@@ -476,7 +483,7 @@ class TeamChecker:
         """
         ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
         ua, ub = np.asarray(uav_a, dtype=float), np.asarray(uav_b, dtype=float)
-        n = self.motion_steps(ga, ua, gb, ub, resolution)
+        n = self._steps(ga, ua, gb, ub, self.model.motion_resolution if resolution is None else resolution)
         if n < 0:
             return False
         t = np.arange(1, n + 1, dtype=float) / n
