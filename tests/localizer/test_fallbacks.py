@@ -32,6 +32,7 @@ def test_status_words_round_trip():
     ((math.nan, 0.5, 0.3), "nan_input"),
     ((2.0, math.inf, 0.3), "nan_input"),
     ((-0.5, 0.5, 0.3), "negative_length"),
+    ((1e300, 0.5, 0.3), "length_out_of_range"),
     ((2.0, 1.7, 0.3), "elevation_out_of_range"),
 ])
 def test_unusable_angles_give_nan(method, args, word):
@@ -39,6 +40,17 @@ def test_unusable_angles_give_nan(method, args, word):
     assert est.status_words() == word
     assert np.isnan(est.position).all() and np.isnan(est.covariance).all()
     assert not est.valid
+
+
+@pytest.mark.parametrize("vectorized", [False, True])
+def test_huge_reel_tension_is_rejected_without_poisoning_the_covariance(vectorized):
+    """A reel tension so large its squares overflow is ``bad_tension``; the lean figure is used."""
+    args = (3.0, 0.7, 0.2, GOOD_Q, 1e200)
+    if vectorized:
+        args = tuple(np.array([a]) if np.isscalar(a) else np.array([a]) for a in args)
+    est = estimate("catenary", *args)
+    assert "bad_tension" in np.atleast_1d(est.status_words())[0]
+    assert np.isfinite(est.position).all() and np.isfinite(est.covariance).all()
 
 
 def test_catenary_falls_back_with_inflated_covariance():

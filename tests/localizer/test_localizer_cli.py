@@ -87,6 +87,19 @@ def test_localize_malformed_file_names_line_and_column(tmp_path, content, line, 
     assert not out.exists()
 
 
+def test_localize_reads_a_spreadsheet_bom_and_names_the_line_of_non_utf8(tmp_path, capsys):
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + (HEADER + "\n1,2.0,0.5,0.3,0,0,0,1\n").encode())
+    out = tmp_path / "out.csv"
+    assert main(["localize", str(bom), "-o", str(out)]) == 0
+    assert len(_read_out(out)) == 1
+    latin = tmp_path / "latin.csv"
+    latin.write_bytes((HEADER + "\n1,2.0,0.5,0.3,0,0,0,1\n2,2.0,0.5,0.3,0,0,0,1\xff\n").encode("latin-1"))
+    assert main(["localize", str(latin), "-o", str(tmp_path / "o2.csv")]) == 1
+    err = capsys.readouterr().err
+    assert "line 3" in err and "not UTF-8" in err
+
+
 def test_localize_exit_code_in_a_process(tmp_path):
     path = tmp_path / "bad.csv"
     path.write_text(HEADER + "\n1,2.0,0.5,x,0,0,0,1\n")

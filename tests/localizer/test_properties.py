@@ -14,7 +14,8 @@ from tether_localizer import METHODS, Status, estimate
 
 pytestmark = pytest.mark.filterwarnings("error")
 
-NAN_MAKING = Status.NAN_INPUT | Status.NEGATIVE_LENGTH | Status.ELEVATION_OUT_OF_RANGE
+NAN_MAKING = (Status.NAN_INPUT | Status.NEGATIVE_LENGTH | Status.LENGTH_OUT_OF_RANGE
+              | Status.ELEVATION_OUT_OF_RANGE)
 
 special = st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0, math.pi / 2, -math.pi / 2,
                            1e-300, 1e6, -1e6])

@@ -22,6 +22,9 @@ SINGULAR_SIN = 1e-9
 SLACK_COS = 1e-9
 #: catenary parameter ratio k = length / a above this counts as slack (degenerate) [-].
 K_MAX = 1e8
+#: paid-out lengths above this [m] are rejected (``length_out_of_range``): no tether is that long,
+#: and variances of such lengths overflow.
+MAX_LENGTH_M = 1e4
 #: below this |x|, asinh(x)/x is evaluated by its series 1 - x^2/6.
 _ASINHC_SERIES = 1e-4
 
@@ -38,6 +41,7 @@ SLACK_TETHER = int(Status.SLACK_TETHER)
 BAD_TENSION = int(Status.BAD_TENSION)
 TENSION_AMBIGUOUS = int(Status.TENSION_AMBIGUOUS)
 NONPOSITIVE_ELEVATION = int(Status.NONPOSITIVE_ELEVATION)
+LENGTH_OUT_OF_RANGE = int(Status.LENGTH_OUT_OF_RANGE)
 
 NAN3 = (math.nan, math.nan, math.nan)
 
@@ -57,8 +61,10 @@ def check_vec(length, elevation, azimuth):
     finite = np.isfinite(length) & np.isfinite(elevation) & np.isfinite(azimuth)
     with np.errstate(invalid="ignore"):
         neg = finite & (length < 0.0)
+        long = finite & (length > MAX_LENGTH_M)
         oor = finite & (np.abs(elevation) > HALF_PI)
-    status = flag(~finite, NAN_INPUT) | flag(neg, NEGATIVE_LENGTH) | flag(oor, ELEVATION_OUT_OF_RANGE)
+    status = (flag(~finite, NAN_INPUT) | flag(neg, NEGATIVE_LENGTH) | flag(long, LENGTH_OUT_OF_RANGE)
+              | flag(oor, ELEVATION_OUT_OF_RANGE))
     bad = status != 0
     if bad.any():
         length = np.where(bad, 1.0, length)
@@ -74,6 +80,8 @@ def check_scalar(length: float, elevation: float, azimuth: float) -> int:
     st = 0
     if length < 0.0:
         st |= NEGATIVE_LENGTH
+    elif length > MAX_LENGTH_M:
+        st |= LENGTH_OUT_OF_RANGE
     if abs(elevation) > HALF_PI:
         st |= ELEVATION_OUT_OF_RANGE
     return st

@@ -278,13 +278,13 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
                 else:
                     st |= cm.TENSION_AMBIGUOUS
             if not vertical:
-                h2_T = sg * c * T / r
-                h2_L = rg * c * (s - sg * c * cw / r)
-                h2_t = W * (c * c - s * s) + sg * s * (c * cw * W / r - r)
-                v2 = h2_T * h2_T * noise.tension_n ** 2 + h2_t * h2_t * vt + h2_L * h2_L * vl
+                d_T = sg * c * T / r
+                d_L = rg * c * (s - sg * c * cw / r)
+                d_t = W * (c * c - s * s) + sg * s * (c * cw * W / r - r)
+                v2 = d_T * d_T * noise.tension_n ** 2 + d_t * d_t * vt + d_L * d_L * vl
                 if math.isfinite(v2) and math.isfinite(hh):
                     m2 = True
-                    h2 = hh
+                    h2, h2_T, h2_L, h2_t = hh, d_T, d_L, d_t
                 else:
                     st |= cm.BAD_TENSION
 

@@ -10,6 +10,7 @@ cov_zz,status`` (m, m^2, status words, ``ok`` when fine).
 from __future__ import annotations
 
 import csv
+import io
 import logging
 import math
 from dataclasses import dataclass
@@ -60,7 +61,15 @@ def read_readings(path: str | Path) -> ReadingsTable:
         OSError: the file cannot be read.
     """
     name = str(path)
-    with open(path, newline="", encoding="utf-8") as fh:
+    data = Path(path).read_bytes()
+    try:
+        text = data.decode("utf-8-sig")  # a leading BOM (as spreadsheets write) is not a column
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        byte_col = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise CsvFormatError(name, line, None,
+                             f"not UTF-8 text: byte 0x{data[exc.start]:02x} at character {byte_col}") from None
+    with io.StringIO(text, newline="") as fh:
         reader = csv.reader(fh)
         header = None
         for row in reader:

@@ -4,7 +4,8 @@
 applies, ``0`` (``ok``) when nothing is wrong. Each flag has a short lowercase word (its name in
 lower case) used in CSV files and diagnostics; several flags are joined with ``+``.
 
-Flags that make the position NaN: ``nan_input``, ``negative_length``, ``elevation_out_of_range``,
+Flags that make the position NaN: ``nan_input``, ``negative_length``, ``length_out_of_range``,
+``elevation_out_of_range``,
 and, for ``paper``, any flag (it has no fallback). ``catenary`` falls back to ``straight`` (flag
 ``fallback_straight``, inflated covariance) when no usable tension figure remains.
 """
@@ -44,6 +45,8 @@ class Status(enum.IntFlag):
     TENSION_AMBIGUOUS = 1 << 9
     #: ``paper`` only: elevation <= 0, below the vertex the published model assumes at the reel.
     NONPOSITIVE_ELEVATION = 1 << 10
+    #: paid-out length above ``MAX_LENGTH_M`` (10 km): no real tether, and its squares overflow.
+    LENGTH_OUT_OF_RANGE = 1 << 11
 
     @property
     def word(self) -> str:
