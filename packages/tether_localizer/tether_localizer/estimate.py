@@ -8,9 +8,10 @@ from typing import NamedTuple
 import numpy as np
 
 from tether_localizer.catenary import catenary_scalar, catenary_vec
+from tether_localizer.frames import readings_to_level
 from tether_localizer.paper import paper_scalar, paper_vec
 from tether_localizer.params import LocalizerParams, SensorNoise
-from tether_localizer.status import status_words
+from tether_localizer.status import Status, status_words
 from tether_localizer.straight import straight_scalar, straight_vec
 
 #: Method names accepted by :func:`estimate`.
@@ -50,7 +51,8 @@ def _is_scalar(x) -> bool:
 
 
 def estimate(method: str, length, elevation, azimuth, quat_xyzw=None, tension=None,
-             params: LocalizerParams | None = None, noise: SensorNoise | None = None) -> Estimate:
+             params: LocalizerParams | None = None, noise: SensorNoise | None = None,
+             reel_attitude=None) -> Estimate:
     """Localize the UAV in the reel frame (REP-103, z up) from tether readings.
 
     Args:
@@ -60,11 +62,16 @@ def estimate(method: str, length, elevation, azimuth, quat_xyzw=None, tension=No
         elevation: tether elevation at the UAV end above the reel's x-y plane [rad], tangent
             oriented from the reel toward the UAV; scalar or (N,).
         azimuth: tether azimuth from reel +x toward +y [rad]; scalar or (N,).
-        quat_xyzw: UAV attitude quaternion (x, y, z, w) in the level reel frame, (4,) or (N, 4);
-            unused by ``straight``; None counts as a bad quaternion for the others.
+        quat_xyzw: UAV attitude quaternion (x, y, z, w) relative to the reel frame, (4,) or
+            (N, 4); unused by ``straight``; None counts as a bad quaternion for the others.
         tension: reel tension [N] (``catenary`` only), None, a scalar or (N,); NaN = not measured.
         params: physical constants (default :class:`LocalizerParams`, the paper's).
         noise: one-sigma sensor noise for the covariance (default :class:`SensorNoise`).
+        reel_attitude: orientation of the reel frame in a gravity-aligned z-up frame, quaternion
+            (x, y, z, w), (4,) or (N, 4); None (default) = the reel frame is level. Given, the
+            readings are rotated into the level frame, localized there (the catenary hangs along
+            gravity) and the result rotated back into the reel frame. Its own uncertainty is not
+            propagated.
 
     Returns:
         :class:`Estimate`; scalar inputs give position (3,), covariance (3, 3) and an int status,
@@ -76,6 +83,9 @@ def estimate(method: str, length, elevation, azimuth, quat_xyzw=None, tension=No
     """
     p = params or _DEFAULT_PARAMS
     nz = noise or _DEFAULT_NOISE
+    if reel_attitude is not None:
+        return _estimate_tilted(method, length, elevation, azimuth, quat_xyzw, tension, p, nz,
+                                reel_attitude)
     if _is_scalar(length) and _is_scalar(elevation) and _is_scalar(azimuth) and (
             tension is None or _is_scalar(tension)) and (
             quat_xyzw is None or (len(quat_xyzw) == 4 and np.ndim(quat_xyzw) == 1)):
@@ -101,6 +111,41 @@ def _estimate_scalar(method, length, elevation, azimuth, quat, tension, p, nz) -
     else:
         raise ValueError(f"unknown method {method!r}; expected one of {METHODS}")
     return Estimate(np.array(pos), np.array(cov if cov is not None else _NAN_COV), st)
+
+
+def _estimate_tilted(method, length, elevation, azimuth, quat, tension, p, nz, reel_attitude):
+    """Localize readings of a tilted reel in the level frame and rotate the result back."""
+    att = np.asarray(reel_attitude, dtype=float)
+    if att.shape[-1:] != (4,):
+        raise ValueError(f"reel_attitude must have shape (4,) or (N, 4), got {att.shape}")
+    scalar_out = all(np.ndim(v) == 0 for v in (length, elevation, azimuth, tension)) and (
+        quat is None or np.ndim(quat) == 1) and att.ndim == 1
+    n = np.broadcast_shapes(*(np.shape(v) for v in (length, elevation, azimuth)),
+                            () if tension is None else np.shape(tension),
+                            () if quat is None else np.shape(quat)[:-1], att.shape[:-1])
+    n = n[0] if n else 1
+    el = np.broadcast_to(np.asarray(elevation, dtype=float), (n,))
+    az = np.broadcast_to(np.asarray(azimuth, dtype=float), (n,))
+    q = None if quat is None else np.broadcast_to(np.asarray(quat, dtype=float), (n, 4))
+    norm2 = np.sum(att * att, axis=-1, keepdims=True)
+    with np.errstate(all="ignore"):
+        att_ok = np.isfinite(att).all(axis=-1) & (np.abs(norm2[..., 0] - 1.0) <= 2e-3)
+        att_use = np.where(att_ok[..., None], att, np.array([0.0, 0.0, 0.0, 1.0]))
+        el_l, az_l, q_l, R = readings_to_level(el, az, q, att_use)
+    est = _estimate_vec(method, np.broadcast_to(np.asarray(length, dtype=float), (n,)),
+                        el_l, az_l, q_l, tension, p, nz)
+    pos = np.einsum("nji,nj->ni", R, est.position)
+    cov = np.einsum("nji,njk,nkl->nil", R, est.covariance, R)
+    status = np.asarray(est.status).copy()
+    # a tilt that cannot be used makes the reading unusable, never silently level
+    bad = ~np.broadcast_to(att_ok, (n,))
+    if bad.any():
+        pos[bad] = np.nan
+        cov[bad] = np.nan
+        status[bad] = int(Status.BAD_REEL_ATTITUDE)
+    if scalar_out:
+        return Estimate(pos[0], cov[0], int(status[0]))
+    return Estimate(pos, cov, status)
 
 
 def _estimate_vec(method, length, elevation, azimuth, quat, tension, p, nz) -> Estimate:

@@ -51,3 +51,42 @@ def lean_angle_paper_frame(q) -> np.ndarray:
     [rad]."""
     n = quat_to_matrix(q) @ np.array([0.0, 1.0, 0.0])
     return np.arcsin(n[..., 1] / np.linalg.norm(n, axis=-1))
+
+
+def quat_multiply(a, b) -> np.ndarray:
+    """Hamilton products ``a * b`` of quaternions (..., 4) in (x, y, z, w) order."""
+    ax, ay, az, aw = np.moveaxis(np.asarray(a, dtype=float), -1, 0)
+    bx, by, bz, bw = np.moveaxis(np.asarray(b, dtype=float), -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz], axis=-1)
+
+
+def readings_to_level(elevation, azimuth, quat_xyzw, reel_attitude):
+    """Tether angles and UAV attitude of a tilted reel re-expressed in a level frame.
+
+    The catenary and the force balance live in a gravity-aligned frame. A reel mounted with roll or
+    pitch, or on a carrier that pitches, measures in its own tilted frame; this rotates the
+    readings into the level frame that shares the reel's origin.
+
+    Args:
+        elevation: tether elevation in the reel frame [rad], (N,).
+        azimuth: tether azimuth in the reel frame [rad], (N,).
+        quat_xyzw: UAV attitude relative to the reel frame, (N, 4), or None.
+        reel_attitude: orientation of the reel frame in a gravity-aligned, z-up frame,
+            quaternion (x, y, z, w), (4,) or (N, 4).
+
+    Returns:
+        ``(elevation_level, azimuth_level, quat_level, R)`` with ``R`` (N, 3, 3) the rotation
+        taking reel-frame vectors to the level frame; angles in [rad].
+    """
+    R = np.broadcast_to(quat_to_matrix(reel_attitude), (np.shape(elevation)[0], 3, 3))
+    c = np.cos(elevation)
+    t = np.stack([c * np.cos(azimuth), c * np.sin(azimuth), np.sin(elevation)], axis=-1)
+    tl = np.einsum("nij,nj->ni", R, t)
+    el = np.arcsin(np.clip(tl[:, 2], -1.0, 1.0))
+    az = np.arctan2(tl[:, 1], tl[:, 0])
+    ql = None if quat_xyzw is None else quat_multiply(
+        np.broadcast_to(np.asarray(reel_attitude, dtype=float), np.shape(quat_xyzw)), quat_xyzw)
+    return el, az, ql, R

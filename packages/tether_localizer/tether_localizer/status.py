@@ -5,7 +5,7 @@ applies, ``0`` (``ok``) when nothing is wrong. Each flag has a short lowercase w
 lower case) used in CSV files and diagnostics; several flags are joined with ``+``.
 
 Flags that make the position NaN: ``nan_input``, ``negative_length``, ``length_out_of_range``,
-``elevation_out_of_range``,
+``elevation_out_of_range``, ``bad_reel_attitude``,
 and, for ``paper``, any flag (it has no fallback). ``catenary`` falls back to ``straight`` (flag
 ``fallback_straight``, inflated covariance) when no usable tension figure remains.
 """
@@ -47,6 +47,8 @@ class Status(enum.IntFlag):
     NONPOSITIVE_ELEVATION = 1 << 10
     #: paid-out length above ``MAX_LENGTH_M`` (10 km): no real tether, and its squares overflow.
     LENGTH_OUT_OF_RANGE = 1 << 11
+    #: the ``reel_attitude`` given to :func:`estimate` is not a finite unit quaternion.
+    BAD_REEL_ATTITUDE = 1 << 12
 
     @property
     def word(self) -> str:
