@@ -168,3 +168,26 @@ def test_interpolated_motion_states_are_what_the_dense_check_sees() -> None:
     n = c.motion_steps(ga, [0, 0, 1.5], gb, [1, 1, 1.5])
     g, _ = interpolate_states(ga, [0, 0, 1.5], gb, [1, 1, 1.5], np.arange(1, n + 1) / n)
     np.testing.assert_allclose(g[-1], gb)
+
+
+def test_chord_bound_never_exceeds_the_distance_of_the_sampled_tether() -> None:
+    """Level 0 and level 1 enclosures (below the chords) against the exact distance of dense samples."""
+    world = random_world(6)
+    boxes = TeamChecker(world, TeamModel()).boxes
+    rng = np.random.default_rng(13)
+    k = 300
+    p0 = np.c_[rng.uniform(-3.5, 3.5, (k, 2)), rng.uniform(0.3, 1.0, k)]
+    p1 = np.c_[rng.uniform(-3.8, 3.8, (k, 2)), rng.uniform(0.3, 2.8, k)]
+    L = np.linalg.norm(p1 - p0, axis=1) * rng.uniform(1.0, 1.3, k)
+    shapes = catenary_shapes(p0, p1, L, 200)
+    q = np.maximum(np.abs(boxes._local(shapes.points.reshape(-1, 3))) - boxes.half[None], 0.0)
+    true = np.sqrt((q * q).sum(axis=2)).reshape(k, 200, -1).min(axis=1)          # (K, N)
+    z_lo = lowest_bound(p0, p1, L)
+    z_hi = np.maximum(p0[:, 2], p1[:, 2])
+    lb0 = boxes.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi, p0, p1)
+    assert (lb0 <= true + 1e-9).all()
+    ab = arc_bounds(p0, p1, L, 9)
+    lb1 = boxes.strip_distance_bound(ab.a_xy, ab.b_xy, ab.z_lo, ab.z_hi, ab.a3, ab.b3).reshape(k, 8, -1).min(axis=1)
+    assert (lb1 <= true + 1e-9).all()
+    # and the chord makes the bound tighter somewhere (boxes above tethers)
+    assert (lb0 > boxes.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi) + 1e-3).any()

@@ -74,6 +74,11 @@ class BoxSet:
         object.__setattr__(self, "_half_xy", np.concatenate([self.half[:, 0], self.half[:, 1]]))
         object.__setattr__(self, "_axes_m", np.block([[c, -sn], [sn, c]]) if len(self.names) else np.zeros((2, 0)))
         object.__setattr__(self, "_centers_xy_t", self.centers[:, :2].T.copy())
+        zeros = np.zeros(len(self.names))
+        object.__setattr__(self, "_axes3", np.block([[c, -sn, zeros], [sn, c, zeros], [zeros, zeros, zeros + 1.0]])
+                           if len(self.names) else np.zeros((3, 0)))
+        object.__setattr__(self, "_half3", np.concatenate([self.half[:, 0], self.half[:, 1], self.half[:, 2]]))
+        object.__setattr__(self, "_centers_t", self.centers.T.copy())
         object.__setattr__(self, "_ztop", self.centers[:, 2] + self.half[:, 2])
         object.__setattr__(self, "_zbot", self.centers[:, 2] - self.half[:, 2])
 
@@ -168,7 +173,9 @@ class BoxSet:
         return hit
 
     def strip_distance_bound(self, a_xy: NDArray[np.float64], b_xy: NDArray[np.float64],
-                             z_lo: NDArray[np.float64], z_hi: NDArray[np.float64]) -> NDArray[np.float64]:
+                             z_lo: NDArray[np.float64], z_hi: NDArray[np.float64],
+                             chord_a: NDArray[np.float64] | None = None,
+                             chord_b: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         """``(K, N)`` lower bound of the distance [m] from each vertical strip to each box.
 
         Strip ``k`` is the set of points over the plan-view segment ``a_xy[k] -> b_xy[k]`` with
@@ -177,9 +184,14 @@ class BoxSet:
         bound of the plan-view distance); the height gap is the interval gap; both combine as
         ``hypot`` because a box is a rectangle times an interval. 0 where they may touch.
 
+        With ``chord_a``, ``chord_b`` the strip is also known to lie on or below the line through
+        them in its vertical plane (a convex arc lies below its chord): a box entirely above that
+        line is then as far as its separating-axis gap along the line's upward normal.
+
         Args:
             a_xy, b_xy: ``(K, 2)`` segment ends [m].
             z_lo, z_hi: ``(K,)`` height range [m].
+            chord_a, chord_b: ``(K, 3)`` optional chord ends [m] (plan positions over the segment).
         """
         n = len(self.names)
         k = a_xy.shape[0]
@@ -201,7 +213,24 @@ class BoxSet:
             gap_n = np.abs((nrm * a_xy).sum(axis=1)[:, None] - nrm @ self._centers_xy_t) - (sup[:, :n] + sup[:, n:])
             gap = np.maximum(gap, np.where(good[:, None], gap_n, -np.inf))
         gz = np.maximum(np.maximum(z_lo[:, None] - self._ztop, self._zbot - z_hi[:, None]), 0.0)
-        return np.hypot(np.maximum(gap, 0.0), gz)
+        out = np.hypot(np.maximum(gap, 0.0), gz)
+        if chord_a is not None and chord_b is not None:
+            d = chord_b - chord_a
+            h = np.hypot(d[:, 0], d[:, 1])
+            length = np.sqrt(h * h + d[:, 2] * d[:, 2])
+            up = h > 1e-9
+            if up.any():
+                safe_h = np.where(up, h, 1.0)
+                safe_l = np.where(up, length, 1.0)
+                n3 = np.empty((k, 3))
+                n3[:, 0] = -d[:, 2] * d[:, 0] / safe_h / safe_l
+                n3[:, 1] = -d[:, 2] * d[:, 1] / safe_h / safe_l
+                n3[:, 2] = h / safe_l
+                proj = n3 @ self._axes3 * self._half3                                # (K, 3N) support terms
+                sup = np.abs(proj[:, :n]) + np.abs(proj[:, n:2 * n]) + np.abs(proj[:, 2 * n:])
+                gap_c = n3 @ self._centers_t - (n3 * chord_a).sum(axis=1)[:, None] - sup
+                out = np.maximum(out, np.where(up[:, None], gap_c, -np.inf))
+        return out
 
     def points_hit_boxes(self, points: NDArray[np.float64], pairs: NDArray[np.bool_],
                          clearance: float = 0.0) -> NDArray[np.bool_]:

@@ -315,7 +315,8 @@ class TeamChecker:
         The same codes as :meth:`tether_reasons_dense` (the same sampled points, the same test), with
         sampling only where it can matter. Each tether is enclosed without sampling, in two levels:
         (0) the vertical strip over its plan-view chord between the lowest point of its focal
-        spheroid and its higher end (:func:`~tether_planner.tether_shape.lowest_bound`, no solve);
+        spheroid and its higher end, below the chord (:func:`~tether_planner.tether_shape.lowest_bound`,
+        no solve);
         (1) for the doubtful ones, ``ARC_POINTS`` points of the curve (one solve each) split it into
         sub-arcs, each in a narrower strip (:func:`~tether_planner.tether_shape.arc_bounds`).
         A tether whose enclosure keeps ``clearance + BOUND_MARGIN`` [m] from every box and whose
@@ -354,7 +355,7 @@ class TeamChecker:
                 cols = np.ones(len(self.boxes), dtype=bool)
             if cols.any():
                 sb = self.boxes.subset_cached(cols)
-                near[:, cols] = ~(sb.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi) > c + BOUND_MARGIN)
+                near[:, cols] = ~(sb.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi, p0, p1) > c + BOUND_MARGIN)
         floor_ok = (z_lo >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
         doubt = np.flatnonzero(~(ok & floor_ok & ~near.any(axis=1)))
         if doubt.size:
@@ -363,7 +364,7 @@ class TeamChecker:
             ab = arc_bounds(p0[doubt], p1[doubt], None if straight else L[idx][doubt], ARC_POINTS)
             nd = near[doubt]
             if len(self.boxes):
-                lb = self.boxes.strip_distance_bound(ab.a_xy, ab.b_xy, ab.z_lo, ab.z_hi)   # (K'' * arcs, N)
+                lb = self.boxes.strip_distance_bound(ab.a_xy, ab.b_xy, ab.z_lo, ab.z_hi, ab.a3, ab.b3)
                 lb = lb.reshape(doubt.size, arcs, -1).min(axis=1)
                 nd = nd & ~(lb > c + BOUND_MARGIN)
             near[doubt] = nd

@@ -301,6 +301,7 @@ class ArcBounds:
 
     Attributes:
         a_xy, b_xy: ``(K * (m - 1), 2)`` plan-view ends of each sub-arc [m] (tether-major order).
+        a3, b3: ``(K * (m - 1), 3)`` the sub-arcs' end points [m] (each sub-arc lies below this chord).
         z_lo, z_hi: ``(K * (m - 1),)`` height range of each sub-arc [m].
         lowest_z: ``(K,)`` lowest height of each curve [m] (as :func:`catenary_shapes`).
         ok: ``(K,)`` False where the shape is not valid (such tethers must be sampled).
@@ -308,6 +309,8 @@ class ArcBounds:
 
     a_xy: NDArray[np.float64]
     b_xy: NDArray[np.float64]
+    a3: NDArray[np.float64]
+    b3: NDArray[np.float64]
     z_lo: NDArray[np.float64]
     z_hi: NDArray[np.float64]
     lowest_z: NDArray[np.float64]
@@ -322,8 +325,8 @@ def arc_bounds(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArray
     A catenary is convex in height along its arc and monotone in plan position, so a sub-arc that
     does not hold the vertex lies in the vertical strip over the plan segment between its end points,
     between their heights; the vertex lies in one of the two sub-arcs next to the lowest coarse point,
-    whose strips are extended down to the curve's lowest height. The sampled points of the dense
-    check lie on these sub-arcs.
+    whose strips are extended down to the curve's lowest height; every sub-arc lies below its chord.
+    The sampled points of the dense check lie on these sub-arcs.
     """
     shapes = straight_shapes(p0, p1, m) if length is None else catenary_shapes(p0, p1, length, m)
     pts = shapes.points
@@ -337,6 +340,7 @@ def arc_bounds(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArray
         low = shapes.lowest_z
         z_lo[rows, np.maximum(j - 1, 0)] = np.minimum(z_lo[rows, np.maximum(j - 1, 0)], low)
         z_lo[rows, np.minimum(j, m - 2)] = np.minimum(z_lo[rows, np.minimum(j, m - 2)], low)
-    return ArcBounds(a_xy=pts[:, :-1, :2].reshape(-1, 2), b_xy=pts[:, 1:, :2].reshape(-1, 2),
-                     z_lo=z_lo.reshape(-1), z_hi=z_hi.reshape(-1), lowest_z=shapes.lowest_z,
+    a3 = pts[:, :-1].reshape(-1, 3)
+    b3 = pts[:, 1:].reshape(-1, 3)
+    return ArcBounds(a_xy=a3[:, :2], b_xy=b3[:, :2], a3=a3, b3=b3, z_lo=z_lo.reshape(-1), z_hi=z_hi.reshape(-1), lowest_z=shapes.lowest_z,
                      ok=shapes.valid & np.isfinite(shapes.lowest_z))
