@@ -18,7 +18,8 @@ Set points never jump: a new target is approached at the mission's ``uav.max_spe
 Closed loop (``uav.closed_loop`` or planned ``uav.goals``): the executor does not command the UAV
 itself. The navigation node owns ``/uav/cmd`` (closed on ``/uav/pose``) and, in ``length`` mode,
 ``/tether/length_cmd``; the executor sends it the active target on ``/navigation/hold``
-(PoseStamped, ``odom``; the navigation node's ``/uav/goal`` input remapped there) and each planned
+(PoseStamped, ``odom``; the navigation node's ``/uav/goal`` input remapped there), moving at
+``uav.max_speed`` from where the UAV is (``/uav/pose``) after a planned goal, and each planned
 goal, once, on ``/uav/goal`` (for the planner node). It watches the planner's ``/diagnostics``
 (status ``planner``): an ERROR is re-planned up to ``planner.retries`` times, then -- or when no
 answer came within ``planner.answer_timeout`` -- the mission fails: an ERROR diagnostic
@@ -175,6 +176,11 @@ def main(args: list[str] | None = None) -> int:
             self.goal_trackers = [GoalTracker(pl.retries, pl.answer_timeout) for _ in self.mission.goals]
             self.active_goal: int | None = None
             self.create_subscription(Odometry, "/ugv/odom", self.on_odom, qos_profile_sensor_data)
+            self.estimate = None   # /uav/pose + attachment offset: the UAV centre in odom [m]
+            self.hold_from_estimate = False
+            if self.mission.uses_navigation:
+                from geometry_msgs.msg import PoseWithCovarianceStamped
+                self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self.on_pose, qos_profile_sensor_data)
             self.pub_cmd_vel = self.create_publisher(Twist, "/ugv/cmd_vel", reliable)
             self.pub_uav = self.create_publisher(PoseStamped, "/uav/cmd", reliable)
             self.pub_hold = self.create_publisher(PoseStamped, HOLD_TOPIC, reliable)
@@ -196,6 +202,10 @@ def main(args: list[str] | None = None) -> int:
         def on_odom(self, msg) -> None:
             p, q = msg.pose.pose.position, msg.pose.pose.orientation
             self.odom = (np.array([p.x, p.y, p.z]), np.array([q.x, q.y, q.z, q.w]))
+
+        def on_pose(self, msg) -> None:
+            p = msg.pose.pose.position
+            self.estimate = np.array([p.x, p.y, p.z]) - self.attach
 
         def on_diagnostics(self, msg) -> None:
             if self.active_goal is None:
@@ -278,8 +288,16 @@ def main(args: list[str] | None = None) -> int:
                 self.active_goal = idx if kind == "goal" else None
                 if kind == "target":
                     target = self.mission.targets[idx]
-                    self.pub_hold.publish(self.pose_msg(self.to_odom(target.position, target.frame, reel_in_odom)))
+                    p_odom = self.to_odom(target.position, target.frame, reel_in_odom)
+                    if self.hold_from_estimate and self.estimate is not None:
+                        # back from a planned goal: move off from where the UAV is, not from the old target
+                        self.limiter.reset(keep_setpoint=False)
+                        self.limiter.start_from(self.estimate)
+                        self.hold_from_estimate = False
+                    sp = self.limiter.update(t, p_odom, p_odom).setpoint
+                    self.pub_hold.publish(self.pose_msg(sp))
                 else:
+                    self.hold_from_estimate = True
                     self.drive_goal(t, idx, reel_in_odom)
                 return
             # open loop: the sim's controller flies the (rate-limited) set point

@@ -165,7 +165,15 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
         "noise_azimuth": max(n.angle, 1e-4), "noise_lean": max(n.attitude, 1e-4),
         "noise_tension": max(n.tension, 1e-3), "reel_mount": mount6,
     }
+    from marsupial_sim.config import SimConfig
+
+    ugv_cfg = SimConfig().ugv
     carrier_params = {"use_sim_time": True, "reel_mount": mount6,
+                      # the simulated Husky is skid-steered: it turns as a diff drive of track x
+                      # skid_factor (1.07 m; measured from recorded turns: 1.02-1.07 m). With the
+                      # geometric 0.57 m track the odometry's yaw ran ~1.9x ahead of the truth.
+                      "wheel_radius": ugv_cfg.wheel_radius_m,
+                      "track_width": ugv_cfg.track_width_m * ugv_cfg.skid_factor,
                       "max_linear_speed": max(mission.ugv.max_speed, 0.01),
                       "max_angular_speed": max(mission.ugv.max_turn_rate, 0.01)}
     cmds = {
@@ -200,7 +208,7 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
             "command_reel": mission.tether.mode == "length", "length_slack": mission.tether.slack,
             "lookahead": nav.lookahead, "max_linear": mission.ugv.max_speed,
             "max_angular": mission.ugv.max_turn_rate, "cruise_speed": nav.cruise_speed,
-            "max_rate": mission.uav_max_speed, "estimate_offset": [-float(a) for a in attach],
+            "max_rate": max(mission.uav_max_speed, 2.0 * nav.cruise_speed), "estimate_offset": [-float(a) for a in attach],
             "stale_timeout": max(1.0, mission.localizer.stale_timeout)}, remap={"/uav/goal": HOLD_TOPIC}))
     return {name: cmds[name] for name in START_ORDER if name in cmds}
 

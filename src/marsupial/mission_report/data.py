@@ -72,6 +72,7 @@ class MissionData:
         pose, pose_reel: the online estimate (``odom`` / ``reel`` frame), ``x, y, z``.
         length_cmd: reel length command [m].
         ugv_path, uav_path: last planned paths (M, 3) in their frames, or None.
+        planned: every planned path, ``(key, frame_id, (M, 3) points)``, in recording order.
         problems: things missing or broken, for the report.
     """
 
@@ -91,6 +92,7 @@ class MissionData:
     length_cmd: Series = field(default_factory=Series)
     ugv_path: np.ndarray | None = None
     uav_path: np.ndarray | None = None
+    planned: list = field(default_factory=list)
     topic_counts: dict = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
 
@@ -204,6 +206,7 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
                 pts = [[ps.pose.position.x, ps.pose.position.y, ps.pose.position.z] for ps in msg.poses]
                 if pts:
                     setattr(data, key, np.array(pts, float))
+                    data.planned.append((key, str(msg.header.frame_id or "map"), np.array(pts, float)))
     except Exception as exc:  # a truncated or corrupt recording: keep what was read
         data.problems.append(f"recording read stopped early: {type(exc).__name__}: {exc}")
     data.topic_counts = counts

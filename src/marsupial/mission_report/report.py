@@ -239,10 +239,14 @@ def plot_map(an: Analysis, path: Path) -> Path:
     if "online" in an.estimates_map:
         pts = an.estimates_map["online"][1]
         ax.plot(pts[:, 0], pts[:, 1], color=COLORS["online"], lw=1, alpha=0.8, label="UAV estimate (online)")
-    for name, style in (("ugv_path", ":"), ("uav_path", "-.")):
-        p = getattr(d, name)
-        if p is not None:
-            ax.plot(p[:, 0], p[:, 1], ls=style, color="tab:gray", label=f"planned {name.replace('_', ' ')}")
+    styles = {"ugv_path": ":", "uav_path": "-."}
+    labelled: set[str] = set()
+    for name, frame, p in getattr(d, "planned", []):
+        if frame == "odom":   # the planner publishes in odom: place it with the start-time alignment
+            p = an.odom_to_map(p)
+        ax.plot(p[:, 0], p[:, 1], ls=styles[name], color="tab:gray", lw=1.6, zorder=5,
+                label=None if name in labelled else f"planned {name.replace('_', ' ')}")
+        labelled.add(name)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m] (map)")
     ax.set_ylabel("y [m] (map)")

@@ -1,35 +1,44 @@
-# A long patrol in the cluttered world: the UGV drives a route through both rooms while the
-# tethered UAV visits several inspection points (debris crates, the shelf) and rides along with
-# the carrier in between, tight to it for the doorway. About 120 s of simulated time.
+# A long patrol in the cluttered world: the tethered UAV inspects the crates and the shelf, each
+# inspection point PLANNED by the planner node (tether-aware OMPL, UGV and UAV together, at most
+# 2.8 m of tether): crate A is in reach from the start, crate B and the shelf are not, so the plans
+# drive the carrier into the doorway, then into room B. Between inspections the UAV comes back above
+# the carrier (plain targets, flown at 0.2 m/s on the localizer's estimate) and the constant-
+# tension reel pays in; each plan therefore starts from a short tether (a plan that starts at the
+# very edge of its reach is refused by the planner). About 125 s of simulated time.
 name: patrol
-description: UGV patrol through both rooms; the UAV inspects the crates and the shelf on the way.
+description: Planned UAV inspections of both crates and the shelf; the plans move the UGV through the door.
 world: cluttered
-duration: 120.0
+duration: 125.0
 seed: 2
 localizer:
   method: catenary
 ugv:
-  max_speed: 0.1
+  max_speed: 0.2
   max_turn_rate: 0.6
-  route:
-    - {x: -1.5, y: 0.8}
-    - {x: -1.0, y: 0.0}
-    - {x: 1.0, y: 0.0}
-    - {x: 2.6, y: -0.2}
-    - {x: 1.0, y: 0.3}
 uav:
   targets:
     - {t: 0.0, position: [0.6, 0.0, 1.0], frame: reel}
+    # back above the carrier after each inspection: the reel pays in
+    - {t: 22.0, position: [0.6, 0.0, 1.0], frame: reel}
+    - {t: 66.0, position: [0.6, 0.0, 1.0], frame: reel}
+    - {t: 108.0, position: [0.6, 0.0, 1.0], frame: reel}
+  goals:
     # crate A (room A), from above
-    - {t: 5.0, position: [-2.0, 1.5, 1.2], frame: map}
-    # ride along with the carrier through the doorway, under the lintel
-    - {t: 25.0, position: [0.8, 0.0, 1.0], frame: reel}
-    # crate B (room B)
-    - {t: 50.0, position: [1.8, -1.3, 1.3], frame: map}
+    - {t: 2.0, position: [-2.0, 1.5, 1.2], frame: map}
+    # crate B (room B): out of reach from room A, the plan drives the carrier to the doorway
+    - {t: 34.0, position: [1.8, -1.3, 1.3], frame: map}
     # the shelf by the north-east corner
-    - {t: 75.0, position: [2.6, 0.9, 1.5], frame: map}
-    # back to the carrier
-    - {t: 100.0, position: [0.6, 0.0, 1.0], frame: reel}
+    - {t: 78.0, position: [2.6, 0.9, 1.5], frame: map}
+  max_speed: 0.2
+planner:
+  planner: RRTConnect
+  time_budget: 1.0
+  max_tether_length: 2.8
+  retries: 2
+navigation:
+  ki: 0.4
+  cruise_speed: 0.2
 tether:
-  mode: length
-  slack: 0.05
+  mode: tension
+  tension: 0.5
+  winch_gain: 0.6
