@@ -363,14 +363,21 @@ class TeamChecker:
             arcs = ARC_POINTS - 1
             ab = arc_bounds(p0[doubt], p1[doubt], None if straight else L[idx][doubt], ARC_POINTS)
             nd = near[doubt]
-            if len(self.boxes):
-                lb = self.boxes.strip_distance_bound(ab.a_xy, ab.b_xy, ab.z_lo, ab.z_hi, ab.a3, ab.b3)
+            cols = nd.any(axis=0)
+            suspicion = np.full(doubt.size, np.inf)
+            if cols.any():
+                # only the boxes level 0 could not rule out
+                sb = self.boxes.subset_cached(cols)
+                lb = sb.strip_distance_bound(ab.a_xy, ab.b_xy, ab.z_lo, ab.z_hi, ab.a3, ab.b3)
                 lb = lb.reshape(doubt.size, arcs, -1).min(axis=1)
-                nd = nd & ~(lb > c + BOUND_MARGIN)
+                nd[:, cols] &= ~(lb > c + BOUND_MARGIN)
+                suspicion = np.where(nd[:, cols], lb, np.inf).min(axis=1)
             near[doubt] = nd
             fl = (ab.lowest_z >= m.tether.ground_margin + BOUND_MARGIN) if self.world.ground else True
             sure1 = ab.ok & fl & ~nd.any(axis=1)
-            doubt = doubt[~sure1]
+            # the tethers whose sub-arcs come closest to a box first (they fail most often)
+            keep = np.flatnonzero(~sure1)
+            doubt = doubt[keep[np.argsort(suspicion[keep], kind="stable")]] if early_exit else doubt[keep]
         todo = doubt
         if todo.size == 0:
             return sub
@@ -379,8 +386,9 @@ class TeamChecker:
         finite_L = L[idx][np.isfinite(L[idx])]
         longest = float(finite_L.max()) if finite_L.size else 0.0
         n = int(min(max(2, math.ceil(longest / res) + 1), m.tether.max_points))
-        # coarse to fine when only "all valid?" is asked: every 8th doubtful tether first
-        chunks = [todo[::8], np.setdiff1d(todo, todo[::8])] if early_exit and todo.size > 8 else [todo]
+        # when only "all valid?" is asked: the most suspicious few first, then the rest
+        head = max(4, todo.size // 8)
+        chunks = [todo[:head], todo[head:]] if early_exit and todo.size > head else [todo]
         for chunk in chunks:
             sel = idx[chunk]
             shapes = (straight_shapes(reel[sel], u[sel], n) if straight
