@@ -22,6 +22,12 @@ A motion is checked at interpolated states no farther apart than ``motion_resolu
 any point of the robots (UAV, reel, footprint corners), so the swept tether surface is sampled on a
 grid no coarser than ``max(motion_resolution, TetherOptions.resolution)``: a thin obstacle between
 two valid states is caught when that is at most twice the tether clearance.
+
+The checks give the answers of the dense reference (:meth:`TeamChecker.tether_reasons_dense`,
+:meth:`TeamChecker.motion_valid_dense`: every state, every box, every sampled tether point) but skip
+work that cannot change them: a tether (or a robot's sweep along a motion) is first enclosed in
+simple shapes whose distance to each box is bounded from below, and only what an enclosure cannot
+clear by ``BOUND_MARGIN`` is sampled and tested exactly.
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from marsupial_sim.world_file import World
 
 from tether_planner.geometry import BoxSet, footprint_corners, in_bounds
-from tether_planner.tether_shape import TetherShapes, catenary_shapes, straight_shapes, arc_bounds, lowest_bound
+from tether_planner.tether_shape import TetherShapes, arc_bounds, catenary_shapes, lowest_bound, straight_shapes
 
 #: Extra margin [m] by which a tether's enclosure must clear a box (or the floor) before the tether is
 #: accepted without sampling: covers rounding between the enclosure and the sampled points.
@@ -488,7 +494,8 @@ class TeamChecker:
         Same answer as :meth:`motion_valid_dense`, faster: the UGV, UAV and UGV-body rules are first
         decided for the whole motion at once by conservative sweeps (:meth:`_cheap_motion_valid`),
         per state only when those are not conclusive; then every state's tether by :meth:`_tether_codes`
-        (enclosures first, sampling coarse to fine only where an enclosure comes near a box).
+        (enclosures first; only tethers whose enclosure comes near a box are sampled, the most
+        suspicious first).
         """
         ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
         ua, ub = np.asarray(uav_a, dtype=float), np.asarray(uav_b, dtype=float)
