@@ -191,3 +191,13 @@ def test_chord_bound_never_exceeds_the_distance_of_the_sampled_tether() -> None:
     assert (lb1 <= true + 1e-9).all()
     # and the chord makes the bound tighter somewhere (boxes above tethers)
     assert (lb0 > boxes.strip_distance_bound(p0[:, :2], p1[:, :2], z_lo, z_hi) + 1e-3).any()
+
+
+def test_check_bench_reports_agreement_and_times() -> None:
+    from tether_planner.check_bench import time_checks
+
+    r = time_checks(worlds=2, motions_per_world=8, seed=3)
+    assert 0 < r.motions <= 16 and r.states == r.motions
+    assert r.motion_disagreements == 0 and r.state_disagreements == 0
+    assert r.motion_fast_ms > 0 and r.motion_dense_ms > 0
+    assert set(r.to_dict()) >= {"motion_fast_ms", "motion_dense_ms", "state_fast_ms"}

@@ -121,7 +121,7 @@ def _plan(args) -> int:
 
 
 def add_bench_commands(subparsers) -> None:
-    """Add ``marsupial bench planners``."""
+    """Add ``marsupial bench planners`` and ``marsupial bench planner-checks``."""
     from tether_planner.ompl_setup import DEFAULT_PLANNERS, PLANNER_NAMES
 
     p = subparsers.add_parser(
@@ -148,6 +148,34 @@ def add_bench_commands(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object: {planner: {mode: stats}, ...}")
     _add_model_args(p)
     p.set_defaults(func=_bench)
+
+    c = subparsers.add_parser(
+        "planner-checks", help="speed of the planner's validity checks: fast paths vs dense references",
+        description="Time TeamChecker.motion_valid against motion_valid_dense and state_valid against the "
+                    "dense state check on the same random states and motions in random worlds (CPU time), "
+                    "and count disagreements (expected 0).")
+    c.add_argument("--worlds", type=int, default=10, help="random worlds (default 10)")
+    c.add_argument("--motions", type=int, default=60, help="motions (and states) per world (default 60)")
+    c.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+    c.set_defaults(func=_bench_checks)
+
+
+def _bench_checks(args) -> int:
+    from tether_planner.check_bench import time_checks
+
+    if args.worlds < 1 or args.motions < 1:
+        print("marsupial bench planner-checks: --worlds and --motions must be >= 1", file=sys.stderr)
+        return 2
+    r = time_checks(args.worlds, args.motions, args.seed)
+    if args.json:
+        print(json.dumps(r.to_dict()))
+    else:
+        print(f"{r.motions} motions ({r.motion_valid_fraction * 100:.0f} % valid): fast {r.motion_fast_ms:.3f} ms, "
+              f"dense {r.motion_dense_ms:.3f} ms per motion, {r.motion_disagreements} disagreements")
+        print(f"{r.states} states: fast {r.state_fast_ms:.3f} ms, dense {r.state_dense_ms:.3f} ms per state, "
+              f"{r.state_disagreements} disagreements")
+    return 0 if r.motion_disagreements == 0 and r.state_disagreements == 0 else 1
 
 
 def _bench(args) -> int:
