@@ -266,10 +266,11 @@ def main(args: list[str] | None = None) -> int:
                 self.done = True
                 return
             base = self.carrier_pose()
-            # UGV route
+            kind, idx = self.active_item(t)
+            # UGV route (parked while a planned goal is active: the plan assumed it parked)
             if self.route_odom or not self.mission.planned:
                 v = w = 0.0
-                if self.next_wp < len(self.route_odom):
+                if self.next_wp < len(self.route_odom) and kind != "goal":
                     yaw = frames.yaw_of(base[1])
                     v, w, reached = follow_waypoint(base[0][0], base[0][1], yaw, self.route_odom[self.next_wp],
                                                     self.mission.ugv.max_speed, self.mission.ugv.max_turn_rate)
@@ -283,7 +284,6 @@ def main(args: list[str] | None = None) -> int:
             tether = self.mission.tether
             if tether.mode == "tension":
                 self.pub_ten.publish(Float64(data=float(tether.tension)))
-            kind, idx = self.active_item(t)
             if self.mission.uses_navigation:
                 self.active_goal = idx if kind == "goal" else None
                 if kind == "target":

@@ -50,8 +50,10 @@ Schema::
           frame: map                  #   commands the reel; held until the next target or goal.
                                       #   ``t`` > 0, strictly increasing, distinct from every target's
                                       #   ``t``; frame map | odom | reel (reel: relative to the reel
-                                      #   when the goal is sent). Needs an empty ``ugv.route``
-                                      #   (the planner moves the UGV).
+                                      #   when the goal is sent). With ``planner.kind: marsupial``
+                                      #   the planner moves the UGV: ``ugv.route`` must be empty;
+                                      #   with ``kind: uav`` the route is driven while targets are
+                                      #   active and the UGV parks while a goal is active.
       closed_loop: false              #   position loop closed on /uav/pose (the localizer's estimate)
                                       #   by the navigation node instead of the sim's own controller
                                       #   on ground truth; forced true when ``goals`` are given
@@ -469,9 +471,12 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     closed_loop = uav_raw.get("closed_loop", False)
     if not isinstance(closed_loop, bool):
         raise MissionError(f"{s}uav.closed_loop: expected true or false, got {closed_loop!r}")
-    if goals and route:
-        raise MissionError(f"{s}ugv.route: cannot be combined with uav.goals (the planner moves the UGV); "
-                           f"leave the route empty")
+    plan_kind = (data.get("planner") or {}).get("kind", "marsupial") if isinstance(data.get("planner"), dict) \
+        else "marsupial"
+    if goals and route and plan_kind != "uav":
+        raise MissionError(f"{s}ugv.route: cannot be combined with uav.goals when planner.kind is "
+                           f"{plan_kind!r} (the planner moves the UGV); leave the route empty, or plan "
+                           f"with kind 'uav' (the UGV parks while each goal is planned and flown)")
     uav_max_speed = _number(uav_raw.get("max_speed", 0.3), f"{s}uav.max_speed", positive=True)
 
     plan_raw = _mapping(data.get("planner"), f"{s}planner", set(PlannerSettings.__dataclass_fields__))

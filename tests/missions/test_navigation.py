@@ -154,6 +154,19 @@ def test_pure_pursuit_follows_an_l_path():
         pp.set_path(np.array([[0.0, math.nan]]))
 
 
+def test_pure_pursuit_stops_past_the_goal_instead_of_turning_round():
+    pp = PurePursuit(PurePursuitParams(lookahead=0.4, goal_tolerance=0.15, pass_tolerance=0.5))
+    pp.set_path(np.array([[0.0, 0.0], [2.0, 0.0]]))
+    assert not pp.update(1.0, 0.0, 0.0).done
+    cmd = pp.update(2.3, 0.05, 0.0)            # 0.3 m past the end, the goal behind
+    assert cmd.done and cmd.status == "goal passed" and cmd.linear == 0.0 and cmd.angular == 0.0
+    far = PurePursuit(PurePursuitParams(lookahead=0.4, pass_tolerance=0.5))
+    far.set_path(np.array([[0.0, 0.0], [2.0, 0.0]]))
+    far.update(1.0, 0.0, 0.0)
+    cmd = far.update(3.0, 0.0, 0.0)            # 1 m past: too far, turn back
+    assert not cmd.done and cmd.status == "turning in place"
+
+
 def test_uav_path_tracker_with_length_schedule():
     tr = UavPathTracker()
     path = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.5]])

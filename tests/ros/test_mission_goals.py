@@ -52,7 +52,7 @@ def test_planned_mission_parses_and_turns_the_loop_closed() -> None:
     (["planner", "time_budget"], float("nan"), "planner.time_budget: expected a finite number"),
     (["planner", "budget"], 1.0, "planner: unknown field(s) ['budget']"),
     (["navigation", "cruise_speed"], 0.0, "navigation.cruise_speed: expected a number > 0"),
-    (["ugv"], {"route": [{"x": -1.0, "y": 0.0}]}, "ugv.route: cannot be combined with uav.goals"),
+    (["ugv"], {"route": [{"x": -1.0, "y": 0.0}]}, "ugv.route: cannot be combined with uav.goals when planner.kind"),
 ])
 def test_goal_errors_name_the_field(path, value, message) -> None:
     data = _with(path, value) if path[0] != "navigation" else {**copy.deepcopy(PLANNED), "navigation": {path[1]: value}}
@@ -106,3 +106,11 @@ def test_executor_set_point_never_jumps() -> None:
         assert np.linalg.norm(sp - prev) <= 0.3 * 0.05 + 1e-9
         prev = sp
     assert np.allclose(prev, b)
+
+
+def test_route_with_goals_only_when_the_ugv_parks_for_them() -> None:
+    data = copy.deepcopy(PLANNED)
+    data["ugv"] = {"route": [{"x": -1.0, "y": 0.0}]}
+    data["planner"]["kind"] = "uav"
+    m = parse_mission(data, "p.yaml")
+    assert m.ugv.route and m.planned and m.planner.kind == "uav"

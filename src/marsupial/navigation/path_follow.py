@@ -68,6 +68,9 @@ class PurePursuitParams:
         goal_tolerance: distance to the last waypoint that counts as arrived [m].
         rotate_threshold: heading error above which the UGV turns in place [rad].
         slow_down_distance: distance to the goal over which the speed ramps down [m].
+        pass_tolerance: a UGV that has passed the end of the path with the goal behind it (beyond
+            ``rotate_threshold``) stops when it is within this of the goal, instead of turning
+            round [m].
     """
 
     lookahead: float = 0.5
@@ -76,9 +79,11 @@ class PurePursuitParams:
     goal_tolerance: float = 0.15
     rotate_threshold: float = math.radians(60.0)
     slow_down_distance: float = 0.6
+    pass_tolerance: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("lookahead", "max_linear", "max_angular", "goal_tolerance", "slow_down_distance"):
+        for name in ("lookahead", "max_linear", "max_angular", "goal_tolerance", "slow_down_distance",
+                     "pass_tolerance"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"PurePursuitParams.{name} must be > 0, got {v!r}")
@@ -136,6 +141,11 @@ class PurePursuit:
         c, s = math.cos(yaw), math.sin(yaw)
         lx, ly = c * dx + s * dy, -s * dx + c * dy
         heading_err = math.atan2(ly, lx)
+        if (self._progress >= total - 1e-6 and abs(heading_err) > p.rotate_threshold
+                and dist_goal < p.pass_tolerance):
+            # driven past the end (slip, a goal off to the side): stop here instead of turning
+            # round in place, which is where a skid-steer base's odometry loses the most yaw
+            return DriveCommand(0.0, 0.0, True, "goal passed")
         if abs(heading_err) > p.rotate_threshold:
             w = math.copysign(p.max_angular, heading_err)
             return DriveCommand(0.0, w, False, "turning in place")
