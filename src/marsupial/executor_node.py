@@ -19,7 +19,8 @@ Closed loop (``uav.closed_loop`` or planned ``uav.goals``): the executor does no
 itself. The navigation node owns ``/uav/cmd`` (closed on ``/uav/pose``) and, in ``length`` mode,
 ``/tether/length_cmd``; the executor sends it the active target on ``/navigation/hold``
 (PoseStamped, ``odom``; the navigation node's ``/uav/goal`` input remapped there), moving at
-``uav.max_speed`` from where the UAV is (``/uav/pose``) after a planned goal, and each planned
+``uav.max_speed`` from where the UAV is (``/uav/pose``) after a planned goal (a route then waits,
+at most 30 s, until the UAV is back within 0.3 m of its target), and each planned
 goal, once, on ``/uav/goal`` (for the planner node). It watches the planner's ``/diagnostics``
 (status ``planner``): an ERROR is re-planned up to ``planner.retries`` times, then -- or when no
 answer came within ``planner.answer_timeout`` -- the mission fails: an ERROR diagnostic
@@ -178,6 +179,9 @@ def main(args: list[str] | None = None) -> int:
             self.create_subscription(Odometry, "/ugv/odom", self.on_odom, qos_profile_sensor_data)
             self.estimate = None   # /uav/pose + attachment offset: the UAV centre in odom [m]
             self.hold_from_estimate = False
+            # after a planned goal the UGV waits (at most 30 s) until the UAV is back on its target
+            self.wait_for_uav = False
+            self.wait_until = 0.0
             if self.mission.uses_navigation:
                 from geometry_msgs.msg import PoseWithCovarianceStamped
                 self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self.on_pose, qos_profile_sensor_data)
@@ -270,7 +274,8 @@ def main(args: list[str] | None = None) -> int:
             # UGV route (parked while a planned goal is active: the plan assumed it parked)
             if self.route_odom or not self.mission.planned:
                 v = w = 0.0
-                if self.next_wp < len(self.route_odom) and kind != "goal":
+                waiting = kind == "goal" or (self.wait_for_uav and t < self.wait_until)
+                if self.next_wp < len(self.route_odom) and not waiting:
                     yaw = frames.yaw_of(base[1])
                     v, w, reached = follow_waypoint(base[0][0], base[0][1], yaw, self.route_odom[self.next_wp],
                                                     self.mission.ugv.max_speed, self.mission.ugv.max_turn_rate)
@@ -294,8 +299,12 @@ def main(args: list[str] | None = None) -> int:
                         self.limiter.reset(keep_setpoint=False)
                         self.limiter.start_from(self.estimate)
                         self.hold_from_estimate = False
-                    sp = self.limiter.update(t, p_odom, p_odom).setpoint
-                    self.pub_hold.publish(self.pose_msg(sp))
+                        self.wait_for_uav, self.wait_until = True, t + 30.0
+                    cmd = self.limiter.update(t, p_odom, p_odom)
+                    if self.wait_for_uav and not cmd.moving and (
+                            self.estimate is None or float(np.linalg.norm(self.estimate - p_odom)) < 0.3):
+                        self.wait_for_uav = False
+                    self.pub_hold.publish(self.pose_msg(cmd.setpoint))
                 else:
                     self.hold_from_estimate = True
                     self.drive_goal(t, idx, reel_in_odom)

@@ -3,8 +3,8 @@
 # crate or the shelf. Each inspection point is PLANNED by the planner node (tether-aware OMPL,
 # `kind: uav`: the UGV parked at its stop, the tether from its reel kept clear of the walls and
 # the doorway) and flown on the localizer's estimate; then the UAV comes back above the carrier
-# (a target), the constant-tension reel pays in, and the UGV drives on. The UGV parks while a goal
-# is active. About 110 s of simulated time.
+# (a target), the constant-tension reel pays in, and the UGV drives on once the UAV is back (it
+# parks while a goal is active). About 125 s of simulated time.
 #
 # Why the planner does not drive the UGV here (`kind: marsupial`, as in the demo): its plans have
 # the UGV follow curves through the doorway, and on curves the simulated skid-steer Husky's wheel
@@ -13,12 +13,12 @@
 name: patrol
 description: UGV route through both rooms; at each stop the UAV is planned to an inspection point and back.
 world: cluttered
-duration: 110.0
+duration: 125.0
 seed: 2
 localizer:
   method: catenary
 ugv:
-  max_speed: 0.2
+  max_speed: 0.15
   max_turn_rate: 0.6
   route:
     - {x: -1.5, y: 0.0}     # stop 1, room A
@@ -28,16 +28,16 @@ uav:
   targets:
     - {t: 0.0, position: [0.6, 0.0, 1.0], frame: reel}
     # back above the carrier after each inspection: the reel pays in, the UGV drives on
-    - {t: 24.0, position: [0.6, 0.0, 1.0], frame: reel}
-    - {t: 62.0, position: [0.6, 0.0, 1.0], frame: reel}
-    - {t: 96.0, position: [0.6, 0.0, 1.0], frame: reel}
+    - {t: 26.0, position: [0.6, 0.0, 1.0], frame: reel}
+    - {t: 75.0, position: [0.6, 0.0, 1.0], frame: reel}
+    - {t: 110.0, position: [0.6, 0.0, 1.0], frame: reel}
   goals:
     # crate A (room A), from above
-    - {t: 7.0, position: [-2.0, 1.5, 1.2], frame: map}
+    - {t: 9.0, position: [-2.0, 1.5, 1.2], frame: map}
     # crate B (room B)
-    - {t: 40.0, position: [1.8, -1.3, 1.3], frame: map}
+    - {t: 55.0, position: [1.8, -1.3, 1.3], frame: map}
     # the shelf by the north-east corner
-    - {t: 74.0, position: [2.6, 0.9, 1.5], frame: map}
+    - {t: 92.0, position: [2.6, 0.9, 1.5], frame: map}
   max_speed: 0.2
 planner:
   planner: RRTConnect
