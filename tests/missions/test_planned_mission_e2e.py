@@ -69,7 +69,8 @@ def test_planned_mission_reaches_the_goal_and_writes_the_report(tmp_path: Path, 
     # report files, well formed
     for name in ("report.md", "report.html", "report_map.png", "report_localization_error.png", "report_tether.png"):
         assert (out / name).stat().st_size > 0, name
-    assert "Mission report" in (out / "report.md").read_text()
+    md = (out / "report.md").read_text()
+    assert "Mission report" in md and "## Planned goals" in md and "| 0 | 1 |" in md
     assert (out / "report_map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert summary["report"].endswith("report.md")
     assert f"report: {out / 'report.md'}" in proc.stdout

@@ -418,6 +418,23 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Pat
         md += [f"| {name} | {_fmt(r.get('n'))} | {_fmt(r.get('mean'))} | {_fmt(r.get('median'))} | "
                f"{_fmt(r.get('p95'))} | {_fmt(r.get('max'))} |" for name, r in loc_rows]
         md.append("")
+    planning = data.summary.get("planning") if isinstance(data.summary.get("planning"), dict) else None
+    if planning and isinstance(planning.get("goals"), list):
+        md += ["## Planned goals", "",
+               "Each goal as the mission gave it, the planner's answers, and how close the true UAV came "
+               "(closest, and the mean over the goal's last second).", "",
+               "| goal | t [s] | position (frame) | reached | closest [m] | final [m] |", "|---|---|---|---|---|---|"]
+        for i, g in enumerate(planning["goals"]):
+            if isinstance(g, dict):
+                md.append(f"| {i} | {_fmt(g.get('t_s'))} | {g.get('position')} ({g.get('frame')}) | "
+                          f"{'yes' if g.get('reached') else '**no**'} | {_fmt(g.get('closest_m'))} | "
+                          f"{_fmt(g.get('final_m'))} |")
+        answers = [a for a in planning.get("planner_answers", []) if isinstance(a, dict)]
+        if answers:
+            md += ["", "| planner answer at [s] | ok | message |", "|---|---|---|"]
+            md += [f"| {_fmt(a.get('t_s'))} | {'yes' if a.get('ok') else '**no**'} | {a.get('message', '')} |"
+                   for a in answers]
+        md.append("")
     if summary_items:
         md += ["## summary.json", "", "| key | value |", "|---|---|"]
         md += [f"| {k} | {_fmt(v)} |" for k, v in summary_items[:60]]
@@ -438,6 +455,21 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Pat
         f"<tr><td>{html.escape(k)}</td><td>{_fmt(v['mean_m'])}</td><td>{_fmt(v['rms_m'])}</td>"
         f"<td>{_fmt(v['max_m'])}</td><td>{_fmt(v['final_m'])}</td><td>{v['n']}</td></tr>" for k, v in stats.items())
     summary_html = "".join(f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>" for k, v in summary_items[:60])
+    goals_html = ""
+    if planning and isinstance(planning.get("goals"), list):
+        rows_g = "".join(
+            f"<tr><td>{i}</td><td>{_fmt(g.get('t_s'))}</td><td>{html.escape(str(g.get('position')))} "
+            f"({html.escape(str(g.get('frame')))})</td><td>{'yes' if g.get('reached') else '<b>no</b>'}</td>"
+            f"<td>{_fmt(g.get('closest_m'))}</td><td>{_fmt(g.get('final_m'))}</td></tr>"
+            for i, g in enumerate(planning["goals"]) if isinstance(g, dict))
+        rows_a = "".join(
+            f"<tr><td>{_fmt(a.get('t_s'))}</td><td>{'yes' if a.get('ok') else '<b>no</b>'}</td>"
+            f"<td>{html.escape(str(a.get('message', '')))}</td></tr>"
+            for a in planning.get("planner_answers", []) if isinstance(a, dict))
+        goals_html = ("<h2>Planned goals</h2><table><tr><th>goal</th><th>t [s]</th><th>position (frame)</th>"
+                      "<th>reached</th><th>closest [m]</th><th>final [m]</th></tr>" + rows_g + "</table>"
+                      + ("<p></p><table><tr><th>planner answer at [s]</th><th>ok</th><th>message</th></tr>"
+                         + rows_a + "</table>" if rows_a else ""))
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto}}table{{border-collapse:collapse}}
@@ -451,6 +483,7 @@ img{{max-width:100%}}</style></head><body>
 {table_html}</table>
 {img(figs['errors'])}
 <h2>Tether</h2>{img(figs['tether'])}
+{goals_html}
 <h2>summary.json</h2><table>{summary_html}</table>
 {"<h2>Problems</h2><ul>" + "".join(f"<li>{html.escape(p)}</li>" for p in problems) + "</ul>" if problems else ""}
 </body></html>
