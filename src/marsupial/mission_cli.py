@@ -132,8 +132,9 @@ def _evaluate(args: argparse.Namespace) -> int:
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Register ``marsupial demo`` and ``marsupial mission``."""
     demo = sub.add_parser("demo", help="run the default mission headless",
-                          description="Run the built-in 'demo' mission (sim, carrier, localizer, recorder "
-                                      "over ROS 2) headless and print its localization errors; with "
+                          description="Run the built-in 'demo' mission (sim, carrier, localizer, planner, "
+                                      "navigation, recorder over ROS 2) headless, print its localization "
+                                      "errors and goals, and write the report; with "
                                       "--synthetic, run the localizer alone on generated readings.")
     demo.add_argument("--synthetic", action="store_true",
                       help="no sim, no ROS: the localizer methods on generated readings")
@@ -151,9 +152,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                                          "private ROS 2 domain, recorded to rosbag2/MCAP.")
     msub = mission.add_subparsers(dest="mission_command", metavar="COMMAND", required=True)
     run = msub.add_parser("run", help="run a mission file or built-in mission",
-                          description="Validate MISSION, start sim bridge, carrier, localizer, recorder and "
-                                      "executor as separate processes, run it, stop everything, and write "
-                                      "bag/ (rosbag2, MCAP) and summary.json to the output folder.")
+                          description="Validate MISSION, start sim bridge, carrier, localizer, recorder, "
+                                      "executor (and planner and navigation when the mission needs them) "
+                                      "as separate processes, run it, stop everything, and write bag/ "
+                                      "(rosbag2, MCAP), summary.json and report.md/.html to the output folder.")
     run.add_argument("mission", help="mission YAML file or built-in name (see 'marsupial mission list')")
     run.add_argument("--out", help="output folder (default missions_out/<name>-<UTC time>)")
     run.add_argument("--speed", type=float, default=None,
