@@ -19,6 +19,7 @@ import pytest
 
 from marsupial import frames
 from marsupial.supervisor import StopTimeouts, Supervisor
+from tether_localizer.frames import quat_to_matrix
 from tether_localizer.node import LocalizerCore, StampBuffer, parse_tether_state
 from tether_localizer.synthetic import readings_from_geometry
 
@@ -285,3 +286,29 @@ def test_core_rotates_an_odom_referenced_attitude_into_the_reel_frame() -> None:
     core.imu.push(30.0, tuple(r.quat[0]), now=30.0)
     core.add_tether(TetherReading(30.0, float(r.length[0]), float(r.elevation[0]), float(r.azimuth[0])), now=30.0)
     assert core.process(now=30.1) == [] and core.counters.no_odom == 1
+
+
+def test_core_localizes_in_the_level_frame_when_the_reel_is_mounted_tilted() -> None:
+    """A pitched/rolled mount: the readings are in the tilted reel frame, the catenary hangs along
+    gravity; the node passes the tilt to the estimator and the pose comes back in the reel frame."""
+    from tether_localizer import LocalizerParams, SensorNoise
+    from tether_localizer.node import TetherReading
+    from ugv_carrier.mount import ReelMount
+
+    r = _readings()
+    mount = ReelMount.from_rpy((0.0, 0.0, 0.45), (0.1, -0.15, 0.0))
+    q_m = np.asarray(mount.quaternion, dtype=float)
+    R = quat_to_matrix(q_m)                                   # reel -> level
+    core = LocalizerCore("catenary", 0.02, 0.5, LocalizerParams(), SensorNoise(), mount, imu_reference="reel")
+    for i in range(len(GEOMETRY)):
+        c = np.cos(r.elevation[i])
+        t_level = np.array([c * np.cos(r.azimuth[i]), c * np.sin(r.azimuth[i]), np.sin(r.elevation[i])])
+        t_reel = R.T @ t_level
+        q_reel = frames.quat_multiply(q_m * np.array([-1.0, -1.0, -1.0, 1.0]), r.quat[i])
+        t = 40.0 + i
+        core.imu.push(t, tuple(q_reel), now=t)
+        core.add_tether(TetherReading(t, float(r.length[i]), float(np.arcsin(t_reel[2])),
+                                      float(np.arctan2(t_reel[1], t_reel[0])), float(r.tension[i])), now=t)
+        out = [o for o in core.process(now=t + 0.03) if o["frame"] == "reel"]
+        assert len(out) == 1, core.counters
+        np.testing.assert_allclose(out[0]["position"], R.T @ r.position[i], atol=1e-9)

@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from tether_localizer import METHODS, LocalizerParams, SensorNoise, estimate
+from tether_localizer.frames import quat_multiply
 
 TETHER_NAMES = ("tether_length", "tether_elevation", "tether_azimuth")
 UNKNOWN_ROTATION_VARIANCE = 1.0e6  # [rad^2] orientation not observed (no IMU)
@@ -114,14 +115,6 @@ def parse_tether_state(names: list[str], position: list[float], effort: list[flo
     tension = float(effort[0]) if len(effort) > 0 else math.nan
     return TetherReading(stamp, values[0], values[1], values[2], tension,
                          int(round(stamp * 1e9)) if stamp_ns is None else stamp_ns)
-
-
-def quat_multiply(a, b) -> np.ndarray:
-    """Hamilton product of xyzw quaternions."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return np.array([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz])
 
 
 def quat_conjugate(q) -> np.ndarray:
@@ -192,6 +185,14 @@ class LocalizerCore:
         q_odom_reel = quat_multiply(odom.quaternion, self.mount.quaternion)
         return quat_multiply(quat_conjugate(q_odom_reel), q_imu)
 
+    def _reel_attitude(self, odom) -> np.ndarray | None:
+        """Orientation of the reel frame in the gravity-aligned ``odom`` frame (REP-105), or None
+        when the reel is level (the estimators' fast path). Without odometry the carrier is taken
+        as level and only the mount's roll/pitch counts."""
+        q = self.mount.quaternion if odom is None else quat_multiply(odom.quaternion, self.mount.quaternion)
+        up_z = 1.0 - 2.0 * (q[0] * q[0] + q[1] * q[1])   # reel z axis . gravity-up
+        return None if up_z > 1.0 - 1e-12 else np.asarray(q, dtype=float)
+
     def process(self, now: float) -> list[dict]:
         """Handle every pending reading that can be handled now; returns poses to publish."""
         from ugv_carrier.composition import compose_position
@@ -227,7 +228,8 @@ class LocalizerCore:
                 continue
             tension = r.tension if (self.use_tension and math.isfinite(r.tension)) else None
             est = estimate(self.method, r.length, r.elevation, r.azimuth,
-                           None if q_reel is None else tuple(q_reel), tension, self.params, self.noise)
+                           None if q_reel is None else tuple(q_reel), tension, self.params, self.noise,
+                           reel_attitude=self._reel_attitude(odom))
             self.counters.last_status = str(est.status_words())
             if not bool(est.valid):
                 self.counters.invalid += 1
