@@ -15,7 +15,7 @@ from marsupial.paper_experiment.runner import TrialSettings
 from marsupial.paper_experiment.stats import linear_fit, mean_max
 from missions_standin import StandInSim, solve_catenary
 
-tether_localizer = pytest.importorskip("tether_localizer")
+import tether_localizer
 
 
 def test_grid_is_24_points_in_the_minus_45_plane():
@@ -176,7 +176,7 @@ def test_obstacles_in_the_way_of_the_grid_are_named():
 
 
 def test_cluttered_world_is_refused_with_a_clear_error(tmp_path):
-    pytest.importorskip("marsupial_sim.config")
+    import marsupial_sim.config  # noqa: F401  (a dependency: must import)
     from marsupial.paper_experiment.sim_adapter import prepare_setup
 
     with pytest.raises(ValueError, match="in the way"):

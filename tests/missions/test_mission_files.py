@@ -25,8 +25,8 @@ def _box_distance(p: np.ndarray, box) -> float:
 
 @pytest.mark.parametrize("name", NAMES)
 def test_mission_parses_and_keeps_clear_of_obstacles(name):
-    mission_mod = pytest.importorskip("marsupial.mission")
-    world_file = pytest.importorskip("marsupial_sim.world_file")
+    import marsupial.mission as mission_mod
+    from marsupial_sim import world_file
     m = mission_mod.load_mission(MISSIONS / f"{name}.yaml")
     assert m.name == name
     world = world_file.load_world(m.world)
@@ -47,8 +47,8 @@ def test_mission_parses_and_keeps_clear_of_obstacles(name):
 
 
 def test_demo_passes_the_doorway_under_the_lintel():
-    mission_mod = pytest.importorskip("marsupial.mission")
-    world_file = pytest.importorskip("marsupial_sim.world_file")
+    import marsupial.mission as mission_mod
+    from marsupial_sim import world_file
     m = mission_mod.load_mission(MISSIONS / "demo.yaml")
     riding = m.targets[0]
     assert riding.frame == "reel" and abs(riding.position[1]) < 0.5

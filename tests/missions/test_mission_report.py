@@ -10,8 +10,8 @@ import pytest
 
 from missions_standin import StandInSim
 
-pytest.importorskip("rosbags")
-recording = pytest.importorskip("marsupial.recording")
+import rosbags  # noqa: F401  (a dependency: must import)
+from marsupial import recording
 
 
 def _msgs():
@@ -147,7 +147,7 @@ def test_report_of_a_real_short_mission(tmp_path, ros_env):
     import subprocess
     import sys
 
-    pytest.importorskip("marsupial.launcher")
+    import marsupial.launcher  # noqa: F401  (a dependency: must import)
     out = tmp_path / "short"
     proc = subprocess.run([sys.executable, "-m", "marsupial.cli", "mission", "run", "short_hover", "--out", str(out),
                            "--speed", "0", "--no-progress", "--domain-id", ros_env["ROS_DOMAIN_ID"]],

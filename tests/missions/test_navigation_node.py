@@ -12,7 +12,7 @@ pytestmark = pytest.mark.ros
 
 
 def test_node_closes_the_set_point_on_the_estimate(ros_env):
-    rclpy = pytest.importorskip("rclpy")
+    import rclpy
     from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
     from nav_msgs.msg import Odometry
     from rclpy.qos import QoSProfile, ReliabilityPolicy

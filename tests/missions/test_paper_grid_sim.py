@@ -9,9 +9,9 @@ import sys
 
 import pytest
 
-pytest.importorskip("pybullet")
-pytest.importorskip("marsupial_sim.simulation")
-pytest.importorskip("tether_localizer")
+import pybullet  # noqa: F401  (a dependency: must import)
+import marsupial_sim.simulation  # noqa: F401  (a dependency: must import)
+import tether_localizer  # noqa: F401  (a dependency: must import)
 
 
 @pytest.mark.slow

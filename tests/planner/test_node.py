@@ -8,7 +8,7 @@ import pytest
 
 pytestmark = pytest.mark.ros
 
-rclpy = pytest.importorskip("rclpy")
+import rclpy
 
 
 def _spin_until(executor, cond, timeout: float = 20.0) -> bool:
