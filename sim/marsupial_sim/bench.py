@@ -69,22 +69,20 @@ def _timed_run(sim, seconds: float, drive: bool) -> tuple[float, float]:
 
 def run_bench(seconds: float = 20.0, config: SimConfig | None = None) -> BenchResult:
     """Run the benchmark: ``seconds`` [s] of simulated time per real-time-factor figure."""
-    import pybullet
-    from pybullet_utils import bullet_client
-
+    from marsupial_sim.client import connect
     from marsupial_sim.simulation import MarsupialSim
 
     cfg = bench_config(config)
     figures = {}
     for name, drive in (("hover", False), ("driving", True)):
-        client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        client = connect()
         try:
             sim = MarsupialSim(client, cfg)
             sim.run_for(2.0)  # let the start transient pass
             figures[name] = _timed_run(sim, seconds, drive)
         finally:
             client.disconnect()
-    client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+    client = connect()
     try:
         check = catenary_check(client, config)
     finally:

@@ -154,14 +154,11 @@ def main(args: list[str] | None = None) -> int:
                                  f"{self.cfg.control_hz} Hz")
             self.sensor_every = int(round(ratio))
 
-            import os
-            import pybullet
-            from pybullet_utils.bullet_client import BulletClient
-            if gui and sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
-                                                                 or os.environ.get("WAYLAND_DISPLAY")):
-                # PyBullet would print "cannot connect to X server" and exit() from C
-                raise ValueError("parameter gui: no display (DISPLAY is not set); run without --gui")
-            self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+            from marsupial_sim.client import connect
+            try:
+                self.client = connect(gui)
+            except ValueError as exc:
+                raise ValueError(f"parameter {exc}") from None
             self.sim = MarsupialSim(self.client, self.cfg)
             gt = self.sim.ground_truth()
             # odom frame = the carrier's start pose (where its odometry starts at zero)

@@ -51,10 +51,9 @@ def _run(args: argparse.Namespace) -> int:
     from marsupial_sim.quiet import native_stdout_silenced
     from marsupial_sim.world_file import WorldFileError
 
-    with native_stdout_silenced():
-        import pybullet
-        from pybullet_utils import bullet_client
+    from marsupial_sim.client import connect
 
+    with native_stdout_silenced():
         from marsupial_sim.simulation import MarsupialSim
 
     if not (math.isfinite(args.duration) and args.duration > 0):
@@ -62,8 +61,12 @@ def _run(args: argparse.Namespace) -> int:
         return 2
     cfg = SimConfig(world=args.world, seed=args.seed)
     cfg.gusts.enabled = args.gusts
-    with native_stdout_silenced():
-        client = bullet_client.BulletClient(connection_mode=pybullet.GUI if args.gui else pybullet.DIRECT)
+    try:
+        with native_stdout_silenced():
+            client = connect(args.gui)
+    except ValueError as exc:
+        print(f"marsupial sim run: {exc}")
+        return 2
     try:
         try:
             with native_stdout_silenced():

@@ -123,7 +123,8 @@ class BagWriter:
         try:
             conn = self._writer.add_connection(topic, msgtype, typestore=typestore(),
                                                offered_qos_profiles=[qos])
-        except Exception:  # noqa: BLE001 - a QoS dump quirk must not lose the topic
+        except Exception as exc:  # noqa: BLE001 - a QoS dump quirk must not lose the topic
+            log.warning("recording %s without its QoS profile in the bag metadata: %s", topic, exc)
             conn = self._writer.add_connection(topic, msgtype, typestore=typestore())
         self._connections[topic] = conn
         self.counts[topic] = 0

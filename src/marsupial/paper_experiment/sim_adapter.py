@@ -38,12 +38,10 @@ class PyBulletHandle:
     """``SimHandle`` over a :class:`marsupial_sim.simulation.MarsupialSim` (owns its client)."""
 
     def __init__(self, sim_config) -> None:
-        import pybullet
-        from pybullet_utils.bullet_client import BulletClient
-
+        from marsupial_sim.client import connect
         from marsupial_sim.simulation import MarsupialSim
 
-        self._client = BulletClient(connection_mode=pybullet.DIRECT)
+        self._client = connect(gui=False)
         try:
             self.sim = MarsupialSim(self._client, sim_config)
         except Exception:
