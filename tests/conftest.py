@@ -6,21 +6,21 @@ and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, so parallel runs never cross-ta
 
 from __future__ import annotations
 
-import os
 import random
 
 import pytest
 
-from marsupial.ros_env import isolated_ros_env
+from marsupial.ros_env import isolated_ros_env, release_domain
 
 
 @pytest.fixture
-def ros_env(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
-    """An environment dict with a private ROS domain; also applied to this test process."""
+def ros_env(monkeypatch: pytest.MonkeyPatch):
+    """An environment dict with a private, reserved ROS domain; also applied to this test process."""
     env = isolated_ros_env(seed=random.SystemRandom().randrange(1 << 30))
     for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION", "ROS_LOCALHOST_ONLY"):
         if key in env:
             monkeypatch.setenv(key, env[key])
         else:
             monkeypatch.delenv(key, raising=False)
-    return env
+    yield env
+    release_domain(env["ROS_DOMAIN_ID"])

@@ -35,7 +35,7 @@ from typing import Any
 from marsupial.executor_node import EXIT_PLAN_FAILED
 from marsupial.mission import Mission
 from marsupial.recording import bag_path, recover_bag
-from marsupial.ros_env import isolated_ros_env
+from marsupial.ros_env import isolated_ros_env, release_domain
 from marsupial.supervisor import ChildExited, StopTimeouts, Supervisor, python_target
 
 log = logging.getLogger(__name__)
@@ -295,6 +295,15 @@ class _Interrupted(Exception):
 
 def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunResult:
     """Run a validated mission (see the module docstring). Never leaves a process behind."""
+    env = isolated_ros_env(domain_id=opts.domain_id, seed=None)
+    try:
+        return _run_mission(mission, mission_text, opts, env)
+    finally:
+        release_domain(env["ROS_DOMAIN_ID"])
+
+
+def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
+                 env: dict[str, str]) -> RunResult:
     out = Path(opts.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if bag_path(out).exists():
@@ -307,7 +316,6 @@ def run_mission(mission: Mission, mission_text: str, opts: RunOptions) -> RunRes
         data = yaml.safe_load(mission_text)
         data["world"] = str(Path(mission.world).resolve())
         mission_file.write_text(yaml.safe_dump(data, sort_keys=False))
-    env = isolated_ros_env(domain_id=opts.domain_id, seed=None)
     cmds = node_commands(mission, mission_file, opts)
 
     t_wall0 = time.monotonic()

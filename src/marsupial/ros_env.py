@@ -1,16 +1,65 @@
 """Environment for ROS 2 processes started by the launcher and the tests.
 
 Each run gets a private ``ROS_DOMAIN_ID`` and localhost-only discovery so that missions and test
-runs on one machine never see each other's topics.
+runs on one machine never see each other's topics. A domain chosen here is *reserved*: an
+exclusive ``flock`` on ``$TMPDIR/marsupial-ros-domains/<id>.lock`` held until
+:func:`release_domain` (or until the process ends, when the kernel drops the lock), so two runs
+on one machine never draw the same domain.
 """
 
 from __future__ import annotations
 
+import fcntl
 import os
 import random
+import tempfile
+from pathlib import Path
+from typing import IO
 
 #: Domain IDs that are safe on Linux for any participant count (0-101; 0 is left to users).
 _DOMAIN_RANGE = range(1, 102)
+
+#: Locks this process holds, by domain ID.
+_leases: dict[int, IO[bytes]] = {}
+
+
+def _lock_dir() -> Path:
+    path = Path(tempfile.gettempdir()) / "marsupial-ros-domains"
+    path.mkdir(mode=0o777, exist_ok=True)
+    return path
+
+
+def reserve_domain(seed: int | None = None) -> int:
+    """Reserve a ROS domain ID (1..101) that no other run on this machine holds.
+
+    Args:
+        seed: seed for the order in which candidates are tried (None: random).
+
+    Raises:
+        RuntimeError: every domain is held.
+    """
+    candidates = list(_DOMAIN_RANGE)
+    random.Random(seed).shuffle(candidates)
+    folder = _lock_dir()
+    for domain_id in candidates:
+        if domain_id in _leases:
+            continue
+        fh = open(folder / f"{domain_id}.lock", "ab")  # noqa: SIM115 - held for the lease
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        _leases[domain_id] = fh
+        return domain_id
+    raise RuntimeError("no free ROS_DOMAIN_ID: all of 1..101 are reserved by other runs")
+
+
+def release_domain(domain_id: int | str) -> None:
+    """Release a domain reserved by :func:`reserve_domain` (no-op when it is not held here)."""
+    fh = _leases.pop(int(domain_id), None)
+    if fh is not None:
+        fh.close()  # closing the descriptor drops the flock
 
 
 def isolated_ros_env(seed: int | None = None, base: dict[str, str] | None = None,
@@ -20,11 +69,12 @@ def isolated_ros_env(seed: int | None = None, base: dict[str, str] | None = None
     Args:
         seed: seed for choosing the domain ID when ``domain_id`` is not given.
         base: environment to start from.
-        domain_id: explicit ``ROS_DOMAIN_ID`` (1..101).
+        domain_id: explicit ``ROS_DOMAIN_ID`` (1..101), used as given (not reserved). Without it
+            a free domain is reserved; release it with :func:`release_domain` when the run ends.
     """
     env = dict(os.environ if base is None else base)
     if domain_id is None:
-        domain_id = random.Random(seed).choice(_DOMAIN_RANGE)
+        domain_id = reserve_domain(seed)
     if domain_id not in _DOMAIN_RANGE:
         raise ValueError(f"ROS_DOMAIN_ID must be in 1..101, got {domain_id}")
     env["ROS_DOMAIN_ID"] = str(domain_id)

@@ -8,6 +8,8 @@ import textwrap
 
 import pytest
 
+from marsupial.ros_env import isolated_ros_env, release_domain
+
 pytestmark = pytest.mark.ros
 
 TALKER = textwrap.dedent("""
@@ -70,8 +72,7 @@ def test_two_processes_exchange_messages(ros_env: dict[str, str]) -> None:
 
 def test_domains_are_isolated(ros_env: dict[str, str]) -> None:
     """A talker on another domain is not heard."""
-    other = dict(ros_env)
-    other["ROS_DOMAIN_ID"] = str(int(ros_env["ROS_DOMAIN_ID"]) % 101 + 1)
+    other = isolated_ros_env()
     talker = subprocess.Popen([sys.executable, "-c", TALKER], env=other,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
@@ -81,4 +82,5 @@ def test_domains_are_isolated(ros_env: dict[str, str]) -> None:
     finally:
         talker.terminate()
         talker.wait(timeout=10)
+        release_domain(other["ROS_DOMAIN_ID"])
     assert listener.returncode == 1

@@ -1,0 +1,35 @@
+"""Domain reservation: two runs on one machine never draw the same ROS_DOMAIN_ID."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from marsupial.ros_env import isolated_ros_env, release_domain, reserve_domain
+
+HOLDS = ("import sys; from marsupial.ros_env import reserve_domain; "
+         "ids = {reserve_domain() for _ in range(int(sys.argv[1]))}; print(' '.join(map(str, ids)))")
+
+
+def test_reserved_domains_are_distinct_and_exclusive_across_processes() -> None:
+    mine = [reserve_domain(seed=0) for _ in range(50)]
+    try:
+        assert len(set(mine)) == 50
+        # another process may take the remaining 51 but none of ours
+        proc = subprocess.run([sys.executable, "-c", HOLDS, "51"], capture_output=True, text=True,
+                              timeout=60)
+        assert proc.returncode == 0, proc.stderr
+        theirs = {int(v) for v in proc.stdout.split()}
+        assert len(theirs) == 51 and not theirs & set(mine)
+    finally:
+        for d in mine:
+            release_domain(d)
+
+
+def test_a_released_domain_can_be_reserved_again_and_env_is_isolated() -> None:
+    env = isolated_ros_env(seed=1)
+    d = int(env["ROS_DOMAIN_ID"])
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST" and "ROS_LOCALHOST_ONLY" not in env
+    release_domain(d)
+    assert reserve_domain(seed=1) == d
+    release_domain(d)
