@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from tether_localizer import SensorNoise, estimate
+from tether_localizer import SensorNoise, Status, estimate
 from tether_localizer.synthetic import add_noise, lean_quaternion, readings_from_geometry
 
 NOISE = SensorNoise(length_m=0.02, elevation_rad=0.015, azimuth_rad=0.01, lean_rad=0.01, tension_n=0.05)
+#: the same noise with the weak-tension correction off: the pure first-order covariance
+NOISE_FO = replace(NOISE, weak_tension_rel=math.inf)
 
 
 def _fd_cov(f, x0, sig, rel=1e-6):
@@ -40,12 +45,22 @@ def test_catenary_covariance_matches_finite_differences(span, rise, az, h, use_t
 
     sig = [NOISE.length_m, NOISE.elevation_rad, NOISE.azimuth_rad, NOISE.lean_rad,
            NOISE.tension_n if use_t else 0.0]
-    est = estimate("catenary", *x0[:3], tuple(r.quat[0]), x0[4] if use_t else None, noise=NOISE)
+    args = (*x0[:3], tuple(r.quat[0]), x0[4] if use_t else None)
+    est = estimate("catenary", *args, noise=NOISE_FO)
     assert est.status == 0
     fd = _fd_cov(f, x0, sig)
     np.testing.assert_allclose(est.covariance, fd, rtol=1e-4, atol=1e-10 * np.abs(fd).max())
     np.testing.assert_array_equal(est.covariance, est.covariance.T)
     assert np.linalg.eigvalsh(est.covariance).min() > -1e-12
+    # with the correction on (the default) the position is the same; a weak tension only adds
+    # a positive semidefinite term to the first-order covariance
+    full = estimate("catenary", *args, noise=NOISE)
+    np.testing.assert_array_equal(full.position, est.position)
+    assert full.status in (0, int(Status.WEAK_TENSION))
+    if full.status == 0:
+        np.testing.assert_array_equal(full.covariance, est.covariance)
+    else:
+        assert np.linalg.eigvalsh(full.covariance - est.covariance).min() > -1e-12
 
 
 def test_paper_covariance_matches_finite_differences():

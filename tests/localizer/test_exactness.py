@@ -34,10 +34,11 @@ def test_catenary_recovers_built_catenaries(use_tension):
     # with the reel tension those readings still get the catenary (flag kept as a warning)
     ok = (est.status & Status.FALLBACK_STRAIGHT) == 0
     assert ok.mean() > (0.999 if use_tension else 0.97)
+    # weak_tension is a warning about the covariance of the slack ones (position unchanged)
     if use_tension:
-        assert ((est.status[ok] & ~Status.SINGULAR_TENSION) == 0).all()
+        assert ((est.status[ok] & ~(Status.SINGULAR_TENSION | Status.WEAK_TENSION)) == 0).all()
     else:
-        assert (est.status[ok] == 0).all()
+        assert ((est.status[ok] & ~Status.WEAK_TENSION) == 0).all()
         assert (est.status[~ok] == Status.SINGULAR_TENSION | Status.FALLBACK_STRAIGHT).all()
     err = np.linalg.norm(est.position[ok] - r.position[ok], axis=1)
     assert err.max() < 1e-9

@@ -109,7 +109,7 @@ def test_two_catenaries_fit_the_reel_tension():
     L, th, T = float(r.length[0]), float(r.elevation[0]), float(r.tension[0])
     assert T < 0.0061 * 9.81 * L
     est = estimate("catenary", L, th, 0.0, tuple(r.quat[0]), T)
-    assert est.status == 0
+    assert est.status == Status.WEAK_TENSION  # 0.05 N: the covariance warning, position exact
     np.testing.assert_allclose(est.position, r.position[0], atol=1e-9)
     est2 = estimate("catenary", L, th, 0.0, None, T)
     assert est2.status & Status.TENSION_AMBIGUOUS and est2.valid

@@ -75,6 +75,44 @@ def catenary_xz_scalar(L, c, s, k):
     return L * g * cm.asinhc_scalar(k * g), z, w, q, g
 
 
+def _weak_spread_vec(L, c, s, k, rel, vh, x0, z0, x_h_dh, z_h_dh):
+    """Covariance [m^2] of (X, Z) to ADD for a weakly known horizontal tension: the positive
+    semidefinite part of (sigma-point second moment about the estimate) minus (the first-order
+    H term ``vh j j^T`` already in the covariance).
+
+    Sigma points ``H exp(+-K rel)`` (``K = WEAK_SIGMA_K``, weights 1/6 each, the centre point is
+    the estimate itself), i.e. ``k exp(-+K rel)`` in ``k = L / a``, the upper ``k`` clipped to
+    ``K_MAX`` (slack limit); the lower one tends to the straight tether (H -> inf). ``rel`` is
+    sigma_H / H [-], ``vh`` the variance of H [N^2], ``x0, z0`` the estimate [m],
+    ``x_h_dh, z_h_dh`` the partials dX/dH, dZ/dH [m/N]."""
+    e = np.exp(np.minimum(cm.WEAK_SIGMA_K * rel, 700.0))
+    kp = k / e
+    km = np.minimum(k * e, cm.K_MAX)
+    xp, zp = catenary_xz_vec(L, c, s, kp)[:2]
+    xm, zm = catenary_xz_vec(L, c, s, km)[:2]
+    dxp, dzp, dxm, dzm = xp - x0, zp - z0, xm - x0, zm - z0
+    sixth = 1.0 / 6.0
+    m00 = (dxp * dxp + dxm * dxm) * sixth - vh * x_h_dh * x_h_dh
+    m01 = (dxp * dzp + dxm * dzm) * sixth - vh * x_h_dh * z_h_dh
+    m11 = (dzp * dzp + dzm * dzm) * sixth - vh * z_h_dh * z_h_dh
+    return cm.psd_part_2x2_vec(m00, m01, m11)
+
+
+def _weak_spread_scalar(L, c, s, k, rel, vh, x0, z0, x_h_dh, z_h_dh):
+    """Scalar :func:`_weak_spread_vec`."""
+    e = math.exp(min(cm.WEAK_SIGMA_K * rel, 700.0))
+    kp = k / e
+    km = min(k * e, cm.K_MAX)
+    xp, zp = catenary_xz_scalar(L, c, s, kp)[:2]
+    xm, zm = catenary_xz_scalar(L, c, s, km)[:2]
+    dxp, dzp, dxm, dzm = xp - x0, zp - z0, xm - x0, zm - z0
+    sixth = 1.0 / 6.0
+    m00 = (dxp * dxp + dxm * dxm) * sixth - vh * x_h_dh * x_h_dh
+    m01 = (dxp * dzp + dxm * dzm) * sixth - vh * x_h_dh * z_h_dh
+    m11 = (dzp * dzp + dzm * dzm) * sixth - vh * z_h_dh * z_h_dh
+    return cm.psd_part_2x2_scalar(m00, m01, m11)
+
+
 def _reel_tension_vec(T, L, c, s, rg, sign_pick_h1, m1):
     """Horizontal tension from the reel tension: ``H2``, partials wrt (T, L, theta), mask, bits."""
     measured = ~np.isnan(T)
@@ -195,6 +233,29 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
         axx = dx_l * dx_l * vl + dx_t * dx_t * vt + dx_b * dx_b * vb
         azz = dz_l * dz_l * vl + dz_t * dz_t * vt + dz_b * dz_b * vb
         axz = dx_l * dz_l * vl + dx_t * dz_t * vt + dx_b * dz_b * vb
+    # weak tension: first order in H is invalid, add the sigma-point spread beyond it
+    vh = h_t * h_t * vt + h_b * h_b * vb
+    if h_L is not None:
+        vh = vh + h_L * h_L * vl + h_T * h_T * vT
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel = np.sqrt(vh) / hs
+    weak = usable & (rel > noise.weak_tension_rel)
+    if weak.any():
+        i = np.flatnonzero(weak)
+        e00, e01, e11 = _weak_spread_vec(L[i], cs[i], s[i], k[i], rel[i], vh[i], x_h[i], z[i],
+                                         x_a[i] / rg, z_a[i] / rg)
+        a00, a01, a11 = axx[i], axz[i], azz[i]
+        det = a00 * a11 - a01 * a01
+        gain = a11 * e00 - 2.0 * a01 * e01 + a00 * e11
+        material = ~(gain <= cm.WEAK_MIN_NEES * det)  # NaN or singular A: material
+        i = i[material]
+        axx = axx.copy()
+        axz = axz.copy()
+        azz = azz.copy()
+        axx[i] += e00[material]
+        axz[i] += e01[material]
+        azz[i] += e11[material]
+        status[i] |= cm.WEAK_TENSION
     pos = np.empty((n, 3))
     pos[:, 0] = x_h * cph
     pos[:, 1] = x_h * sph
@@ -335,5 +396,15 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
     axx = dx_l * dx_l * vl + dx_t * dx_t * vt + dx_b * dx_b * vb + dx_T * dx_T * vT
     azz = dz_l * dz_l * vl + dz_t * dz_t * vt + dz_b * dz_b * vb + dz_T * dz_T * vT
     axz = dx_l * dz_l * vl + dx_t * dz_t * vt + dx_b * dz_b * vb + dx_T * dz_T * vT
+    vh = h_t * h_t * vt + h_b * h_b * vb + h_L * h_L * vl + h_T * h_T * vT
+    rel = math.sqrt(vh) / h
+    if rel > noise.weak_tension_rel:
+        e00, e01, e11 = _weak_spread_scalar(L, c, s, k, rel, vh, x_h, z, x_a / rg, z_a / rg)
+        det = axx * azz - axz * axz
+        if not azz * e00 - 2.0 * axz * e01 + axx * e11 <= cm.WEAK_MIN_NEES * det:
+            axx += e00
+            axz += e01
+            azz += e11
+            st |= cm.WEAK_TENSION
     cov = cm.assemble_cov_scalar(x_h, cph, sph, axx, axz, azz, noise.azimuth_rad ** 2)
     return (x_h * cph, x_h * sph, z), cov, st

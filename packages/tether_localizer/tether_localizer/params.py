@@ -42,6 +42,10 @@ class SensorNoise:
         tension_n: reel tension [N] (default 0.1).
         fallback_rel: when ``catenary`` falls back to ``straight``, an isotropic model-error
             standard deviation of ``fallback_rel * length`` [m per m] is added (default 0.1).
+        weak_tension_rel: fused relative uncertainty ``sigma_H / H`` of the horizontal tension
+            [-] above which ``catenary`` adds the sigma-point spread of the position in ``H``
+            beyond the first-order term and flags ``weak_tension`` (default 0.1; ``math.inf``
+            gives the pure first-order covariance).
     """
 
     length_m: float = 0.02
@@ -50,3 +54,4 @@ class SensorNoise:
     lean_rad: float = 0.01
     tension_n: float = 0.1
     fallback_rel: float = 0.1
+    weak_tension_rel: float = 0.1

@@ -49,6 +49,10 @@ class Status(enum.IntFlag):
     LENGTH_OUT_OF_RANGE = 1 << 11
     #: the ``reel_attitude`` given to :func:`estimate` is not a finite unit quaternion.
     BAD_REEL_ATTITUDE = 1 << 12
+    #: warning, ``catenary`` only: the horizontal tension is so uncertain (sigma_H / H above
+    #: ``SensorNoise.weak_tension_rel``, 0.1) that first order is invalid; the covariance adds
+    #: the sigma-point spread in H. The position stays.
+    WEAK_TENSION = 1 << 13
 
     @property
     def word(self) -> str:

@@ -1,0 +1,125 @@
+"""Weakly tensioned tether: the covariance stays honest (NEES) and ``weak_tension`` is set.
+
+First-order propagation in the horizontal tension ``H`` is invalid when ``sigma_H / H`` is large
+(a slack length-mode reel, a nearly level UAV); ``catenary`` then adds the sigma-point spread of
+the position in ``H``. These tests measure the normalized estimation error squared
+``e^T C^-1 e`` (mean 3 for a consistent 3-D covariance) on noisy synthetic readings.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from tether_localizer import SensorNoise, Status, estimate
+from tether_localizer._common import psd_part_2x2_scalar, psd_part_2x2_vec
+from tether_localizer.synthetic import add_noise, studio_readings
+
+#: the project's simulation noise (reel encoder, tether angle sensor, attitude, reel tension)
+SIM_NOISE = SensorNoise(length_m=0.001, elevation_rad=0.005, azimuth_rad=0.005, lean_rad=0.0035,
+                        tension_n=0.02)
+FIRST_ORDER = replace(SIM_NOISE, weak_tension_rel=math.inf)
+
+
+def _readings(h_tension, seed=1, n=4000):
+    rng = np.random.default_rng(seed)
+    truth = studio_readings(n, rng, h_tension=h_tension)
+    return truth, add_noise(truth, SIM_NOISE, rng)
+
+
+def _nees(est, truth):
+    err = est.position - truth.position
+    return np.einsum("ni,ni->n", err, np.linalg.solve(est.covariance, err[..., None])[..., 0])
+
+
+@pytest.mark.parametrize("use_tension", [True, False])
+def test_low_tension_covariance_is_consistent_and_flagged(use_tension):
+    truth, m = _readings((0.1, 0.2))
+    T = m.tension if use_tension else None
+    est = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, tension=T, noise=SIM_NOISE)
+    fo = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, tension=T,
+                  noise=FIRST_ORDER)
+    use = (est.status & Status.FALLBACK_STRAIGHT) == 0
+    assert use.mean() > 0.99
+    weak = (est.status & Status.WEAK_TENSION) != 0
+    assert weak[use].mean() > (0.15 if use_tension else 0.9)
+    # the position is unchanged, only the covariance and the warning bit differ
+    np.testing.assert_array_equal(est.position, fo.position)
+    np.testing.assert_array_equal(est.status & ~Status.WEAK_TENSION, fo.status)
+    before = _nees(fo, truth)[use].mean()
+    after = _nees(est, truth)[use].mean()
+    assert before > 25.0  # first order is overconfident here (measured: about 45 / 37)
+    assert after < 6.0    # measured: about 4.5 / 2.8
+    cov = est.covariance[weak]
+    np.testing.assert_array_equal(cov, np.swapaxes(cov, 1, 2))
+    assert np.linalg.eigvalsh(cov).min() >= -1e-15
+    # the added term is positive semidefinite: never more confident than first order
+    assert np.linalg.eigvalsh(cov - fo.covariance[weak]).min() >= -1e-12
+
+
+def test_well_tensioned_readings_are_unchanged():
+    truth, m = _readings((1.0, 3.0))
+    for T in (m.tension, None):
+        est = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, tension=T,
+                       noise=SIM_NOISE)
+        fo = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, tension=T,
+                      noise=FIRST_ORDER)
+        assert (est.status == 0).all()
+        np.testing.assert_array_equal(est.covariance, fo.covariance)
+        np.testing.assert_array_equal(est.position, fo.position)
+        assert 2.5 < _nees(est, truth).mean() < 3.5
+
+
+@pytest.mark.parametrize("use_tension", [True, False])
+def test_scalar_matches_vector_on_weak_readings(use_tension):
+    truth, m = _readings((0.03, 0.5), seed=3, n=300)
+    T = m.tension if use_tension else None
+    vec = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, tension=T,
+                   noise=SIM_NOISE)
+    assert ((vec.status & Status.WEAK_TENSION) != 0).sum() > 50
+    for i in range(len(truth)):
+        one = estimate("catenary", float(m.length[i]), float(m.elevation[i]), float(m.azimuth[i]),
+                       tuple(m.quat[i]), None if T is None else float(T[i]), noise=SIM_NOISE)
+        assert one.status == vec.status[i], (i, one.status_words(), vec.status_words()[i])
+        np.testing.assert_allclose(one.position, vec.position[i], rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(one.covariance, vec.covariance[i], rtol=1e-9, atol=1e-15,
+                                   err_msg=f"reading {i}")
+
+
+def test_huge_relative_uncertainty_stays_finite():
+    """sigma_H / H of thousands: the sigma points reach the straight and the slack limits."""
+    truth, m = _readings((0.2, 0.3), n=50)
+    noise = replace(SIM_NOISE, tension_n=1e3, lean_rad=1.0)
+    for vec in (True, False):
+        if vec:
+            est = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, m.tension,
+                           noise=noise)
+            covs, sts = est.covariance, est.status
+        else:
+            ones = [estimate("catenary", float(m.length[i]), float(m.elevation[i]),
+                             float(m.azimuth[i]), tuple(m.quat[i]), float(m.tension[i]),
+                             noise=noise) for i in range(len(truth))]
+            covs = np.array([o.covariance for o in ones])
+            sts = np.array([o.status for o in ones])
+        use = (sts & Status.FALLBACK_STRAIGHT) == 0
+        assert ((sts[use] & Status.WEAK_TENSION) != 0).all()
+        assert np.isfinite(covs).all()
+        assert np.linalg.eigvalsh(covs).min() >= -1e-12 * np.abs(covs).max()
+
+
+def test_psd_part_2x2():
+    rng = np.random.default_rng(0)
+    m = rng.normal(size=(500, 2, 2))
+    m = m + np.swapaxes(m, 1, 2)
+    p00, p01, p11 = psd_part_2x2_vec(m[:, 0, 0], m[:, 0, 1], m[:, 1, 1])
+    lam, vec = np.linalg.eigh(m)
+    ref = np.einsum("nij,nj,nkj->nik", vec, np.maximum(lam, 0.0), vec)
+    np.testing.assert_allclose(p00, ref[:, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(p01, ref[:, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(p11, ref[:, 1, 1], atol=1e-12)
+    for i in range(20):
+        s = psd_part_2x2_scalar(float(m[i, 0, 0]), float(m[i, 0, 1]), float(m[i, 1, 1]))
+        np.testing.assert_allclose(s, (p00[i], p01[i], p11[i]), rtol=1e-12, atol=1e-14)
