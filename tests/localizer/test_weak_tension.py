@@ -123,3 +123,17 @@ def test_psd_part_2x2():
     for i in range(20):
         s = psd_part_2x2_scalar(float(m[i, 0, 0]), float(m[i, 0, 1]), float(m[i, 1, 1]))
         np.testing.assert_allclose(s, (p00[i], p01[i], p11[i]), rtol=1e-12, atol=1e-14)
+
+
+def test_nees_command_json(capsys):
+    import json
+
+    from marsupial.cli import main
+
+    assert main(["localizer-nees", "-n", "300", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [(r["h_lo"], r["h_hi"]) for r in rows][2] == (0.1, 0.2)
+    assert all(r["n"] > 250 for r in rows)
+    assert rows[2]["nees_first_order"] > rows[2]["nees"]
+    assert 2.0 < rows[-1]["nees"] < 4.5 and rows[-1]["weak_fraction"] == 0.0
+    assert main(["localizer-nees", "-n", "0"]) == 2

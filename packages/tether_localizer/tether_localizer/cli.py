@@ -1,4 +1,4 @@
-"""``marsupial localize`` and ``marsupial bench localizer``."""
+"""``marsupial localize``, ``marsupial localizer-nees`` and ``marsupial bench localizer``."""
 
 from __future__ import annotations
 
@@ -39,6 +39,49 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--ignore-tension", action="store_true",
                    help="ignore a tension column in the input")
     p.set_defaults(func=_localize)
+
+    q = sub.add_parser(
+        "localizer-nees", help="covariance consistency (NEES) of catenary per tension band",
+        description="Localize noisy synthetic studio readings with catenary and print, per band "
+                    "of true horizontal tension, the mean NEES e^T C^-1 e (3 = consistent) of "
+                    "the first-order covariance and of the weak-tension-corrected one, the mean "
+                    "error and reported sigma sqrt(tr C) [m], and the weak_tension fraction.")
+    q.add_argument("--noise", choices=("sim", "default"), default="sim",
+                   help="sensor noise: the simulation's (default) or SensorNoise()")
+    q.add_argument("--no-tension", action="store_true", help="do not use the reel tension")
+    q.add_argument("-n", type=int, default=4000, metavar="N", help="readings per band (default 4000)")
+    q.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    q.add_argument("--json", action="store_true", help="print the rows as a JSON list")
+    q.set_defaults(func=_nees)
+
+
+def _nees(args: argparse.Namespace) -> int:
+    import json
+
+    from tether_localizer.consistency import SIM_NOISE, nees_by_band
+    from tether_localizer.params import SensorNoise
+
+    if args.n < 1:
+        print("marsupial localizer-nees: error: -n must be >= 1", file=sys.stderr)
+        return 2
+    noise = SIM_NOISE if args.noise == "sim" else SensorNoise()
+    rows = nees_by_band(noise, not args.no_tension, n_per_band=args.n, seed=args.seed)
+    if args.json:
+        print(json.dumps(rows))
+        return 0
+    print(f"catenary NEES, noise={args.noise}, reel tension {'off' if args.no_tension else 'on'}, "
+          f"{args.n} readings per band (tether <= 10 m, fallbacks left out)")
+    print(f"{'H [N]':<11} {'n':>5} {'NEES 1st':>10} {'NEES':>8} {'err [m]':>8} "
+          f"{'sd 1st':>8} {'sd [m]':>8} {'weak':>5}")
+    for r in rows:
+        band = f"{r['h_lo']:.2f}-{r['h_hi']:.2f}"
+        if not r["n"]:
+            print(f"{band:<11} {0:>5}")
+            continue
+        print(f"{band:<11} {r['n']:>5} {r['nees_first_order']:>10.2f} {r['nees']:>8.2f} "
+              f"{r['err_mean_m']:>8.3f} {r['sigma_first_order_m']:>8.3f} {r['sigma_mean_m']:>8.3f} "
+              f"{r['weak_fraction']:>5.2f}")
+    return 0
 
 
 def _localize(args: argparse.Namespace) -> int:
