@@ -130,10 +130,10 @@ def test_nees_command_json(capsys):
 
     from marsupial.cli import main
 
-    assert main(["localizer-nees", "-n", "300", "--json"]) == 0
+    assert main(["bench", "localizer-nees", "-n", "300", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
     assert [(r["h_lo"], r["h_hi"]) for r in rows][2] == (0.1, 0.2)
     assert all(r["n"] > 250 for r in rows)
     assert rows[2]["nees_first_order"] > rows[2]["nees"]
     assert 2.0 < rows[-1]["nees"] < 4.5 and rows[-1]["weak_fraction"] == 0.0
-    assert main(["localizer-nees", "-n", "0"]) == 2
+    assert main(["bench", "localizer-nees", "-n", "0"]) == 2

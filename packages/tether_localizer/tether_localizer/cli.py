@@ -1,4 +1,4 @@
-"""``marsupial localize``, ``marsupial localizer-nees`` and ``marsupial bench localizer``."""
+"""``marsupial localize``, ``marsupial bench localizer`` and ``marsupial bench localizer-nees``."""
 
 from __future__ import annotations
 
@@ -40,20 +40,6 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="ignore a tension column in the input")
     p.set_defaults(func=_localize)
 
-    q = sub.add_parser(
-        "localizer-nees", help="covariance consistency (NEES) of catenary per tension band",
-        description="Localize noisy synthetic studio readings with catenary and print, per band "
-                    "of true horizontal tension, the mean NEES e^T C^-1 e (3 = consistent) of "
-                    "the first-order covariance and of the weak-tension-corrected one, the mean "
-                    "error and reported sigma sqrt(tr C) [m], and the weak_tension fraction.")
-    q.add_argument("--noise", choices=("sim", "default"), default="sim",
-                   help="sensor noise: the simulation's (default) or SensorNoise()")
-    q.add_argument("--no-tension", action="store_true", help="do not use the reel tension")
-    q.add_argument("-n", type=int, default=4000, metavar="N", help="readings per band (default 4000)")
-    q.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
-    q.add_argument("--json", action="store_true", help="print the rows as a JSON list")
-    q.set_defaults(func=_nees)
-
 
 def _nees(args: argparse.Namespace) -> int:
     import json
@@ -62,7 +48,7 @@ def _nees(args: argparse.Namespace) -> int:
     from tether_localizer.params import SensorNoise
 
     if args.n < 1:
-        print("marsupial localizer-nees: error: -n must be >= 1", file=sys.stderr)
+        print("marsupial bench localizer-nees: error: -n must be >= 1", file=sys.stderr)
         return 2
     noise = SIM_NOISE if args.noise == "sim" else SensorNoise()
     rows = nees_by_band(noise, not args.no_tension, n_per_band=args.n, seed=args.seed)
@@ -128,7 +114,7 @@ def _localize(args: argparse.Namespace) -> int:
 
 
 def add_bench_commands(sub: argparse._SubParsersAction) -> None:
-    """Register ``marsupial bench localizer``."""
+    """Register ``marsupial bench localizer`` and ``marsupial bench localizer-nees``."""
     p = sub.add_parser(
         "localizer", help="readings per second of the three localizers",
         description="Readings per second of each localizer for a batch of readings (one call) "
@@ -143,6 +129,20 @@ def add_bench_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--single-calls", type=int, default=20_000, metavar="N",
                    help="one-reading calls per run (default 20000)")
     p.set_defaults(func=_bench)
+
+    q = sub.add_parser(
+        "localizer-nees", help="covariance consistency (NEES) of catenary per tension band",
+        description="Localize noisy synthetic studio readings with catenary and print, per band "
+                    "of true horizontal tension, the mean NEES e^T C^-1 e (3 = consistent) of "
+                    "the first-order covariance and of the weak-tension-corrected one, the mean "
+                    "error and reported sigma sqrt(tr C) [m], and the weak_tension fraction.")
+    q.add_argument("--noise", choices=("sim", "default"), default="sim",
+                   help="sensor noise: the simulation's (default) or SensorNoise()")
+    q.add_argument("--no-tension", action="store_true", help="do not use the reel tension")
+    q.add_argument("-n", type=int, default=4000, metavar="N", help="readings per band (default 4000)")
+    q.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    q.add_argument("--json", action="store_true", help="print the rows as a JSON list")
+    q.set_defaults(func=_nees)
 
 
 def _bench(args: argparse.Namespace) -> int:

@@ -1,4 +1,4 @@
-"""Covariance consistency of ``catenary`` per horizontal-tension band (``marsupial localizer-nees``).
+"""Covariance consistency of ``catenary`` per horizontal-tension band (``marsupial bench localizer-nees``).
 
 Noisy synthetic studio readings (:mod:`tether_localizer.synthetic`) are localized twice: with the
 pure first-order covariance (``weak_tension_rel = inf``) and with the default weak-tension
