@@ -52,15 +52,13 @@ def test_catenary_covariance_matches_finite_differences(span, rise, az, h, use_t
     np.testing.assert_allclose(est.covariance, fd, rtol=1e-4, atol=1e-10 * np.abs(fd).max())
     np.testing.assert_array_equal(est.covariance, est.covariance.T)
     assert np.linalg.eigvalsh(est.covariance).min() > -1e-12
-    # with the correction on (the default) the position is the same; a weak tension only adds
-    # a positive semidefinite term to the first-order covariance
+    # with the posterior on (the default) a noise-free reading keeps its position (the
+    # maximum-likelihood H is the true one) and gets a symmetric PSD covariance
     full = estimate("catenary", *args, noise=NOISE)
-    np.testing.assert_array_equal(full.position, est.position)
+    np.testing.assert_allclose(full.position, est.position, atol=1e-9)
     assert full.status in (0, int(Status.WEAK_TENSION))
-    if full.status == 0:
-        np.testing.assert_array_equal(full.covariance, est.covariance)
-    else:
-        assert np.linalg.eigvalsh(full.covariance - est.covariance).min() > -1e-12
+    np.testing.assert_array_equal(full.covariance, full.covariance.T)
+    assert np.linalg.eigvalsh(full.covariance).min() > -1e-12
 
 
 def test_paper_covariance_matches_finite_differences():
@@ -87,7 +85,9 @@ def test_catenary_covariance_matches_monte_carlo_scatter():
     meas = add_noise(truth, NOISE, np.random.default_rng(5))
     est = estimate("catenary", meas.length, meas.elevation, meas.azimuth, meas.quat,
                    tension=meas.tension, noise=NOISE)
-    assert (est.status == 0).all()
+    # a reel tension more than 4 sigma from what the lean allows is dropped (bad_tension): about
+    # 1 in 10,000 of these Gaussian readings
+    assert (est.status == 0).mean() > 0.999
     emp = np.cov((est.position - truth.position).T)
     pred = est.covariance.mean(axis=0)
     # first-order prediction within 15 % on the diagonal

@@ -1,8 +1,8 @@
 """Weakly tensioned tether: the covariance stays honest (NEES) and ``weak_tension`` is set.
 
 First-order propagation in the horizontal tension ``H`` is invalid when ``sigma_H / H`` is large
-(a slack length-mode reel, a nearly level UAV); ``catenary`` then adds the sigma-point spread of
-the position in ``H``. These tests measure the normalized estimation error squared
+(a slack length-mode reel, a nearly level UAV); ``catenary`` then takes the estimate and its
+covariance from the posterior over ``H`` (:mod:`tether_localizer.posterior`). These tests measure the normalized estimation error squared
 ``e^T C^-1 e`` (mean 3 for a consistent 3-D covariance) on noisy synthetic readings.
 """
 
@@ -46,18 +46,16 @@ def test_low_tension_covariance_is_consistent_and_flagged(use_tension):
     assert use.mean() > 0.99
     weak = (est.status & Status.WEAK_TENSION) != 0
     assert weak[use].mean() > (0.15 if use_tension else 0.9)
-    # the position is unchanged, only the covariance and the warning bit differ
-    np.testing.assert_array_equal(est.position, fo.position)
-    np.testing.assert_array_equal(est.status & ~Status.WEAK_TENSION, fo.status)
     before = _nees(fo, truth)[use].mean()
-    after = _nees(est, truth)[use].mean()
+    nees = _nees(est, truth)
+    after = nees[use].mean()
     assert before > 25.0  # first order is overconfident here (measured: about 45 / 37)
-    assert after < 6.0    # measured: about 4.5 / 2.8
+    assert 1.5 < after < 4.5  # measured: 2.5 / 1.9 (slightly conservative lean-only)
+    # no reading reported ok lies more than 5 sigma from the truth
+    assert (nees[est.status == 0] < 25.0).all()
     cov = est.covariance[weak]
-    np.testing.assert_array_equal(cov, np.swapaxes(cov, 1, 2))
+    np.testing.assert_allclose(cov, np.swapaxes(cov, 1, 2), rtol=1e-12, atol=1e-15)
     assert np.linalg.eigvalsh(cov).min() >= -1e-15
-    # the added term is positive semidefinite: never more confident than first order
-    assert np.linalg.eigvalsh(cov - fo.covariance[weak]).min() >= -1e-12
 
 
 def test_well_tensioned_readings_are_unchanged():
@@ -68,8 +66,11 @@ def test_well_tensioned_readings_are_unchanged():
         fo = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, tension=T,
                       noise=FIRST_ORDER)
         assert (est.status == 0).all()
-        np.testing.assert_array_equal(est.covariance, fo.covariance)
-        np.testing.assert_array_equal(est.position, fo.position)
+        # first order holds: untouched, except the few readings whose lean and reel tension
+        # disagree by 4 sigma, which the posterior reconciles
+        same = (est.covariance == fo.covariance).all(axis=(1, 2)) & (
+            est.position == fo.position).all(axis=1)
+        assert same.mean() > 0.995
         assert 2.5 < _nees(est, truth).mean() < 3.5
 
 

@@ -50,6 +50,7 @@ TENSION_AMBIGUOUS = int(Status.TENSION_AMBIGUOUS)
 NONPOSITIVE_ELEVATION = int(Status.NONPOSITIVE_ELEVATION)
 LENGTH_OUT_OF_RANGE = int(Status.LENGTH_OUT_OF_RANGE)
 WEAK_TENSION = int(Status.WEAK_TENSION)
+GROUNDED = int(Status.GROUNDED)
 
 NAN3 = (math.nan, math.nan, math.nan)
 
@@ -128,6 +129,38 @@ def lean_scalar(qx: float, qy: float, qz: float, qw: float, cph: float, sph: flo
     ny = 2.0 * (qy * qz - qw * qx)
     nz = qw * qw - qx * qx - qy * qy + qz * qz
     return math.atan2(nz, math.copysign(math.hypot(nx, ny), nx * cph + ny * sph)), True
+
+
+def lean_plane_vec(quat: np.ndarray, cph: np.ndarray, sph: np.ndarray):
+    """Lean angle beta [rad] in the tether's vertical plane and a validity mask, from (N, 4)
+    quaternions (x, y, z, w): ``beta = atan2(n_z, n . (cos phi, sin phi, 0))``, ``n = R(q) e_z``.
+
+    Only the tilt toward/away from the reel balances the tether; a sideways tilt (wind, attitude
+    noise) would bias the total-tilt angle of :func:`lean_vec` toward a larger tension. Equal to
+    :func:`lean_vec` when the UAV leans in the tether plane. Used by ``catenary``; ``paper`` keeps
+    Eq. 20's total tilt.
+    """
+    x, y, z, w = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    n2 = x * x + y * y + z * z + w * w
+    with np.errstate(invalid="ignore"):
+        ok = np.abs(n2 - 1.0) <= QUAT_NORM2_TOL  # False for NaN
+    nx = 2.0 * (x * z + w * y)
+    ny = 2.0 * (y * z - w * x)
+    nz = w * w - x * x - y * y + z * z
+    with np.errstate(invalid="ignore"):
+        beta = np.arctan2(nz, nx * cph + ny * sph)
+    return beta, ok
+
+
+def lean_plane_scalar(qx: float, qy: float, qz: float, qw: float, cph: float, sph: float):
+    """Scalar :func:`lean_plane_vec`: ``(beta, ok)``."""
+    n2 = qx * qx + qy * qy + qz * qz + qw * qw
+    if not abs(n2 - 1.0) <= QUAT_NORM2_TOL:
+        return math.nan, False
+    nx = 2.0 * (qx * qz + qw * qy)
+    ny = 2.0 * (qy * qz - qw * qx)
+    nz = qw * qw - qx * qx - qy * qy + qz * qz
+    return math.atan2(nz, nx * cph + ny * sph), True
 
 
 def lean_tension_vec(beta, c, s, qok, vertical, elevation, weight_n: float):

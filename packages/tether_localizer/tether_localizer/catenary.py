@@ -41,76 +41,63 @@ import numpy as np
 
 from tether_localizer import _common as cm
 from tether_localizer.params import LocalizerParams, SensorNoise
+from tether_localizer.posterior import h_posterior_vec
+from tether_localizer.shape import dip_scalar, dip_vec, free_xz_scalar, free_xz_vec
 from tether_localizer.straight import straight_core_scalar, straight_core_vec
 
 
-def catenary_xz_vec(L, c, s, k):
-    """Span ``X`` and rise ``Z`` [m] of the catenary, with the auxiliaries ``w``, ``q``, ``G``.
-
-    ``L`` length [m], ``c``/``s`` cosine/sine of the UAV-end elevation (c > 0), ``k = L / a``.
-    """
-    w = s - k * c
-    q = np.sqrt(c * c + w * w)
-    z = L * (s + w) / (1.0 + q)
-    opp = (w < 0.0) & (s >= 0.0)
-    den = s * q + w
-    dens = np.where(den != 0.0, den, 1.0)
-    g_same = np.where(den != 0.0, c * (s + w) / dens, c)
-    kc2 = np.where(opp, k * c * c, 1.0)
-    g = np.where(opp, (s * q - w) / kc2, g_same)
-    x = L * g * cm.asinhc_vec(k * g)
-    return x, z, w, q, g
+#: first order is checked for nonlinearity only where sigma_H / H exceeds this [-]
+NL_REL_MIN = 0.003
+#: ... by comparing the shape at H exp(+-NL_SIGMAS sigma_H / H) with its linear prediction [-]
+NL_SIGMAS = 3.0
+#: ... a departure of more than this Mahalanobis distance squared (first-order (X, Z)
+#: covariance) sends the reading to the posterior [-]
+NL_NEES = 1.0
+#: below this length [m] or ``k = L / a`` [-] the shape is straight to rounding: first order only
+MIN_SHAPED_LENGTH_M = 1e-6
+MIN_SHAPED_K = 1e-200
+#: lean and reel tensions disagreeing by more than this chi-square go to the posterior [-]
+DISAGREE_CHI2 = 16.0
 
 
-def catenary_xz_scalar(L, c, s, k):
-    """Scalar :func:`catenary_xz_vec`."""
-    w = s - k * c
-    q = math.sqrt(c * c + w * w)
-    z = L * (s + w) / (1.0 + q)
-    if w < 0.0 and s >= 0.0:
-        g = (s * q - w) / (k * c * c)
-    else:
-        den = s * q + w
-        g = c * (s + w) / den if den != 0.0 else c
-    return L * g * cm.asinhc_scalar(k * g), z, w, q, g
+def _nonlinear_scalar(L, c, s, k, rel, x0, z0, x_a, z_a, a, axx, axz, azz) -> bool:
+    """Scalar :func:`_nonlinear_vec`."""
+    det = axx * azz - axz * axz
+    for sign in (1.0, -1.0):
+        f = math.exp(min(sign * NL_SIGMAS * rel, 700.0))
+        xk, zk = free_xz_scalar(L, c, s, min(k / f, cm.K_MAX))[:2]
+        da = a * (f - 1.0)
+        ex = xk - x0 - x_a * da
+        ez = zk - z0 - z_a * da
+        num = azz * ex * ex - 2.0 * axz * ex * ez + axx * ez * ez
+        if not (det > 0.0 and math.isfinite(num) and num <= NL_NEES * det):
+            return True
+    return False
 
 
-def _weak_spread_vec(L, c, s, k, rel, vh, x0, z0, x_h_dh, z_h_dh):
-    """Covariance [m^2] of (X, Z) to ADD for a weakly known horizontal tension: the positive
-    semidefinite part of (sigma-point second moment about the estimate) minus (the first-order
-    H term ``vh j j^T`` already in the covariance).
+def _nonlinear_vec(L, c, s, k, rel, x0, z0, x_a, z_a, a, axx, axz, azz):
+    """True where the free shape departs from its first-order prediction in H by more than
+    ``NL_NEES`` (Mahalanobis, first-order (X, Z) covariance) at ``H exp(+-NL_SIGMAS rel)``.
 
-    Sigma points ``H exp(+-K rel)`` (``K = WEAK_SIGMA_K``, weights 1/6 each, the centre point is
-    the estimate itself), i.e. ``k exp(-+K rel)`` in ``k = L / a``, the upper ``k`` clipped to
-    ``K_MAX`` (slack limit); the lower one tends to the straight tether (H -> inf). ``rel`` is
-    sigma_H / H [-], ``vh`` the variance of H [N^2], ``x0, z0`` the estimate [m],
-    ``x_h_dh, z_h_dh`` the partials dX/dH, dZ/dH [m/N]."""
-    e = np.exp(np.minimum(cm.WEAK_SIGMA_K * rel, 700.0))
-    kp = k / e
-    km = np.minimum(k * e, cm.K_MAX)
-    xp, zp = catenary_xz_vec(L, c, s, kp)[:2]
-    xm, zm = catenary_xz_vec(L, c, s, km)[:2]
-    dxp, dzp, dxm, dzm = xp - x0, zp - z0, xm - x0, zm - z0
-    sixth = 1.0 / 6.0
-    m00 = (dxp * dxp + dxm * dxm) * sixth - vh * x_h_dh * x_h_dh
-    m01 = (dxp * dzp + dxm * dzm) * sixth - vh * x_h_dh * z_h_dh
-    m11 = (dzp * dzp + dzm * dzm) * sixth - vh * z_h_dh * z_h_dh
-    return cm.psd_part_2x2_vec(m00, m01, m11)
+    ``rel`` = sigma_H / H [-], ``x0, z0`` the estimate [m], ``x_a, z_a`` = dX/da, dZ/da [-],
+    ``a`` the catenary parameter [m], ``axx, axz, azz`` [m^2]."""
+    det = axx * azz - axz * axz
+    worst = np.zeros_like(rel)
+    for sign in (1.0, -1.0):
+        f = np.exp(np.minimum(sign * NL_SIGMAS * rel, 700.0))
+        xk, zk = free_xz_vec(L, c, s, np.minimum(k / f, cm.K_MAX))[:2]
+        da = a * (f - 1.0)
+        ex = xk - x0 - x_a * da
+        ez = zk - z0 - z_a * da
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            m = (azz * ex * ex - 2.0 * axz * ex * ez + axx * ez * ez) / det
+        worst = np.maximum(worst, np.where(np.isfinite(m), m, np.inf))
+    return worst > NL_NEES
 
 
-def _weak_spread_scalar(L, c, s, k, rel, vh, x0, z0, x_h_dh, z_h_dh):
-    """Scalar :func:`_weak_spread_vec`."""
-    e = math.exp(min(cm.WEAK_SIGMA_K * rel, 700.0))
-    kp = k / e
-    km = min(k * e, cm.K_MAX)
-    xp, zp = catenary_xz_scalar(L, c, s, kp)[:2]
-    xm, zm = catenary_xz_scalar(L, c, s, km)[:2]
-    dxp, dzp, dxm, dzm = xp - x0, zp - z0, xm - x0, zm - z0
-    sixth = 1.0 / 6.0
-    m00 = (dxp * dxp + dxm * dxm) * sixth - vh * x_h_dh * x_h_dh
-    m01 = (dxp * dzp + dxm * dzm) * sixth - vh * x_h_dh * z_h_dh
-    m11 = (dzp * dzp + dzm * dzm) * sixth - vh * z_h_dh * z_h_dh
-    return cm.psd_part_2x2_scalar(m00, m01, m11)
+#: the free catenary's span and rise (kept under their old names for callers)
+catenary_xz_vec = free_xz_vec
+catenary_xz_scalar = free_xz_scalar
 
 
 def _reel_tension_vec(T, L, c, s, rg, sign_pick_h1, m1):
@@ -136,15 +123,16 @@ def _reel_tension_vec(T, L, c, s, rg, sign_pick_h1, m1):
         h_L = rg * c * (s - sg * c * cw / r)
         h_t = W * (c * c - s * s) + sg * s * (c * cw * W / r - r)
     st = cm.flag(measured & ~ok, cm.BAD_TENSION) | cm.flag(ambiguous, cm.TENSION_AMBIGUOUS)
-    return h, h_T, h_L, h_t, ok, st
+    return h, h_T, h_L, h_t, ok, st, both
 
 
 def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerParams,
-                 noise: SensorNoise):
+                 noise: SensorNoise, floor_depth=None):
     """Vectorized general catenary: ``(position (N,3) [m], covariance (N,3,3) [m^2], status)``.
 
     ``quat`` is (N, 4) (x, y, z, w) or None; ``tension`` is (N,) reel tension [N] with NaN for
-    "not measured", or None.
+    "not measured", or None; ``floor_depth`` is (N,) depth of the floor below the reel [m]
+    (``-floor_z``; inf = no floor) or None.
     """
     status, bad, L, th, ph = cm.check_vec(length, elevation, azimuth)
     n = L.shape[0]
@@ -160,7 +148,7 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
     # tension figure 1: lean angle
     if quat is None:
         quat = np.full((n, 4), np.nan)
-    beta, qok = cm.lean_vec(quat, cph, sph)
+    beta, qok = cm.lean_plane_vec(quat, cph, sph)
     h1, h1_b, h1_t, m1, st1 = cm.lean_tension_vec(beta, c, s, qok, vertical, th, params.uav_weight_n)
     h1 = np.where(m1, h1, 0.0)
     h1_b = np.where(m1, h1_b, 0.0)
@@ -170,7 +158,7 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
 
     # tension figure 2: reel tension
     if tension is not None:
-        h2, h2_T, h2_L, h2_t, m2, st2 = _reel_tension_vec(tension, L, c, s, rg, h1, m1)
+        h2, h2_T, h2_L, h2_t, m2, st2, two_roots = _reel_tension_vec(tension, L, c, s, rg, h1, m1)
         m2 &= ~vertical
         with np.errstate(invalid="ignore", over="ignore"):
             v2 = h2_T * h2_T * vT + h2_t * h2_t * vt + h2_L * h2_L * vl
@@ -185,6 +173,9 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
         v2 = np.where(m2, v2, 0.0)
         both = m1 & m2
         vs = v1 + v2
+        two_roots &= m2
+        with np.errstate(invalid="ignore"):
+            disagree = both & ((h1 - h2) ** 2 > DISAGREE_CHI2 * vs)
         w1 = np.where(both, np.where(vs > 0.0, v2 / np.where(vs > 0.0, vs, 1.0), 0.5),
                       m1.astype(float))
         w2 = np.where(m2, 1.0 - w1, 0.0)
@@ -233,29 +224,62 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
         axx = dx_l * dx_l * vl + dx_t * dx_t * vt + dx_b * dx_b * vb
         azz = dz_l * dz_l * vl + dz_t * dz_t * vt + dz_b * dz_b * vb
         axz = dx_l * dz_l * vl + dx_t * dz_t * vt + dx_b * dz_b * vb
-    # weak tension: first order in H is invalid, add the sigma-point spread beyond it
+    # weak tension (first order in H invalid) or a tether on the floor: the posterior over H
     vh = h_t * h_t * vt + h_b * h_b * vb
     if h_L is not None:
         vh = vh + h_L * h_L * vl + h_T * h_T * vT
     with np.errstate(invalid="ignore", divide="ignore"):
         rel = np.sqrt(vh) / hs
-    weak = usable & (rel > noise.weak_tension_rel)
-    if weak.any():
-        i = np.flatnonzero(weak)
-        e00, e01, e11 = _weak_spread_vec(L[i], cs[i], s[i], k[i], rel[i], vh[i], x_h[i], z[i],
-                                         x_a[i] / rg, z_a[i] / rg)
-        a00, a01, a11 = axx[i], axz[i], azz[i]
-        det = a00 * a11 - a01 * a01
-        gain = a11 * e00 - 2.0 * a01 * e01 + a00 * e11
-        material = ~(gain <= cm.WEAK_MIN_NEES * det)  # NaN or singular A: material
-        i = i[material]
+    # first order holds where the shape is close to linear in H over +-NL_SIGMAS sigma_H; the
+    # rest (and both-root or disagreeing reel tensions) go to the posterior
+    # (a tether of micrometres, or k so small the shape is straight to rounding, never needs it)
+    shaped = usable & (L > MIN_SHAPED_LENGTH_M) & (k > MIN_SHAPED_K)
+    post = shaped & (rel > NL_REL_MIN) & math.isfinite(noise.weak_tension_rel)
+    if post.any():
+        i = np.flatnonzero(post)
+        post[i] = _nonlinear_vec(L[i], cs[i], s[i], k[i], rel[i], x_h[i], z[i], x_a[i], z_a[i],
+                                 hs[i] / rg, axx[i], axz[i], azz[i])
+    if tension is not None and math.isfinite(noise.weak_tension_rel):
+        post |= shaped & (two_roots | disagree)
+    if floor_depth is not None:
+        # on the floor by the fused tension, or by the lean's alone (the fused one may hold a
+        # reel-tension root of the free model, which does not hold on the floor)
+        hf = np.asarray(floor_depth, dtype=float)
+        with np.errstate(invalid="ignore"):
+            down = dip_vec(L, cs, s, k, w, q) > hf
+            k1 = L * rg / np.where(m1, h1, 1.0)
+            x1, z1, w1_, q1, _ = free_xz_vec(L, cs, s, k1)
+            down |= m1 & (dip_vec(L, cs, s, k1, w1_, q1) > hf)
+        post |= shaped & (s > 0.0) & down
+    if post.any():
+        i = np.flatnonzero(post)
+        lean_on = qok[i] & ~vertical[i]
+        T_i = np.full(i.shape[0], np.nan) if tension is None else np.where(
+            np.isfinite(tension[i]), tension[i], np.nan)
+        h_i = np.full(i.shape[0], np.inf) if floor_depth is None else hf[i]
+        # seeds: the lean's tension and both roots of the free reel-tension quadratic
+        Li, ci, si = L[i], cs[i], s[i]
+        with np.errstate(invalid="ignore"):
+            root = np.sqrt(T_i * T_i - (ci * rg * Li) ** 2)
+        seeds = np.stack([np.where(m1[i], h1[i], np.nan), ci * (si * rg * Li + root),
+                          ci * (si * rg * Li - root), hs[i]], axis=1)
+        r = h_posterior_vec(Li, ci, si, beta[i], lean_on, T_i, h_i, rg,
+                            params.uav_weight_n, vb, vt, vl, vT, params.floor_friction,
+                            noise.weak_tension_rel, seeds)
+        x_h = x_h.copy()
+        z = z.copy()
         axx = axx.copy()
         axz = axz.copy()
         azz = azz.copy()
-        axx[i] += e00[material]
-        axz[i] += e01[material]
-        azz[i] += e11[material]
-        status[i] |= cm.WEAK_TENSION
+        x_h[i], z[i], axx[i], axz[i], azz[i] = r.x, r.z, r.axx, r.axz, r.azz
+        # the posterior judges the reel tension itself (a tether on the floor pulls less than any
+        # free catenary allows, so the free model's bad_tension does not apply; both roots of an
+        # ambiguous one are in it, and the flag stays to say so)
+        st_i = status[i] & ~cm.flag(np.isfinite(T_i), cm.BAD_TENSION)
+        weak = r.weak | (rel[i] > noise.weak_tension_rel)
+        st_i |= cm.flag(weak, cm.WEAK_TENSION) | cm.flag(r.grounded, cm.GROUNDED)
+        st_i |= cm.flag(r.tension_dropped, cm.BAD_TENSION)
+        status[i] = st_i
     pos = np.empty((n, 3))
     pos[:, 0] = x_h * cph
     pos[:, 1] = x_h * sph
@@ -278,10 +302,14 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
 
 
 def catenary_scalar(length, elevation, azimuth, quat, tension, params: LocalizerParams,
-                    noise: SensorNoise):
+                    noise: SensorNoise, floor_depth: float | None = None):
     """One reading with :mod:`math` (same formulas as :func:`catenary_vec`):
     ``(pos tuple, cov nested list | None, status)``. ``quat`` a 4-sequence or None, ``tension``
-    a float (NaN = not measured) or None."""
+    a float (NaN = not measured) or None, ``floor_depth`` the floor's depth below the reel [m]
+    (inf or None = no floor).
+
+    The first-order path is pure :mod:`math`; a reading that needs the posterior over H (weak or
+    disagreeing tension figures, a tether on the floor) is handed to :func:`catenary_vec`."""
     st = cm.check_scalar(length, elevation, azimuth)
     if st:
         return cm.NAN3, None, st
@@ -301,7 +329,7 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
     if quat is None:
         st |= cm.BAD_QUATERNION
     else:
-        beta, qok = cm.lean_scalar(quat[0], quat[1], quat[2], quat[3], cph, sph)
+        beta, qok = cm.lean_plane_scalar(quat[0], quat[1], quat[2], quat[3], cph, sph)
         if not qok:
             st |= cm.BAD_QUATERNION
         elif not vertical:
@@ -314,7 +342,8 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
                 v1 = h1_b * h1_b * vb + h1_t * h1_t * vt
 
     m2 = False
-    h2 = h2_T = h2_L = h2_t = 0.0
+    two_roots = False
+    h2 = h2_T = h2_L = h2_t = v2 = 0.0
     if tension is not None and not math.isnan(tension):
         T = tension
         W = rg * L
@@ -332,6 +361,7 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
         else:
             sg = 1.0
             hh = hp
+            two_roots = hm > 0.0
             if hm > 0.0:
                 if m1:
                     if abs(hm - h1) < abs(hp - h1):
@@ -398,13 +428,27 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
     axz = dx_l * dz_l * vl + dx_t * dz_t * vt + dx_b * dz_b * vb + dx_T * dz_T * vT
     vh = h_t * h_t * vt + h_b * h_b * vb + h_L * h_L * vl + h_T * h_T * vT
     rel = math.sqrt(vh) / h
-    if rel > noise.weak_tension_rel:
-        e00, e01, e11 = _weak_spread_scalar(L, c, s, k, rel, vh, x_h, z, x_a / rg, z_a / rg)
-        det = axx * azz - axz * axz
-        if not azz * e00 - 2.0 * axz * e01 + axx * e11 <= cm.WEAK_MIN_NEES * det:
-            axx += e00
-            axz += e01
-            azz += e11
-            st |= cm.WEAK_TENSION
+    weak_on = (math.isfinite(noise.weak_tension_rel) and L > MIN_SHAPED_LENGTH_M
+               and k > MIN_SHAPED_K)
+    post = weak_on and rel > NL_REL_MIN and _nonlinear_scalar(L, c, s, k, rel, x_h, z, x_a, z_a, a, axx, axz,
+                                                  azz)
+    if weak_on and m2 and (two_roots or (m1 and (h1 - h2) ** 2 > DISAGREE_CHI2 * (v1 + v2))):
+        post = True
+    if (not post and floor_depth is not None and s > 0.0 and L > MIN_SHAPED_LENGTH_M
+            and k > MIN_SHAPED_K):
+        post = dip_scalar(L, c, s, k, w, q) > floor_depth
+        if not post and m1:
+            k1 = L * rg / h1
+            _, _, w1_, q1, _ = free_xz_scalar(L, c, s, k1)
+            post = dip_scalar(L, c, s, k1, w1_, q1) > floor_depth
+    if post:
+        fd = None if floor_depth is None else np.array([floor_depth])
+        with np.errstate(all="ignore"):
+            p_, c_, s_ = catenary_vec(np.array([length]), np.array([elevation]),
+                                      np.array([azimuth]),
+                                      None if quat is None else np.array([quat], dtype=float),
+                                      None if tension is None else np.array([tension]), params,
+                                      noise, fd)
+        return tuple(p_[0].tolist()), c_[0].tolist(), int(s_[0])
     cov = cm.assemble_cov_scalar(x_h, cph, sph, axx, axz, azz, noise.azimuth_rad ** 2)
     return (x_h * cph, x_h * sph, z), cov, st

@@ -52,7 +52,7 @@ def _is_scalar(x) -> bool:
 
 def estimate(method: str, length, elevation, azimuth, quat_xyzw=None, tension=None,
              params: LocalizerParams | None = None, noise: SensorNoise | None = None,
-             reel_attitude=None) -> Estimate:
+             reel_attitude=None, floor_z=None) -> Estimate:
     """Localize the UAV in the reel frame (REP-103, z up) from tether readings.
 
     Args:
@@ -72,6 +72,10 @@ def estimate(method: str, length, elevation, azimuth, quat_xyzw=None, tension=No
             readings are rotated into the level frame, localized there (the catenary hangs along
             gravity) and the result rotated back into the reel frame. Its own uncertainty is not
             propagated.
+        floor_z: height of the floor in the (level) reel frame [m], ``<= 0`` (0 for a reel on
+            the floor, ``-h`` for a reel ``h`` above it), scalar or (N,); ``None`` (default) or
+            NaN = no floor. ``catenary`` only: where the free catenary would pass below the floor
+            the estimate is the touchdown shape (flag ``grounded``).
 
     Returns:
         :class:`Estimate`; scalar inputs give position (3,), covariance (3, 3) and an int status,
@@ -79,22 +83,52 @@ def estimate(method: str, length, elevation, azimuth, quat_xyzw=None, tension=No
         (or, for ``catenary``, a fallback) position.
 
     Raises:
-        ValueError: unknown method or array shapes that do not broadcast (programming errors).
+        ValueError: unknown method, array shapes that do not broadcast, or a ``floor_z`` above
+            the reel or infinite upward (programming or configuration errors).
     """
     p = params or _DEFAULT_PARAMS
     nz = noise or _DEFAULT_NOISE
+    floor_depth = floor_depth_of(floor_z)
     if reel_attitude is not None:
         return _estimate_tilted(method, length, elevation, azimuth, quat_xyzw, tension, p, nz,
-                                reel_attitude)
+                                reel_attitude, floor_depth)
     if _is_scalar(length) and _is_scalar(elevation) and _is_scalar(azimuth) and (
             tension is None or _is_scalar(tension)) and (
-            quat_xyzw is None or (len(quat_xyzw) == 4 and np.ndim(quat_xyzw) == 1)):
+            quat_xyzw is None or (len(quat_xyzw) == 4 and np.ndim(quat_xyzw) == 1)) and (
+            floor_depth is None or isinstance(floor_depth, float)):
         return _estimate_scalar(method, float(length), float(elevation), float(azimuth),
-                                quat_xyzw, tension, p, nz)
-    return _estimate_vec(method, length, elevation, azimuth, quat_xyzw, tension, p, nz)
+                                quat_xyzw, tension, p, nz, floor_depth)
+    return _estimate_vec(method, length, elevation, azimuth, quat_xyzw, tension, p, nz,
+                         floor_depth)
 
 
-def _estimate_scalar(method, length, elevation, azimuth, quat, tension, p, nz) -> Estimate:
+def floor_depth_of(floor_z) -> float | np.ndarray | None:
+    """Depth of the floor below the reel [m] (``-floor_z``; ``inf`` where there is no floor) from
+    ``floor_z`` [m] (None, a number or an array; NaN and ``-inf`` = no floor).
+
+    Raises:
+        ValueError: ``floor_z > 0`` (a floor above the reel) or ``+inf``.
+    """
+    if floor_z is None:
+        return None
+    if _is_scalar(floor_z) or np.ndim(floor_z) == 0:
+        fz = float(floor_z)
+        if fz > 0.0:
+            raise ValueError(f"floor_z must be <= 0 m (the floor's height in the reel frame), "
+                             f"got {fz!r}")
+        return math.inf if math.isnan(fz) else -fz
+    fz = np.asarray(floor_z, dtype=float)
+    if fz.ndim != 1:
+        raise ValueError(f"floor_z must be a scalar or a 1-D array, got shape {fz.shape}")
+    with np.errstate(invalid="ignore"):
+        if (fz > 0.0).any():
+            raise ValueError("floor_z must be <= 0 m (the floor's height in the reel frame); "
+                             f"got {float(fz[fz > 0.0][0])!r}")
+    return np.where(np.isnan(fz), np.inf, -fz)
+
+
+def _estimate_scalar(method, length, elevation, azimuth, quat, tension, p, nz,
+                     floor_depth=None) -> Estimate:
     if quat is not None:
         try:
             quat = (float(quat[0]), float(quat[1]), float(quat[2]), float(quat[3]))
@@ -102,7 +136,8 @@ def _estimate_scalar(method, length, elevation, azimuth, quat, tension, p, nz) -
             quat = None
     if method == "catenary":
         pos, cov, st = catenary_scalar(length, elevation, azimuth, quat,
-                                       None if tension is None else float(tension), p, nz)
+                                       None if tension is None else float(tension), p, nz,
+                                       floor_depth)
     elif method == "straight":
         pos, cov, st = straight_scalar(length, elevation, azimuth, nz)
     elif method == "paper":
@@ -113,7 +148,8 @@ def _estimate_scalar(method, length, elevation, azimuth, quat, tension, p, nz) -
     return Estimate(np.array(pos), np.array(cov if cov is not None else _NAN_COV), st)
 
 
-def _estimate_tilted(method, length, elevation, azimuth, quat, tension, p, nz, reel_attitude):
+def _estimate_tilted(method, length, elevation, azimuth, quat, tension, p, nz, reel_attitude,
+                     floor_depth=None):
     """Localize readings of a tilted reel in the level frame and rotate the result back."""
     att = np.asarray(reel_attitude, dtype=float)
     if att.shape[-1:] != (4,):
@@ -133,7 +169,7 @@ def _estimate_tilted(method, length, elevation, azimuth, quat, tension, p, nz, r
         att_use = np.where(att_ok[..., None], att, np.array([0.0, 0.0, 0.0, 1.0]))
         el_l, az_l, q_l, R = readings_to_level(el, az, q, att_use)
     est = _estimate_vec(method, np.broadcast_to(np.asarray(length, dtype=float), (n,)),
-                        el_l, az_l, q_l, tension, p, nz)
+                        el_l, az_l, q_l, tension, p, nz, floor_depth)
     pos = np.einsum("nji,nj->ni", R, est.position)
     cov = np.einsum("nji,njk,nkl->nil", R, est.covariance, R)
     status = np.asarray(est.status).copy()
@@ -148,7 +184,8 @@ def _estimate_tilted(method, length, elevation, azimuth, quat, tension, p, nz, r
     return Estimate(pos, cov, status)
 
 
-def _estimate_vec(method, length, elevation, azimuth, quat, tension, p, nz) -> Estimate:
+def _estimate_vec(method, length, elevation, azimuth, quat, tension, p, nz,
+                  floor_depth=None) -> Estimate:
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {METHODS}")
     arrays = [np.asarray(length, dtype=float), np.asarray(elevation, dtype=float),
@@ -170,10 +207,12 @@ def _estimate_vec(method, length, elevation, azimuth, quat, tension, p, nz) -> E
     T = None if tension is None else np.ascontiguousarray(np.broadcast_to(arrays[3], (n,)))
     if q is not None:
         q = np.ascontiguousarray(np.broadcast_to(q, (n, 4)))
+    fd = None if floor_depth is None else np.ascontiguousarray(
+        np.broadcast_to(np.asarray(floor_depth, dtype=float), (n,)))
     # bad readings are expected: they get a status, not a floating-point warning
     with np.errstate(all="ignore"):
         if method == "catenary":
-            pos, cov, st = catenary_vec(L, th, ph, q, T, p, nz)
+            pos, cov, st = catenary_vec(L, th, ph, q, T, p, nz, fd)
         elif method == "straight":
             pos, cov, st = straight_vec(L, th, ph, nz)
         else:

@@ -13,11 +13,15 @@ class LocalizerParams:
         uav_weight_n: UAV weight ``G`` [N] (paper: 6 N, Fotokite Pro).
         tether_density_kg_m: tether linear density ``rho`` [kg/m] (paper: 0.0061 kg/m).
         gravity_m_s2: gravitational acceleration ``g`` [m/s^2].
+        floor_friction: friction coefficient ``mu`` [-] between the tether and the floor (used
+            only when ``floor_z`` is given: the reel tension of a tether lying on the floor may
+            differ from the airborne horizontal tension by up to ``mu rho g`` per metre lying).
     """
 
     uav_weight_n: float = 6.0
     tether_density_kg_m: float = 0.0061
     gravity_m_s2: float = 9.81
+    floor_friction: float = 0.5
 
     @property
     def weight_per_length(self) -> float:

@@ -50,9 +50,12 @@ class Status(enum.IntFlag):
     #: the ``reel_attitude`` given to :func:`estimate` is not a finite unit quaternion.
     BAD_REEL_ATTITUDE = 1 << 12
     #: warning, ``catenary`` only: the horizontal tension is so uncertain (sigma_H / H above
-    #: ``SensorNoise.weak_tension_rel``, 0.1) that first order is invalid; the covariance adds
-    #: the sigma-point spread in H. The position stays.
+    #: ``SensorNoise.weak_tension_rel``, 0.1) that first order is invalid; the estimate and its
+    #: covariance come from the posterior over H (:mod:`tether_localizer.posterior`).
     WEAK_TENSION = 1 << 13
+    #: information, ``catenary`` only: part of the tether lies on the floor (``floor_z`` given);
+    #: the estimate is the touchdown shape. Not an error.
+    GROUNDED = 1 << 14
 
     @property
     def word(self) -> str:

@@ -35,6 +35,8 @@ class SyntheticReadings:
         position: true UAV position in the reel frame [m], (N, 3).
         h_tension: true horizontal tension [N].
         lean: true lean angle beta [rad].
+        grounded: part of the tether lies on the floor (only with a ``floor_z``).
+        lying: length of tether lying on the floor [m].
     """
 
     length: np.ndarray
@@ -45,6 +47,8 @@ class SyntheticReadings:
     position: np.ndarray
     h_tension: np.ndarray
     lean: np.ndarray
+    grounded: np.ndarray | None = None
+    lying: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.length.shape[0])
@@ -64,26 +68,55 @@ def lean_quaternion(lean, azimuth, yaw=0.0) -> np.ndarray:
 
 
 def readings_from_geometry(span, rise, azimuth, h_tension, params: LocalizerParams | None = None,
-                           yaw=0.0) -> SyntheticReadings:
+                           yaw=0.0, floor_z=None) -> SyntheticReadings:
     """Exact readings of a UAV at horizontal ``span`` [m] (> 0) and ``rise`` [m] from the reel,
     in the vertical plane at ``azimuth`` [rad], with horizontal tether tension ``h_tension`` [N].
-    Arguments broadcast; the result's arrays are at least 1-D."""
+    Arguments broadcast; the result's arrays are at least 1-D.
+
+    With ``floor_z`` [m] (<= 0, the floor's height in the reel frame; the UAV must be above it)
+    a tether whose free catenary would dip below the floor lies on it instead (touchdown shape,
+    frictionless: one horizontal tension): from the reel down to a vertex on the floor
+    (``x2 = a acosh(1 + h/a)``, ``h = -floor_z``), along the floor, and up from a second vertex
+    to the UAV (``x1 = a acosh(1 + (Z + h)/a)``); reel tension ``H + rho g h``. ``grounded`` in
+    the result marks those readings and ``lying`` gives the length on the floor [m].
+    """
     p = params or LocalizerParams()
     span, rise, azimuth, h, yaw = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float))
                                                         for v in (span, rise, azimuth, h_tension, yaw)))
-    a = h / p.weight_per_length
+    rg = p.weight_per_length
+    a = h / rg
     half = span / (2.0 * a)
     length = np.hypot(rise, 2.0 * a * np.sinh(half))
     m = np.arctanh(rise / length)
     u1 = np.sinh(half + m)
     u0 = np.sinh(m - half)
-    elevation = np.arctan(u1)
     tension = h * np.sqrt(1.0 + u0 * u0)
+    grounded = np.zeros(span.shape, dtype=bool)
+    lying = np.zeros(span.shape)
+    if floor_z is not None:
+        depth = np.broadcast_to(-np.asarray(floor_z, dtype=float), span.shape)
+        dip = np.where(u0 < 0.0, a * (np.sqrt(1.0 + u0 * u0) - 1.0), 0.0)
+        grounded = (u0 < 0.0) & (u1 > 0.0) & (dip > depth) & (rise > -depth)
+        if grounded.any():
+            g = grounded
+            ag, hg = a[g], depth[g]
+            x1 = ag * np.arccosh(1.0 + (rise[g] + hg) / ag)
+            x2 = ag * np.arccosh(1.0 + hg / ag)
+            u1g = np.sinh(x1 / ag)
+            lying[g] = span[g] - x1 - x2
+            length = length.copy()
+            length[g] = ag * u1g + lying[g] + np.sqrt(hg * hg + 2.0 * ag * hg)
+            u1 = u1.copy()
+            u1[g] = u1g
+            tension = tension.copy()
+            tension[g] = h[g] + rg * hg
+    elevation = np.arctan(u1)
     lean = np.arctan2(h * u1 + p.uav_weight_n, h)
     position = np.stack([span * np.cos(azimuth), span * np.sin(azimuth), rise], axis=-1)
     return SyntheticReadings(length=length, elevation=elevation, azimuth=azimuth,
                              quat=lean_quaternion(lean, azimuth, yaw), tension=tension,
-                             position=position, h_tension=h, lean=lean)
+                             position=position, h_tension=h, lean=lean, grounded=grounded,
+                             lying=lying)
 
 
 def _quat_mul(p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -115,13 +148,14 @@ def add_noise(readings: SyntheticReadings, noise: SensorNoise,
 
 
 def studio_readings(n: int, rng: np.random.Generator, params: LocalizerParams | None = None,
-                    span=(0.3, 2.5), rise=(0.3, 2.5), h_tension=(0.2, 3.0)) -> SyntheticReadings:
+                    span=(0.3, 2.5), rise=(0.3, 2.5), h_tension=(0.2, 3.0),
+                    floor_z=None) -> SyntheticReadings:
     """``n`` exact readings over a studio-like range (the paper's 2.5 m cube): span and rise
     uniform in the given ranges [m], azimuth uniform, horizontal tension log-uniform [N], random
-    body yaw."""
+    body yaw; with ``floor_z`` [m] the tethers that would dip below it lie on the floor."""
     span_v = rng.uniform(*span, n)
     rise_v = rng.uniform(*rise, n)
     az = rng.uniform(-np.pi, np.pi, n)
     h = np.exp(rng.uniform(np.log(h_tension[0]), np.log(h_tension[1]), n))
     yaw = rng.uniform(-np.pi, np.pi, n)
-    return readings_from_geometry(span_v, rise_v, az, h, params, yaw)
+    return readings_from_geometry(span_v, rise_v, az, h, params, yaw, floor_z=floor_z)

@@ -1,0 +1,334 @@
+"""The horizontal tension as an unknown: a 1-D posterior for readings where first order fails.
+
+Given the length ``L`` and the elevation ``theta``, the tether's shape (free or lying on the floor,
+:mod:`tether_localizer.shape`) and so the UAV position depend on one unknown, the horizontal
+tension ``H`` [N]. Two measurements speak about it:
+
+- the lean angle ``beta`` in the tether plane, through the hover force balance (Eqs. 2-3):
+  ``beta(H) = atan2(G + H tan theta, H)`` (the same at the UAV whether or not part of the tether
+  lies on the floor);
+- the reel tension ``T``: ``sqrt(H^2 + (H tan theta - rho g L)^2)`` for a free tether,
+  ``H + rho g h`` when it lies on a floor ``h`` below the reel. Floor friction lets the reel side
+  differ from ``H`` by up to ``mu rho g d`` (``d`` the lying length); that enters as the variance
+  of a uniform error, ``(mu rho g d)^2 / 3``.
+
+Each has a Gaussian likelihood with the sensor's sigma, widened by the first-order effect of the
+elevation (and length) noise on the prediction. Where the first-order estimate is not trustworthy
+(``sigma_H / H`` above ``SensorNoise.weak_tension_rel``) or the tether touches the floor, the
+likelihood is evaluated on a grid in ``log H`` (a coarse grid over the whole physical range,
+``k = L / a`` from ``K_GRID_MIN`` to ``K_GRID_MAX``, then two zooms onto the region within
+``ZOOM_LOGLIK`` of the best point; bimodal reel-tension roots stay inside the window). The
+estimate is the shape at the maximum-likelihood ``H`` (refined by Gauss-Newton, so noise-free
+readings are reproduced exactly); the covariance is the second moment of the shape about that
+estimate under the posterior (prior flat in ``H``), plus the direct first-order effect of the
+length and elevation noise at fixed ``H``. A reel tension that no ``H`` reconciles with the lean
+(joint chi-square above ``CONSISTENT_CHI2``) is left out, flagged ``bad_tension``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from tether_localizer.shape import (dip_scalar, dip_vec, free_xz_scalar, free_xz_vec,
+                                    grounded_xz_scalar, grounded_xz_vec,
+                                    reel_tension_model_scalar, reel_tension_model_vec)
+
+#: grid range in ``k = L / a`` [-]: from nearly straight to two hanging strands
+K_GRID_MIN = 1e-10
+K_GRID_MAX = 300.0
+#: points of the coarse grid and of each zoom
+N_COARSE = 24
+N_ZOOM = 16
+#: the zoom keeps the grid points within this many log-likelihood units of the best one [-]
+ZOOM_LOGLIK = 10.0
+#: the reel tension is left out when the best joint chi-square exceeds the lean-only one by more
+#: than this [-] (a 4-sigma disagreement)
+CONSISTENT_CHI2 = 16.0
+#: the covariance across the shape curve holds its bend over the posterior tempered by this
+#: (likelihood ** (1 / TEMPER)) [-]
+TEMPER = 3.0
+#: Gauss-Newton iterations that refine the maximum-likelihood log H
+GN_ITERATIONS = 30
+
+
+class HPosterior(NamedTuple):
+    """Result of :func:`h_posterior_vec` for M readings (arrays (M,)).
+
+    Attributes:
+        h: maximum-likelihood horizontal tension [N].
+        x, z: span and rise of the shape at ``h`` [m].
+        axx, axz, azz: covariance of (X, Z) [m^2] (posterior spread + length/elevation terms).
+        grounded: the shape at ``h`` lies on the floor.
+        tension_dropped: a reel tension was given but left out as inconsistent.
+        weak: the posterior standard deviation of ``log H`` exceeds ``weak_rel``.
+    """
+
+    h: np.ndarray
+    x: np.ndarray
+    z: np.ndarray
+    axx: np.ndarray
+    axz: np.ndarray
+    azz: np.ndarray
+    grounded: np.ndarray
+    tension_dropped: np.ndarray
+    weak: np.ndarray
+
+
+def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT, mu):
+    """Log-likelihood parts (chi-square halves, negated) of ``H`` (broadcast (M, K)): returns
+    ``(lean_ll, reel_ll, grounded, d)`` with 0 where a measurement is off."""
+    k = L * rg / H
+    w = s - k * c
+    q = np.sqrt(c * c + w * w)
+    grounded = (s > 0.0) & (dip_vec(L, c, s, k, w, q) > h)
+    # lean
+    gy = G + H * t
+    r2 = H * H + gy * gy
+    bpred = np.arctan2(gy, H)
+    db_dt = H * H / (c * c * r2)
+    vbe = vb + db_dt * db_dt * vt
+    lean_ll = np.where(lean_on, -0.5 * (beta - bpred) ** 2 / vbe, 0.0)
+    # reel
+    Tp, _ = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
+    v = H * t - rg * L
+    tf = np.sqrt(H * H + v * v)
+    dT_dt = np.where(grounded, 0.0, v * H / (c * c * tf))
+    dT_dL = np.where(grounded, 0.0, -v * rg / tf)
+    hh = np.where(grounded, h, 0.0)
+    d = np.where(grounded, L - H / rg * t - np.sqrt(hh * hh + 2.0 * H / rg * hh), 0.0)
+    fr = mu * rg * np.maximum(d, 0.0)
+    vTe = vT + dT_dt * dT_dt * vt + dT_dL * dT_dL * vl + fr * fr / 3.0
+    reel_ll = np.where(T_on, -0.5 * (T - Tp) ** 2 / vTe, 0.0)
+    return lean_ll, reel_ll, grounded
+
+
+def _solve_vec(ll_parts, gn_step, L, rg, T_on, m, seeds=None):
+    """Grid, two zooms and Gauss-Newton for the readings' log-likelihood ``ll_parts(u, T_on)``:
+    returns the final window grid ``u`` (M, N_ZOOM), its log-likelihood and grounded masks, the
+    maximum-likelihood ``log H`` and the window bounds."""
+    lo = np.log(L * rg / K_GRID_MAX)
+    hi = np.log(L * rg / K_GRID_MIN)
+    u = _grid(lo, hi, N_COARSE)
+    le, re, _ = ll_parts(u, T_on)
+    ll = le + re
+    for _ in range(2):
+        lo, hi = _zoom(lo, hi, ll, u)
+        u = _grid(lo, hi, N_ZOOM)
+        le, re, gr = ll_parts(u, T_on)
+        ll = le + re
+    # Gauss-Newton from the most likely grid point and from the one of least squared residual
+    # (they differ where a narrow exact fit hides between grid points next to a broad plateau,
+    # or two hypotheses fit almost equally: two reel-tension roots, free against touchdown);
+    # the lower cost wins
+    rows = np.arange(m)
+    radius = (hi - lo) / (N_ZOOM - 1)
+    ub, cost = _gauss_newton_vec(gn_step, u[rows, ll.argmax(axis=1)], lo, hi, T_on, radius)
+    grid_cost = gn_step(u, T_on, grid=True)[1]
+    u2, cost2 = _gauss_newton_vec(gn_step, u[rows, grid_cost.argmin(axis=1)], lo, hi, T_on,
+                                  radius)
+    ub = np.where(cost2 < cost, u2, ub)
+    cost = np.minimum(cost, cost2)
+    # and from the closed-form tension figures (lean, both reel roots), so that an exact fit the
+    # grid straddles is found
+    if seeds is not None:
+        for j in range(seeds.shape[1]):
+            sj = seeds[:, j]
+            use = np.isfinite(sj) & (sj > lo) & (sj < hi)
+            if use.any():
+                u3, cost3 = _gauss_newton_vec(gn_step, np.where(use, sj, ub), lo, hi, T_on,
+                                              radius)
+                take = use & (cost3 < cost)
+                ub = np.where(take, u3, ub)
+                cost = np.where(take, cost3, cost)
+    return u, ll, gr, ub, lo, hi
+
+
+def _zoom(lo, hi, ll, u):
+    """New [lo, hi] in log H around the grid points within ZOOM_LOGLIK of the best, one grid
+    step beyond each side (so a peak between two points is kept)."""
+    best = ll.max(axis=1, keepdims=True)
+    near = ll >= best - ZOOM_LOGLIK
+    kk = ll.shape[1]
+    idx = np.arange(kk)
+    first = np.where(near, idx, kk).min(axis=1)
+    last = np.where(near, idx, -1).max(axis=1)
+    rows = np.arange(u.shape[0])
+    new_lo = u[rows, np.maximum(first - 1, 0)]
+    new_hi = u[rows, np.minimum(last + 1, kk - 1)]
+    return new_lo, new_hi
+
+
+def _grid(lo, hi, n):
+    f = np.linspace(0.0, 1.0, n)
+    return lo[:, None] + (hi - lo)[:, None] * f[None, :]
+
+
+def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float, vt: float,
+                    vl: float, vT: float, mu: float, weak_rel: float,
+                    seeds: np.ndarray | None = None) -> HPosterior:
+    """Posterior of the horizontal tension for M readings (all arrays (M,)).
+
+    Args:
+        L: length [m]; c, s: cos/sin of the elevation at the UAV (c > 0).
+        beta: lean angle in the tether plane [rad]; lean_ok: it is usable.
+        T: reel tension [N], NaN = none. h: floor depth below the reel [m], inf = no floor.
+        rg: tether weight per metre [N/m]; G: UAV weight [N].
+        vb, vt, vl, vT: variances of lean [rad^2], elevation [rad^2], length [m^2], tension [N^2].
+        mu: floor friction coefficient [-].
+        weak_rel: posterior sigma of log H [-] above which a reading counts as weak.
+        seeds: optional (M, S) candidate tensions [N] (NaN = none) the maximum-likelihood search
+            also starts from.
+
+    Every reading needs ``lean_ok`` or a finite ``T``.
+    """
+    m = L.shape[0]
+    t = s / c
+    Tf = np.isfinite(T)
+    T0 = np.where(Tf, T, 0.0)
+    col = (L[:, None], c[:, None], s[:, None], t[:, None], beta[:, None], lean_ok[:, None],
+           T0[:, None])
+    hcol = h[:, None]
+
+    def ll_parts(u, t_on):
+        return _loglik_vec(np.exp(u), *col, t_on[:, None], hcol, rg, G, vb, vt, vl, vT, mu)
+
+    def gn_step(ub, t_on, grid=False):
+        if grid:  # (M, K) points
+            return _gn_step_vec(ub, *col[:6], T0[:, None], t_on[:, None], hcol, rg, G, vb, vt,
+                                vl, vT, mu)
+        return _gn_step_vec(ub, L, c, s, t, beta, lean_ok, T0, t_on, h, rg, G, vb, vt, vl, vT,
+                            mu)
+
+    useeds = None
+    if seeds is not None:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            useeds = np.log(np.where(seeds > 0.0, seeds, np.nan))
+    u, ll, gr, ub, lo, hi = _solve_vec(ll_parts, gn_step, L, rg, Tf, m, useeds)
+    # consistency of the reel tension with the lean: at the joint maximum both residuals must be
+    # small; where they are not (a 4-sigma disagreement), solve again without the reel tension
+    both = Tf & lean_ok
+    dropped = np.zeros(m, dtype=bool)
+    if both.any():
+        le_b, re_b, _ = ll_parts(ub[:, None], Tf)
+        dropped = both & (-2.0 * (le_b[:, 0] + re_b[:, 0]) > CONSISTENT_CHI2)
+        if dropped.any():
+            T_on = Tf & ~dropped
+            u2, ll2, gr2, ub2, lo2, hi2 = _solve_vec(ll_parts, gn_step, L, rg, T_on, m, useeds)
+            d = dropped
+            u[d], ll[d], gr[d], ub[d], lo[d], hi[d] = u2[d], ll2[d], gr2[d], ub2[d], lo2[d], hi2[d]
+    # shapes on the window and at the estimate
+    H = np.exp(u)
+    Lk = np.broadcast_to(L[:, None], u.shape)
+    xs, zs = _shape_vec(Lk, np.broadcast_to(c[:, None], u.shape),
+                        np.broadcast_to(s[:, None], u.shape), Lk * rg / H,
+                        np.broadcast_to(hcol, u.shape), gr)
+    hb = np.exp(ub)
+    kb = L * rg / hb
+    xb, zb, w, q, g = free_xz_vec(L, c, s, kb)
+    grb = (s > 0.0) & (dip_vec(L, c, s, kb, w, q) > h)
+    # direct partials at fixed H: free (d/dL: c/q, w/q; d/dtheta: -z/q, L g/q), grounded (1, 0;
+    # x_t, z_t)
+    xl, zl, xt, zt = c / q, w / q, -zb / q, L * g / q
+    if grb.any():
+        i = np.flatnonzero(grb)
+        gx, gz, _, _, gxt, gzt, _ = grounded_xz_vec(L[i], c[i], s[i], L[i] / kb[i], h[i])
+        xb, zb, xl, zl, xt, zt = (v.copy() for v in (xb, zb, xl, zl, xt, zt))
+        xb[i], zb[i], xl[i], zl[i], xt[i], zt[i] = gx, gz, 1.0, 0.0, gxt, gzt
+    # posterior weights: likelihood x flat prior in H (the log grid's cell width is ~ H)
+    wgt = np.exp(ll - ll.max(axis=1, keepdims=True)) * H
+    wgt /= wgt.sum(axis=1, keepdims=True)
+    dx = xs - xb[:, None]
+    dz = zs - zb[:, None]
+    mxx, mxz, mzz = _bent_moments_vec(ll, H, dx, dz)
+    axx = mxx + xl * xl * vl + xt * xt * vt
+    axz = mxz + xl * zl * vl + xt * zt * vt
+    azz = mzz + zl * zl * vl + zt * zt * vt
+    um = (wgt * u).sum(axis=1)
+    su = np.sqrt(np.maximum((wgt * (u - um[:, None]) ** 2).sum(axis=1), 0.0))
+    return HPosterior(hb, xb, zb, axx, axz, azz, grb, dropped, su > weak_rel)
+
+
+def _bent_moments_vec(ll, H, dx, dz):
+    """Second moment (M, 2, 2 as xx, xz, zz) [m^2] of the shape offsets ``dx, dz`` (M, K) about
+    the estimate under the posterior (weights ``exp(ll) H``, a prior flat in H), widened across
+    its minor axis to hold the bend of the shape curve over the tempered posterior
+    (``exp(ll / TEMPER) H``, i.e. noise sigmas sqrt(TEMPER) times larger).
+
+    The position is a curve in H; a Gaussian summary of a curved posterior is thin across the
+    curve, and a truth out in H's tail (a 3-sigma lean) lies off the curve's chord. Along the
+    major axis the posterior's own spread stays, so typical readings keep their NEES."""
+    top = ll.max(axis=1, keepdims=True)
+    wgt = np.exp(ll - top) * H
+    wgt /= wgt.sum(axis=1, keepdims=True)
+    wt = np.exp((ll - top) / TEMPER) * H
+    wt /= wt.sum(axis=1, keepdims=True)
+    mxx, mxz, mzz = ((wgt * dx * dx).sum(axis=1), (wgt * dx * dz).sum(axis=1),
+                     (wgt * dz * dz).sum(axis=1))
+    txx, txz, tzz = ((wt * dx * dx).sum(axis=1), (wt * dx * dz).sum(axis=1),
+                     (wt * dz * dz).sum(axis=1))
+    # minor axis of M: eigenvector of the smaller eigenvalue
+    half = 0.5 * (mxx - mzz)
+    rad = np.sqrt(half * half + mxz * mxz)
+    lam_min = 0.5 * (mxx + mzz) - rad
+    ang = 0.5 * np.arctan2(2.0 * mxz, mxx - mzz) + 0.5 * np.pi  # minor-axis angle
+    ex, ez = np.cos(ang), np.sin(ang)
+    t_minor = ex * ex * txx + 2.0 * ex * ez * txz + ez * ez * tzz
+    add = np.maximum(t_minor - lam_min, 0.0)
+    return mxx + add * ex * ex, mxz + add * ex * ez, mzz + add * ez * ez
+
+
+def _shape_vec(L, c, s, k, h, grounded):
+    """(X, Z) of the free or touchdown shape on a (M, K) grid (``grounded`` known)."""
+    x, z = free_xz_vec(L, c, s, k)[:2]
+    if grounded.any():
+        x = x.copy()
+        z = z.copy()
+        x[grounded], z[grounded] = grounded_xz_vec(L[grounded], c[grounded], s[grounded],
+                                                   L[grounded] / k[grounded], h[grounded])[:2]
+    return x, z
+
+
+def _gn_step_vec(u, L, c, s, t, beta, lean_ok, T, T_on, h, rg, G, vb, vt, vl, vT, mu):
+    """Gauss-Newton step in u = log H on the lean and reel residuals, and the cost (sum of
+    squared residuals) at ``u``."""
+    H = np.exp(u)
+    k = L * rg / H
+    w = s - k * c
+    q = np.sqrt(c * c + w * w)
+    grounded = (s > 0.0) & (dip_vec(L, c, s, k, w, q) > h)
+    gy = G + H * t
+    r2 = H * H + gy * gy
+    db_dt = H * H / (c * c * r2)
+    sb = np.sqrt(vb + db_dt * db_dt * vt)
+    r_b = np.where(lean_ok, (beta - np.arctan2(gy, H)) / sb, 0.0)
+    j_b = np.where(lean_ok, (G * H / r2) / sb, 0.0)  # d r_b/du; d beta/dH = -G / r2
+    Tp, dTdH = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
+    sT = math.sqrt(vT) if vT > 0.0 else 1e-12
+    r_t = np.where(T_on, (T - Tp) / sT, 0.0)
+    j_t = np.where(T_on, -H * dTdH / sT, 0.0)
+    num = j_b * r_b + j_t * r_t
+    den = j_b * j_b + j_t * j_t
+    with np.errstate(invalid="ignore", divide="ignore"):
+        du = np.where(den > 0.0, -num / np.where(den > 0.0, den, 1.0), 0.0)
+    return np.nan_to_num(du), r_b * r_b + r_t * r_t
+
+
+def _gauss_newton_vec(gn_step, u0, lo, hi, T_on, max_step):
+    """Maximum-likelihood ``log H`` from ``u0`` inside ``[lo, hi]``: Gauss-Newton steps of at
+    most ``max_step``, each kept only where it lowers the cost (else the trust radius shrinks).
+    Returns ``(u, cost)``."""
+    u = u0.copy()
+    radius = max_step.copy()
+    du, cost = gn_step(u, T_on)
+    for _ in range(GN_ITERATIONS):
+        cand = np.clip(u + np.clip(du, -radius, radius), lo, hi)
+        du_c, cost_c = gn_step(cand, T_on)
+        better = cost_c <= cost
+        u = np.where(better, cand, u)
+        du = np.where(better, du_c, du)
+        cost = np.where(better, cost_c, cost)
+        radius = np.where(better, radius, 0.25 * radius)
+    return u, cost
