@@ -36,6 +36,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="lean angle noise 1-sigma [rad] (default 0.01)")
     p.add_argument("--sigma-tension", type=float, default=0.1, metavar="N",
                    help="reel tension noise 1-sigma [N] (default 0.1)")
+    p.add_argument("--floor-z", type=float, default=None, metavar="M",
+                   help="floor height in the reel frame [m], <= 0 (0: reel on the floor; -0.45: "
+                        "reel 0.45 m above it); catenary then handles a tether lying on the floor "
+                        "(default: no floor)")
     p.add_argument("--ignore-tension", action="store_true",
                    help="ignore a tension column in the input")
     p.set_defaults(func=_localize)
@@ -51,14 +55,20 @@ def _nees(args: argparse.Namespace) -> int:
         print("marsupial bench localizer-nees: error: -n must be >= 1", file=sys.stderr)
         return 2
     noise = SIM_NOISE if args.noise == "sim" else SensorNoise()
-    rows = nees_by_band(noise, not args.no_tension, n_per_band=args.n, seed=args.seed)
+    if args.floor_z is not None and not args.floor_z <= 0.0:
+        print("marsupial bench localizer-nees: error: --floor-z must be <= 0 (the floor's height "
+              "in the reel frame, m)", file=sys.stderr)
+        return 2
+    rows = nees_by_band(noise, not args.no_tension, n_per_band=args.n, seed=args.seed,
+                        floor_z=args.floor_z)
     if args.json:
         print(json.dumps(rows))
         return 0
     print(f"catenary NEES, noise={args.noise}, reel tension {'off' if args.no_tension else 'on'}, "
-          f"{args.n} readings per band (tether <= 10 m, fallbacks left out)")
+          f"{args.n} readings per band (tether <= 10 m, fallbacks left out)"
+          + ("" if args.floor_z is None else f", floor at z = {args.floor_z} m"))
     print(f"{'H [N]':<11} {'n':>5} {'NEES 1st':>10} {'NEES':>8} {'err [m]':>8} "
-          f"{'sd 1st':>8} {'sd [m]':>8} {'weak':>5}")
+          f"{'sd 1st':>8} {'sd [m]':>8} {'weak':>5} {'ground':>6} {'max ok':>7}")
     for r in rows:
         band = f"{r['h_lo']:.2f}-{r['h_hi']:.2f}"
         if not r["n"]:
@@ -66,7 +76,8 @@ def _nees(args: argparse.Namespace) -> int:
             continue
         print(f"{band:<11} {r['n']:>5} {r['nees_first_order']:>10.2f} {r['nees']:>8.2f} "
               f"{r['err_mean_m']:>8.3f} {r['sigma_first_order_m']:>8.3f} {r['sigma_mean_m']:>8.3f} "
-              f"{r['weak_fraction']:>5.2f}")
+              f"{r['weak_fraction']:>5.2f} {r['grounded_fraction']:>6.2f} "
+              f"{r['nees_ok_max']:>7.1f}")
     return 0
 
 
@@ -98,9 +109,13 @@ def _localize(args: argparse.Namespace) -> int:
     noise = SensorNoise(length_m=args.sigma_length, elevation_rad=args.sigma_elevation,
                         azimuth_rad=args.sigma_azimuth, lean_rad=args.sigma_lean,
                         tension_n=args.sigma_tension)
+    if args.floor_z is not None and not args.floor_z <= 0.0:
+        print("marsupial localize: error: --floor-z must be <= 0 (the floor's height in the reel "
+              "frame, m; negative when the reel is above the floor)", file=sys.stderr)
+        return 2
     tension = None if args.ignore_tension else table.tension
     est = estimate(args.method, table.length, table.elevation, table.azimuth, table.quat,
-                   tension=tension, params=params, noise=noise)
+                   tension=tension, params=params, noise=noise, floor_z=args.floor_z)
     try:
         write_estimates(args.output, table.stamp, est)
     except OSError as exc:
@@ -141,6 +156,9 @@ def add_bench_commands(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--no-tension", action="store_true", help="do not use the reel tension")
     q.add_argument("-n", type=int, default=4000, metavar="N", help="readings per band (default 4000)")
     q.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    q.add_argument("--floor-z", type=float, default=None, metavar="M",
+                   help="a floor at this height in the reel frame [m], <= 0: tethers that would "
+                        "dip below it lie on it (default: no floor)")
     q.add_argument("--json", action="store_true", help="print the rows as a JSON list")
     q.set_defaults(func=_nees)
 

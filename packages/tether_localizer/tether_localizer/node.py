@@ -28,7 +28,10 @@ quaternion xyzw; default: :data:`ugv_carrier.mount.DEFAULT_REEL_TRANSLATION`),
 ``imu_reference`` (``reel``, the default: the orientation is relative to the level reel frame, as
 the sim's tether head reports it; no odometry needed; ``odom``: relative to a world frame aligned
 with ``odom`` -- a flight controller initialised on the carrier -- and rotated into the reel frame
-with the odometry and the mount), ``diagnostics_period`` [s] (1.0), ``use_sim_time``.
+with the odometry and the mount), ``floor_z`` [m] (NaN, the default: minus the reel's height
+above ``base_link`` from the mount, ``base_link`` being on the ground; a number <= 0 overrides it),
+``use_floor`` (true; false: no floor, a free catenary only), ``diagnostics_period`` [s] (1.0),
+``use_sim_time``.
 
 Run alone in a team's stack (see src/marsupial/README_ros.md)::
 
@@ -144,7 +147,8 @@ class LocalizerCore:
     """
 
     def __init__(self, method: str, max_skew: float, stale_timeout: float, params: LocalizerParams,
-                 noise: SensorNoise, mount, imu_reference: str = "reel", use_tension: bool = True) -> None:
+                 noise: SensorNoise, mount, imu_reference: str = "reel", use_tension: bool = True,
+                 floor_z: float | None = math.nan) -> None:
         if method not in METHODS:
             raise ValueError(f"parameter method: expected one of {METHODS}, got {method!r}")
         if imu_reference not in ("odom", "reel"):
@@ -159,12 +163,27 @@ class LocalizerCore:
         self.mount = mount
         self.imu_reference = imu_reference
         self.use_tension = use_tension
+        if floor_z is not None and floor_z > 0.0:
+            raise ValueError(f"parameter floor_z: must be <= 0 m (the floor's height in the reel "
+                             f"frame) or NaN (from the reel mount), got {floor_z!r}")
+        self.floor_z_param = floor_z
         self.pending: deque[TetherReading] = deque(maxlen=500)
         self.imu = StampBuffer()
         self.odom = StampBuffer()
         self.counters = Counters()
         self.last_tether_arrival = -math.inf
         self.odom_frame = "odom"
+
+    @property
+    def floor_z(self) -> float | None:
+        """The floor's height in the reel frame [m] handed to the estimator: the parameter when
+        it is a number, else minus the reel's height above ``base_link`` (which is on the ground)
+        from the mount; None when the floor is switched off (parameter None)."""
+        if self.floor_z_param is None:
+            return None
+        if math.isfinite(self.floor_z_param):
+            return self.floor_z_param
+        return min(-float(self.mount.translation[2]), 0.0)
 
     @property
     def needs_imu(self) -> bool:
@@ -229,7 +248,7 @@ class LocalizerCore:
             tension = r.tension if (self.use_tension and math.isfinite(r.tension)) else None
             est = estimate(self.method, r.length, r.elevation, r.azimuth,
                            None if q_reel is None else tuple(q_reel), tension, self.params, self.noise,
-                           reel_attitude=self._reel_attitude(odom))
+                           reel_attitude=self._reel_attitude(odom), floor_z=self.floor_z)
             self.counters.last_status = str(est.status_words())
             if not bool(est.valid):
                 self.counters.invalid += 1
@@ -312,7 +331,9 @@ def main(args: list[str] | None = None) -> int:
             self.core = LocalizerCore(method, float(g("max_skew", 0.05).value),
                                       float(g("stale_timeout", 0.5).value), params, noise, mount,
                                       imu_reference=g("imu_reference", "reel").value,
-                                      use_tension=bool(g("use_tension", True).value))
+                                      use_tension=bool(g("use_tension", True).value),
+                                      floor_z=(float(g("floor_z", math.nan).value)
+                                               if bool(g("use_floor", True).value) else None))
             period = float(g("diagnostics_period", 1.0).value)
 
             # sensor-data profile (best effort, volatile) with a queue deep enough for a sim running
