@@ -42,9 +42,9 @@ def test_catenary_is_exact_for_a_tilted_reel(rpy, with_tension):
     el, az, q_reel, truth_reel = _tilted(level, att)
     est = estimate("catenary", level.length, el, az, q_reel,
                    level.tension if with_tension else None, reel_attitude=att)
-    # 0.4 N from the lean alone under the default noise: sigma_H / H > 0.1, but the shape is
-    # close enough to linear in H over +-3 sigma for first order to hold: ok
-    assert est.status_words() == ["ok"] * 3
+    # 0.4 N from the lean alone under the default noise: sigma_H / H > 0.1 and the position
+    # sensitive to H, a covariance warning only (the reel tension makes it well known)
+    assert est.status_words() == (["ok"] * 3 if with_tension else ["weak_tension", "ok", "ok"])
     np.testing.assert_allclose(est.position, truth_reel, atol=1e-9)
     cov = est.covariance
     np.testing.assert_allclose(cov, np.swapaxes(cov, 1, 2), atol=1e-15)

@@ -49,10 +49,10 @@ from tether_localizer.straight import straight_core_scalar, straight_core_vec
 #: first order is checked for nonlinearity only where sigma_H / H exceeds this [-]
 NL_REL_MIN = 0.003
 #: ... by comparing the shape at H exp(+-NL_SIGMAS sigma_H / H) with its linear prediction [-]
-NL_SIGMAS = 3.0
+NL_SIGMAS = 4.0
 #: ... a departure of more than this Mahalanobis distance squared (first-order (X, Z)
 #: covariance) sends the reading to the posterior [-]
-NL_NEES = 1.0
+NL_NEES = 0.5
 #: below this length [m] or ``k = L / a`` [-] the shape is straight to rounding: first order only
 MIN_SHAPED_LENGTH_M = 1e-6
 MIN_SHAPED_K = 1e-200

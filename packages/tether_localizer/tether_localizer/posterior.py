@@ -50,8 +50,14 @@ CONSISTENT_CHI2 = 16.0
 #: the covariance across the shape curve holds its bend over the posterior tempered by this
 #: (likelihood ** (1 / TEMPER)) [-]
 TEMPER = 3.0
+#: the prior on H is flat up to about PRIOR_SCALE times the UAV's weight, exp(-H / (s G)) [-]
+PRIOR_SCALE = 1.0
+#: offsets of the grid points put around each local maximum, in units of its width [-]
+CLUSTER = np.array([-3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0])
 #: Gauss-Newton iterations that refine the maximum-likelihood log H
-GN_ITERATIONS = 30
+GN_ITERATIONS = 12
+#: ... stopping once no step moves log H by more than this [-]
+GN_TOL = 1e-11
 
 
 class HPosterior(NamedTuple):
@@ -106,44 +112,56 @@ def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT,
 
 
 def _solve_vec(ll_parts, gn_step, L, rg, T_on, m, seeds=None):
-    """Grid, two zooms and Gauss-Newton for the readings' log-likelihood ``ll_parts(u, T_on)``:
-    returns the final window grid ``u`` (M, N_ZOOM), its log-likelihood and grounded masks, the
-    maximum-likelihood ``log H`` and the window bounds."""
-    lo = np.log(L * rg / K_GRID_MAX)
-    hi = np.log(L * rg / K_GRID_MIN)
-    u = _grid(lo, hi, N_COARSE)
+    """Grid, zooms and Gauss-Newton for the readings' log-likelihood ``ll_parts(u, T_on)``.
+
+    Returns the final grid ``u`` (M, K) in log H (sorted: the zoomed window's uniform points
+    and a cluster of points around each local maximum found, spaced by its own width, so narrow
+    peaks are resolved), its log-likelihood and grounded masks, the maximum-likelihood
+    ``log H`` and the physical bounds ``lo, hi``."""
+    lo0 = np.log(L * rg / K_GRID_MAX)
+    hi0 = np.log(L * rg / K_GRID_MIN)
+    rows = np.arange(m)
+    # the coarse grid and the closed-form candidates (lean, both reel roots) decide the window
+    u = _grid(lo0, hi0, N_COARSE)
+    if seeds is not None:
+        sd = np.clip(np.where(np.isfinite(seeds), seeds, lo0[:, None]), lo0[:, None],
+                     hi0[:, None])
+        u = np.sort(np.concatenate([u, sd], axis=1), axis=1)
     le, re, _ = ll_parts(u, T_on)
     ll = le + re
+    lo, hi = lo0, hi0
     for _ in range(2):
         lo, hi = _zoom(lo, hi, ll, u)
         u = _grid(lo, hi, N_ZOOM)
         le, re, gr = ll_parts(u, T_on)
         ll = le + re
-    # Gauss-Newton from the most likely grid point and from the one of least squared residual
-    # (they differ where a narrow exact fit hides between grid points next to a broad plateau,
-    # or two hypotheses fit almost equally: two reel-tension roots, free against touchdown);
-    # the lower cost wins
-    rows = np.arange(m)
+    # Gauss-Newton from the most likely grid point, from the one of least squared residual
+    # (they differ where a narrow exact fit hides between grid points next to a broad plateau)
+    # and from each candidate, all at once; every local maximum found gets its own cluster of
+    # grid points
     radius = (hi - lo) / (N_ZOOM - 1)
-    ub, cost = _gauss_newton_vec(gn_step, u[rows, ll.argmax(axis=1)], lo, hi, T_on, radius)
     grid_cost = gn_step(u, T_on, grid=True)[1]
-    u2, cost2 = _gauss_newton_vec(gn_step, u[rows, grid_cost.argmin(axis=1)], lo, hi, T_on,
-                                  radius)
-    ub = np.where(cost2 < cost, u2, ub)
-    cost = np.minimum(cost, cost2)
-    # and from the closed-form tension figures (lean, both reel roots), so that an exact fit the
-    # grid straddles is found
+    starts = [u[rows, ll.argmax(axis=1)], u[rows, grid_cost.argmin(axis=1)]]
     if seeds is not None:
-        for j in range(seeds.shape[1]):
-            sj = seeds[:, j]
-            use = np.isfinite(sj) & (sj > lo) & (sj < hi)
-            if use.any():
-                u3, cost3 = _gauss_newton_vec(gn_step, np.where(use, sj, ub), lo, hi, T_on,
-                                              radius)
-                take = use & (cost3 < cost)
-                ub = np.where(take, u3, ub)
-                cost = np.where(take, cost3, cost)
-    return u, ll, gr, ub, lo, hi
+        starts += [np.where(np.isfinite(seeds[:, j]), np.clip(seeds[:, j], lo0, hi0),
+                            starts[0]) for j in range(seeds.shape[1])]
+    opts, costs, den = _gauss_newton_vec(
+        lambda uu, t_on: gn_step(uu, t_on, grid=True), np.stack(starts, 1), lo0[:, None],
+        hi0[:, None], T_on, radius[:, None])
+    span = np.maximum(hi - lo, 1e-4)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        widths = np.clip(1.0 / np.sqrt(den), 1e-4, span)
+    widths = np.where(np.isfinite(widths), widths, span)
+    ub = opts[rows, costs.argmin(axis=1)]
+    # one cluster per distinct maximum (starts that met at the same one add none)
+    same = np.abs(opts[:, :, None] - opts[:, None, :]) < 0.25 * widths[:, :, None]
+    dup = np.tril(same.transpose(0, 2, 1), k=-1).any(axis=2)
+    cluster = opts[:, :, None] + widths[:, :, None] * CLUSTER[None, None, :]
+    cluster = np.where(dup[:, :, None], u[:, :1, None], cluster).reshape(m, -1)
+    u = np.sort(np.concatenate([u, np.clip(cluster, lo0[:, None], hi0[:, None])], axis=1),
+                axis=1)
+    le, re, gr = ll_parts(u, T_on)
+    return u, le + re, gr, ub, np.minimum(lo, u[:, 0]), np.maximum(hi, u[:, -1])
 
 
 def _zoom(lo, hi, ll, u):
@@ -237,12 +255,25 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
         gx, gz, _, _, gxt, gzt, _ = grounded_xz_vec(L[i], c[i], s[i], L[i] / kb[i], h[i])
         xb, zb, xl, zl, xt, zt = (v.copy() for v in (xb, zb, xl, zl, xt, zt))
         xb[i], zb[i], xl[i], zl[i], xt[i], zt[i] = gx, gz, 1.0, 0.0, gxt, gzt
-    # posterior weights: likelihood x flat prior in H (the log grid's cell width is ~ H)
-    wgt = np.exp(ll - ll.max(axis=1, keepdims=True)) * H
+    # posterior weights: likelihood x prior x the cell width in log H (dH = H du); the prior is
+    # flat in H up to about the UAV's weight and falls off beyond (exp(-H / G)): a UAV cannot
+    # hold a horizontal pull of many times its weight, and the taut plateau of the lean's
+    # likelihood (beta -> theta as H -> inf) must not carry weight out to infinity
+    with np.errstate(divide="ignore"):
+        log_prior = np.log(_cells(u)) + u - H / (PRIOR_SCALE * max(G, 1e-300))
+    lw = ll + log_prior
+    wgt = np.exp(lw - lw.max(axis=1, keepdims=True))
     wgt /= wgt.sum(axis=1, keepdims=True)
+    # a maximum on the slack edge of the range is no peak but a plateau running out of it (both
+    # figures only bound H from above): there the posterior mean is the estimate
+    edge = ub <= lo + 0.01 * (hi - lo)
+    if edge.any():
+        xb = np.where(edge, (wgt * xs).sum(axis=1), xb)
+        zb = np.where(edge, (wgt * zs).sum(axis=1), zb)
+        hb = np.where(edge, (wgt * H).sum(axis=1), hb)
     dx = xs - xb[:, None]
     dz = zs - zb[:, None]
-    mxx, mxz, mzz = _bent_moments_vec(ll, H, dx, dz)
+    mxx, mxz, mzz = _bent_moments_vec(ll, log_prior, dx, dz)
     axx = mxx + xl * xl * vl + xt * xt * vt
     axz = mxz + xl * zl * vl + xt * zt * vt
     azz = mzz + zl * zl * vl + zt * zt * vt
@@ -251,19 +282,26 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
     return HPosterior(hb, xb, zb, axx, axz, azz, grb, dropped, su > weak_rel)
 
 
-def _bent_moments_vec(ll, H, dx, dz):
+def _cells(u):
+    """Trapezoid cell widths of the sorted grid points ``u`` (M, K) [-]."""
+    pad = np.concatenate([u[:, :1], u, u[:, -1:]], axis=1)
+    return 0.5 * (pad[:, 2:] - pad[:, :-2])
+
+
+def _bent_moments_vec(ll, log_prior, dx, dz):
     """Second moment (M, 2, 2 as xx, xz, zz) [m^2] of the shape offsets ``dx, dz`` (M, K) about
-    the estimate under the posterior (weights ``exp(ll) H``, a prior flat in H), widened across
-    its minor axis to hold the bend of the shape curve over the tempered posterior
-    (``exp(ll / TEMPER) H``, i.e. noise sigmas sqrt(TEMPER) times larger).
+    the estimate under the posterior (log weights ``ll + log_prior``, ``log_prior`` the log prior
+    mass of each grid cell), widened across its minor axis to hold the bend of the shape curve
+    over the tempered posterior (``ll / TEMPER + log_prior``, noise sigmas sqrt(TEMPER) larger).
 
     The position is a curve in H; a Gaussian summary of a curved posterior is thin across the
     curve, and a truth out in H's tail (a 3-sigma lean) lies off the curve's chord. Along the
     major axis the posterior's own spread stays, so typical readings keep their NEES."""
-    top = ll.max(axis=1, keepdims=True)
-    wgt = np.exp(ll - top) * H
+    lw = ll + log_prior
+    wgt = np.exp(lw - lw.max(axis=1, keepdims=True))
     wgt /= wgt.sum(axis=1, keepdims=True)
-    wt = np.exp((ll - top) / TEMPER) * H
+    lt = ll / TEMPER + log_prior
+    wt = np.exp(lt - lt.max(axis=1, keepdims=True))
     wt /= wt.sum(axis=1, keepdims=True)
     mxx, mxz, mzz = ((wgt * dx * dx).sum(axis=1), (wgt * dx * dz).sum(axis=1),
                      (wgt * dz * dz).sum(axis=1))
@@ -313,22 +351,40 @@ def _gn_step_vec(u, L, c, s, t, beta, lean_ok, T, T_on, h, rg, G, vb, vt, vl, vT
     den = j_b * j_b + j_t * j_t
     with np.errstate(invalid="ignore", divide="ignore"):
         du = np.where(den > 0.0, -num / np.where(den > 0.0, den, 1.0), 0.0)
-    return np.nan_to_num(du), r_b * r_b + r_t * r_t
+    return np.nan_to_num(du), r_b * r_b + r_t * r_t, den
 
 
 def _gauss_newton_vec(gn_step, u0, lo, hi, T_on, max_step):
     """Maximum-likelihood ``log H`` from ``u0`` inside ``[lo, hi]``: Gauss-Newton steps of at
     most ``max_step``, each kept only where it lowers the cost (else the trust radius shrinks).
-    Returns ``(u, cost)``."""
+    Returns ``(u, cost, curvature)``, the curvature being the Gauss-Newton Hessian half
+    ``sum J^2`` [-] (``1 / sqrt`` of it is the peak's width in log H)."""
     u = u0.copy()
-    radius = max_step.copy()
-    du, cost = gn_step(u, T_on)
+    radius = np.broadcast_to(max_step, u.shape).copy()
+    du, cost, den = gn_step(u, T_on)
+    active = np.ones(u.shape, dtype=bool)
     for _ in range(GN_ITERATIONS):
         cand = np.clip(u + np.clip(du, -radius, radius), lo, hi)
-        du_c, cost_c = gn_step(cand, T_on)
-        better = cost_c <= cost
+        du_c, cost_c, den_c = gn_step(cand, T_on)
+        better = active & (cost_c < cost)
+        # a step that gains next to nothing ends the search (a minimum with residual left,
+        # where Gauss-Newton creeps)
+        stalled = better & (cost - cost_c <= 1e-12 * (1.0 + cost))
+        moved = np.abs(cand - u)
         u = np.where(better, cand, u)
-        du = np.where(better, du_c, du)
         cost = np.where(better, cost_c, cost)
-        radius = np.where(better, radius, 0.25 * radius)
-    return u, cost
+        den = np.where(better, den_c, den)
+        # trust radius: doubles after a good step, halves to the step taken when the next step
+        # turns back (a zig-zag about the minimum), shrinks fourfold after a bad one
+        flip = better & (du_c * du < 0.0)
+        grown = np.where(flip, 0.5 * moved, 2.0 * radius)
+        radius = np.where(~active, radius,
+                          np.where(better, grown, 0.25 * np.minimum(radius, np.abs(du))))
+        # an element stops for good once its step, its proposed step or its trust radius is
+        # below tolerance, so a reading's answer does not depend on the others in its batch
+        active &= np.where(better, moved > GN_TOL, radius > GN_TOL) & (np.abs(du) > GN_TOL)
+        active &= ~stalled
+        du = np.where(better, du_c, du)
+        if not active.any():
+            break
+    return u, cost, den
