@@ -136,3 +136,21 @@ def test_demo_runs_and_catenary_beats_straight(capsys):
     assert rows["catenary"]["mean"] < rows["straight"]["mean"]
     assert rows["catenary+reel tension"]["mean"] < rows["straight"]["mean"]
     assert rows["catenary"]["valid"] == 2000
+
+
+def test_localize_floor_z(tmp_path, capsys):
+    """--floor-z: a tether lying on the floor is localized exactly; a floor above the reel is a
+    clear error."""
+    r = readings_from_geometry(np.array([2.5, 1.5]), np.array([0.4, 1.0]), np.array([0.2, -1.0]),
+                               np.array([0.05, 0.8]), floor_z=0.0)
+    assert r.grounded[0] and not r.grounded[1]
+    path = tmp_path / "in.csv"
+    write_readings(path, ["0", "1"], r.length, r.elevation, r.azimuth, r.quat, r.tension)
+    out = tmp_path / "out.csv"
+    assert main(["localize", str(path), "-o", str(out), "--floor-z", "0"]) == 0
+    rows = _read_out(out)
+    pos = np.array([[float(v) for v in row[1:4]] for row in rows])
+    np.testing.assert_allclose(pos, r.position, atol=1e-9)
+    assert "grounded" in rows[0][10] and "grounded" not in rows[1][10]
+    assert main(["localize", str(path), "-o", str(out), "--floor-z", "0.3"]) == 2
+    assert "--floor-z must be <= 0" in capsys.readouterr().err
