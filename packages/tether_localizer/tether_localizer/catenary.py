@@ -41,7 +41,7 @@ import numpy as np
 
 from tether_localizer import _common as cm
 from tether_localizer.params import LocalizerParams, SensorNoise
-from tether_localizer.posterior import h_posterior_vec
+from tether_localizer.posterior import h_local_vec, h_posterior_vec
 from tether_localizer.shape import dip_scalar, dip_vec, free_xz_scalar, free_xz_vec
 from tether_localizer.straight import straight_core_scalar, straight_core_vec
 
@@ -56,6 +56,8 @@ NL_NEES = 0.5
 #: below this length [m] or ``k = L / a`` [-] the shape is straight to rounding: first order only
 MIN_SHAPED_LENGTH_M = 1e-6
 MIN_SHAPED_K = 1e-200
+#: a weak reading goes to the local grid (rather than the full search) up to this sigma_H / H [-]
+LOCAL_REL_MAX = 0.5
 #: lean and reel tensions disagreeing by more than this chi-square go to the posterior [-]
 DISAGREE_CHI2 = 16.0
 
@@ -239,8 +241,11 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
         i = np.flatnonzero(post)
         post[i] = _nonlinear_vec(L[i], cs[i], s[i], k[i], rel[i], x_h[i], z[i], x_a[i], z_a[i],
                                  hs[i] / rg, axx[i], axz[i], azz[i])
+    # the hard cases need the full search over H; a single weak peak on a free tether only the
+    # local grid around the first-order estimate
+    hard = np.zeros(n, dtype=bool)
     if tension is not None and math.isfinite(noise.weak_tension_rel):
-        post |= shaped & (two_roots | disagree)
+        hard |= shaped & (two_roots | disagree)
     if floor_depth is not None:
         # on the floor by the fused tension, or by the lean's alone (the fused one may hold a
         # reel-tension root of the free model, which does not hold on the floor)
@@ -250,27 +255,37 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
             k1 = L * rg / np.where(m1, h1, 1.0)
             x1, z1, w1_, q1, _ = free_xz_vec(L, cs, s, k1)
             down |= m1 & (dip_vec(L, cs, s, k1, w1_, q1) > hf)
-        post |= shaped & (s > 0.0) & down
-    if post.any():
-        i = np.flatnonzero(post)
-        lean_on = qok[i] & ~vertical[i]
-        T_i = np.full(i.shape[0], np.nan) if tension is None else np.where(
-            np.isfinite(tension[i]), tension[i], np.nan)
-        h_i = np.full(i.shape[0], np.inf) if floor_depth is None else hf[i]
+        hard |= shaped & (s > 0.0) & down
+    hard |= post & ~(rel <= LOCAL_REL_MAX)
+    if post.any() or hard.any():
+        x_h, z, axx, axz, azz = (v.copy() for v in (x_h, z, axx, axz, azz))
+        lean_on = qok & ~vertical
+        T_all = np.full(n, np.nan) if tension is None else np.where(np.isfinite(tension),
+                                                                     tension, np.nan)
+        h_all = np.full(n, np.inf) if floor_depth is None else hf
+        extra = (rg, params.uav_weight_n, vb, vt, vl, vT, params.floor_friction,
+                 noise.weak_tension_rel)
+        local = post & ~hard
+        if local.any():
+            i = np.flatnonzero(local)
+            r, contained = h_local_vec(L[i], cs[i], s[i], beta[i], lean_on[i], T_all[i],
+                                       h_all[i], *extra, hs[i], rel[i])
+            j = i[contained]
+            x_h[j], z[j], axx[j], axz[j], azz[j] = (v[contained] for v in
+                                                    (r.x, r.z, r.axx, r.axz, r.azz))
+            status[j] |= cm.flag(r.weak[contained] | (rel[j] > noise.weak_tension_rel),
+                                 cm.WEAK_TENSION)
+            hard[i[~contained]] = True
+    if hard.any():
+        i = np.flatnonzero(hard)
+        T_i = T_all[i]
         # seeds: the lean's tension and both roots of the free reel-tension quadratic
         Li, ci, si = L[i], cs[i], s[i]
         with np.errstate(invalid="ignore"):
             root = np.sqrt(T_i * T_i - (ci * rg * Li) ** 2)
         seeds = np.stack([np.where(m1[i], h1[i], np.nan), ci * (si * rg * Li + root),
                           ci * (si * rg * Li - root), hs[i]], axis=1)
-        r = h_posterior_vec(Li, ci, si, beta[i], lean_on, T_i, h_i, rg,
-                            params.uav_weight_n, vb, vt, vl, vT, params.floor_friction,
-                            noise.weak_tension_rel, seeds)
-        x_h = x_h.copy()
-        z = z.copy()
-        axx = axx.copy()
-        axz = axz.copy()
-        azz = azz.copy()
+        r = h_posterior_vec(Li, ci, si, beta[i], lean_on[i], T_i, h_all[i], *extra, seeds)
         x_h[i], z[i], axx[i], axz[i], azz[i] = r.x, r.z, r.axx, r.axz, r.azz
         # the posterior judges the reel tension itself (a tether on the floor pulls less than any
         # free catenary allows, so the free model's bad_tension does not apply; both roots of an

@@ -52,6 +52,12 @@ CONSISTENT_CHI2 = 16.0
 TEMPER = 3.0
 #: the prior on H is flat up to about PRIOR_SCALE times the UAV's weight, exp(-H / (s G)) [-]
 PRIOR_SCALE = 1.0
+#: the local grid (common case): N_LOCAL points over H +- LOCAL_SPAN sigma, kept when both
+#: ends are LOCAL_EDGE_LOGLIK below the best point [-]
+N_LOCAL = 21
+LOCAL_SPAN = 5.0
+LOCAL_FLOOR = 0.05
+LOCAL_EDGE_LOGLIK = 8.0
 #: offsets of the grid points put around each local maximum, in units of its width [-]
 CLUSTER = np.array([-3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0])
 #: Gauss-Newton iterations that refine the maximum-likelihood log H
@@ -237,12 +243,54 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
             u2, ll2, gr2, ub2, lo2, hi2 = _solve_vec(ll_parts, gn_step, L, rg, T_on, m, useeds)
             d = dropped
             u[d], ll[d], gr[d], ub[d], lo[d], hi[d] = u2[d], ll2[d], gr2[d], ub2[d], lo2[d], hi2[d]
+    return _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped, True)
+
+
+def h_local_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float, vt: float,
+                vl: float, vT: float, mu: float, weak_rel: float, h_center, rel):
+    """The posterior over H on a short grid around a first-order estimate, for the common case:
+    one peak, a free tether, no disagreement between the tension figures.
+
+    Same arguments and result as :func:`h_posterior_vec`, plus ``h_center`` (M,) the first-order
+    fused tension [N] (the estimate stays its shape) and ``rel`` (M,) its relative sigma [-]; the
+    grid spans ``h_center (1 +- LOCAL_SPAN rel)`` in log H (down to ``LOCAL_FLOOR h_center``). Returns ``(HPosterior, contained)``:
+    ``contained`` is False where the grid does not hold the posterior (the likelihood at an end
+    within ``LOCAL_EDGE_LOGLIK`` of the best, or a grid point on the floor); those need
+    :func:`h_posterior_vec`."""
+    m = L.shape[0]
+    t = s / c
+    Tf = np.isfinite(T)
+    T0 = np.where(Tf, T, 0.0)
+    uc = np.log(h_center)
+    # +- LOCAL_SPAN sigma in H itself (the likelihood is about Gaussian in H, so in log H it
+    # reaches further down than up), at most down to LOCAL_FLOOR of the estimate
+    lo = uc + np.log(np.maximum(1.0 - LOCAL_SPAN * rel, LOCAL_FLOOR))
+    hi = uc + np.log1p(LOCAL_SPAN * rel)
+    u = _grid(lo, hi, N_LOCAL)
+    le, re, gr = _loglik_vec(np.exp(u), L[:, None], c[:, None], s[:, None], t[:, None],
+                             beta[:, None], lean_ok[:, None], T0[:, None], Tf[:, None],
+                             h[:, None], rg, G, vb, vt, vl, vT, mu)
+    ll = le + re
+    best = ll.max(axis=1)
+    contained = ((ll[:, 0] < best - LOCAL_EDGE_LOGLIK) & (ll[:, -1] < best - LOCAL_EDGE_LOGLIK)
+                 & ~gr.any(axis=1))
+    post = _summarize(u, ll, gr, uc, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel,
+                      np.zeros(m, dtype=bool), False)
+    return post, contained
+
+
+def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped,
+               mean_at_edge: bool) -> HPosterior:
+    """Estimate and covariance from the log-likelihood ``ll`` on the grid ``u`` (M, K) in log H
+    (grounded mask ``gr``) and the chosen ``log H`` ``ub`` (M,): the shape at ``ub`` (or, with
+    ``mean_at_edge``, the posterior mean where ``ub`` is the slack end of ``[lo, hi]``), the
+    posterior's bent second moment about it and the length/elevation terms at fixed H."""
     # shapes on the window and at the estimate
     H = np.exp(u)
     Lk = np.broadcast_to(L[:, None], u.shape)
     xs, zs = _shape_vec(Lk, np.broadcast_to(c[:, None], u.shape),
                         np.broadcast_to(s[:, None], u.shape), Lk * rg / H,
-                        np.broadcast_to(hcol, u.shape), gr)
+                        np.broadcast_to(h[:, None], u.shape), gr)
     hb = np.exp(ub)
     kb = L * rg / hb
     xb, zb, w, q, g = free_xz_vec(L, c, s, kb)
@@ -266,7 +314,7 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
     wgt /= wgt.sum(axis=1, keepdims=True)
     # a maximum on the slack edge of the range is no peak but a plateau running out of it (both
     # figures only bound H from above): there the posterior mean is the estimate
-    edge = ub <= lo + 0.01 * (hi - lo)
+    edge = (ub <= lo + 0.01 * (hi - lo)) & mean_at_edge
     if edge.any():
         xb = np.where(edge, (wgt * xs).sum(axis=1), xb)
         zb = np.where(edge, (wgt * zs).sum(axis=1), zb)
@@ -280,6 +328,8 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
     um = (wgt * u).sum(axis=1)
     su = np.sqrt(np.maximum((wgt * (u - um[:, None]) ** 2).sum(axis=1), 0.0))
     return HPosterior(hb, xb, zb, axx, axz, azz, grb, dropped, su > weak_rel)
+
+
 
 
 def _cells(u):
