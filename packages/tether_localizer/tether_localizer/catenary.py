@@ -28,6 +28,16 @@ variances of ``H1`` and ``H2`` (the correlation through ``theta`` is ignored in 
 in the covariance). The covariance of the position is the first-order propagation of length,
 elevation, azimuth, lean and tension noise through the whole chain, by analytic Jacobians.
 
+The lean is taken in the tether's vertical plane (:func:`~tether_localizer._common.lean_plane_vec`):
+a sideways tilt balances no tether and must not read as tension.
+
+First order is kept only where the shape is close to linear in H over +-``NL_SIGMAS`` sigma_H.
+Where it is not (a weak tension), where the reel tension fits two catenaries or disagrees with the
+lean, and where the tether would dip below a given floor (``floor_depth``: the touchdown shape of
+:mod:`tether_localizer.shape`), the estimate and covariance come from the posterior over H
+(:mod:`tether_localizer.posterior`): a local grid for a single weak peak on a free tether, the full
+search otherwise.
+
 When no tension figure is usable (bad quaternion and no reel tension, singular or negative
 force balance, slack, vertical tether) the estimate falls back to ``straight`` with an extra
 isotropic variance ``(fallback_rel * L)^2`` and the ``fallback_straight`` flag.
