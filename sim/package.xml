@@ -6,6 +6,7 @@
   <description>PyBullet simulation of a UGV with a tether reel and a tethered quadrotor.</description>
   <maintainer email="maintainers@marsupial.invalid">Marsupial maintainers</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>marsupial_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
