@@ -6,6 +6,7 @@
   <description>The UGV carrier: differential drive, wheel odometry, reel mount and pose composition.</description>
   <maintainer email="maintainers@marsupial.invalid">Marsupial maintainers</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>marsupial_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

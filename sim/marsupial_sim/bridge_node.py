@@ -115,7 +115,9 @@ def main(args: list[str] | None = None) -> int:
     from sensor_msgs.msg import Imu, JointState
     from std_msgs.msg import Bool, Float64
 
-    from marsupial_sim.geometry import quat_to_matrix
+    from marsupial_core import frames
+    from marsupial_core.tether import TETHER_FRAME, TetherReading, encode_tether_state
+    from marsupial_core.transforms import quat_to_matrix
     from marsupial_sim.simulation import MarsupialSim
 
     sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
@@ -160,9 +162,8 @@ def main(args: list[str] | None = None) -> int:
             except ValueError as exc:
                 raise ValueError(f"parameter {exc}") from None
             self.sim = MarsupialSim(self.client, self.cfg)
-            gt = self.sim.ground_truth()
             # odom frame = the carrier's start pose (where its odometry starts at zero)
-            self.odom_origin = (np.array(gt.ugv_position), np.array(gt.ugv_orientation))
+            self.odom_origin = frames.odom_in_map(self.sim.world.ugv_start)
             self.paused = paused
             if gui and self.speed <= 0:
                 self.speed = 1.0
@@ -264,10 +265,9 @@ def main(args: list[str] | None = None) -> int:
             s = self.sim.read_sensors()
             js = JointState()
             js.header.stamp = stamp
-            js.header.frame_id = "reel"
-            js.name = ["tether_length", "tether_elevation", "tether_azimuth"]
-            js.position = [s.tether_length, s.tether_elevation, s.tether_azimuth]
-            js.effort = [s.tension]
+            js.header.frame_id = TETHER_FRAME
+            js.name, js.position, js.effort = encode_tether_state(
+                TetherReading(s.tether_length, s.tether_elevation, s.tether_azimuth, s.tension))
             self._pub(self.pub_tether, "/tether/state", js)
             imu = Imu()
             imu.header.stamp = stamp

@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from marsupial import frames
+from marsupial_core import transforms as tf
+from marsupial_core.tether import TetherStateError, decode_tether_state
 from marsupial.recording import np_quat, np_vec, read_messages, stamp_ns, topic_counts
 
 TOPICS = ["/tether/state", "/uav/imu", "/sim/ground_truth/reel", "/sim/ground_truth/tether_end",
@@ -94,13 +95,10 @@ def load_recording(bag: Path | str) -> Recording:
             continue
         t = stamp_ns(msg.header)
         if topic == "/tether/state":
-            idx = {n: i for i, n in enumerate(msg.name)}
             try:
-                vals = [float(msg.position[idx[n]]) for n in ("tether_length", "tether_elevation", "tether_azimuth")]
-            except (KeyError, IndexError):
+                rec.tether[t] = decode_tether_state(list(msg.name), list(msg.position), list(msg.effort)).as_tuple()
+            except TetherStateError:
                 continue
-            tension = float(msg.effort[0]) if len(msg.effort) else math.nan
-            rec.tether[t] = (vals[0], vals[1], vals[2], tension)
         elif topic == "/uav/imu":
             rec.imu[t] = np_quat(msg.orientation)
         elif topic == "/sim/ground_truth/reel":
@@ -124,7 +122,7 @@ def truth_in_reel(rec: Recording) -> dict[int, np.ndarray]:
     for t, p_map in rec.tether_end.items():
         if t in rec.reel:
             pos, q = rec.reel[t]
-            out[t] = frames.quat_to_matrix(q).T @ (p_map - pos)
+            out[t] = tf.quat_to_matrix(q).T @ (p_map - pos)
     return out
 
 
@@ -134,7 +132,7 @@ def odom_in_map(rec: Recording):
         if t in rec.ugv:
             p_o, q_o = rec.odom[t]
             p_m, q_m = rec.ugv[t]
-            return frames.compose(p_m, q_m, *frames.invert(p_o, q_o))
+            return tf.compose(p_m, q_m, *tf.invert(p_o, q_o))
     return None
 
 
@@ -201,10 +199,10 @@ def _evaluate(bag, params, noise, methods, in_loop_method, t_min_ns: int) -> dic
     odom_err, odom_nees = [], []
     map_odom = odom_in_map(rec)
     if map_odom is not None:
-        odom_from_map = frames.invert(*map_odom)
+        odom_from_map = tf.invert(*map_odom)
         for t, (p, c) in rec.pose_odom.items():
             if t in rec.tether_end:
-                d = p - frames.transform_point(*odom_from_map, rec.tether_end[t])
+                d = p - tf.transform_point(*odom_from_map, rec.tether_end[t])
                 odom_err.append(float(np.linalg.norm(d)))
                 odom_nees.append(_nees(d, c))
     n_readings = len(rec.tether)
@@ -221,8 +219,8 @@ def _evaluate(bag, params, noise, methods, in_loop_method, t_min_ns: int) -> dic
     # odometry drift against ground truth (in odom)
     odometry: dict[str, Any] = {}
     if map_odom is not None and rec.odom:
-        odom_from_map = frames.invert(*map_odom)
-        errs = [float(np.linalg.norm(rec.odom[t][0][:2] - frames.transform_point(*odom_from_map, rec.ugv[t][0])[:2]))
+        odom_from_map = tf.invert(*map_odom)
+        errs = [float(np.linalg.norm(rec.odom[t][0][:2] - tf.transform_point(*odom_from_map, rec.ugv[t][0])[:2]))
                 for t in sorted(rec.odom) if t in rec.ugv]
         odometry = {"position_error": error_stats(np.array(errs)),
                     "final_position_error": errs[-1] if errs else None}

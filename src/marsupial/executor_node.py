@@ -37,7 +37,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from marsupial import frames
+from marsupial_core import frames
+from marsupial_core import transforms as tf
+from marsupial_core.transforms import wrap_angle
 from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrectorParams
 
 #: exit code of a mission whose planning failed
@@ -124,7 +126,7 @@ def follow_waypoint(x: float, y: float, yaw: float, goal: tuple[float, float], m
     dist = math.hypot(dx, dy)
     if dist < gains.reach:
         return 0.0, 0.0, True
-    err = math.atan2(math.sin(math.atan2(dy, dx) - yaw), math.cos(math.atan2(dy, dx) - yaw))
+    err = wrap_angle(math.atan2(dy, dx) - yaw)
     w = max(-max_turn, min(max_turn, gains.k_w * err))
     v = 0.0 if abs(err) > gains.turn_in_place else min(max_speed, gains.k_v * dist) * math.cos(err)
     return v, w, False
@@ -142,7 +144,7 @@ def main(args: list[str] | None = None) -> int:
     from std_msgs.msg import Float64
 
     from marsupial.mission import load_mission
-    from marsupial_sim.world_file import load_world
+    from marsupial_core.world import load_world
 
     reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -154,17 +156,13 @@ def main(args: list[str] | None = None) -> int:
                 raise ValueError("parameter 'mission' is required")
             self.mission = load_mission(name)
             rate = float(self.declare_parameter("rate", 20.0).value)
-            w = load_world(self.mission.world)
-            s = w.ugv_start
-            self.odom_in_map = (np.array([s.x, s.y, 0.0]), frames.quat_from_rpy(0.0, 0.0, s.yaw))
+            self.odom_in_map = frames.odom_in_map(load_world(self.mission.world).ugv_start)
             m = self.mission.reel_mount
-            self.mount = (np.array(m.xyz, dtype=float), frames.quat_from_rpy(*m.rpy))
-            from marsupial_sim.config import UavConfig
-            self.attach = np.asarray(UavConfig().tether_attach_body_m, dtype=float)  # level UAV
+            self.mount = frames.reel_mount(m.xyz, m.rpy)
             self.route_odom = []
-            map_to_odom = frames.invert(*self.odom_in_map)
+            map_to_odom = tf.invert(*self.odom_in_map)
             for x, y in self.mission.ugv.route:
-                p = frames.transform_point(*map_to_odom, [x, y, 0.0])
+                p = tf.transform_point(*map_to_odom, [x, y, 0.0])
                 self.route_odom.append((float(p[0]), float(p[1])))
             self.next_wp = 0
             self.odom = None
@@ -209,7 +207,7 @@ def main(args: list[str] | None = None) -> int:
 
         def on_pose(self, msg) -> None:
             p = msg.pose.pose.position
-            self.estimate = np.array([p.x, p.y, p.z]) - self.attach
+            self.estimate = frames.centre_from_attachment([p.x, p.y, p.z])
 
         def on_diagnostics(self, msg) -> None:
             if self.active_goal is None:
@@ -237,10 +235,10 @@ def main(args: list[str] | None = None) -> int:
 
         def to_odom(self, position, frame: str, reel_in_odom) -> np.ndarray:
             if frame == "reel":
-                return frames.transform_point(*reel_in_odom, position)
+                return tf.transform_point(*reel_in_odom, position)
             if frame == "odom":
                 return np.asarray(position, dtype=float)
-            return frames.transform_point(*frames.invert(*self.odom_in_map), position)
+            return tf.transform_point(*tf.invert(*self.odom_in_map), position)
 
         def pose_msg(self, p, frame: str = "odom"):
             cmd = PoseStamped()
@@ -276,7 +274,7 @@ def main(args: list[str] | None = None) -> int:
                 v = w = 0.0
                 waiting = kind == "goal" or (self.wait_for_uav and t < self.wait_until)
                 if self.next_wp < len(self.route_odom) and not waiting:
-                    yaw = frames.yaw_of(base[1])
+                    yaw = tf.yaw_of(base[1])
                     v, w, reached = follow_waypoint(base[0][0], base[0][1], yaw, self.route_odom[self.next_wp],
                                                     self.mission.ugv.max_speed, self.mission.ugv.max_turn_rate)
                     if reached:
@@ -285,7 +283,7 @@ def main(args: list[str] | None = None) -> int:
                 tw = Twist()
                 tw.linear.x, tw.angular.z = float(v), float(w)
                 self.pub_cmd_vel.publish(tw)
-            reel_in_odom = frames.compose(*base, *self.mount)
+            reel_in_odom = frames.reel_in_odom(base, self.mount)
             tether = self.mission.tether
             if tether.mode == "tension":
                 self.pub_ten.publish(Float64(data=float(tether.tension)))
@@ -316,7 +314,7 @@ def main(args: list[str] | None = None) -> int:
             self.pub_uav.publish(self.pose_msg(sp, "odom"))
             if tether.mode == "length":
                 # the tether ends at the UAV's attachment point, not at its centre (the set point)
-                p_reel = frames.transform_point(*frames.invert(*reel_in_odom), sp) + self.attach
+                p_reel = frames.attachment_from_centre(tf.transform_point(*tf.invert(*reel_in_odom), sp))
                 length = float(np.linalg.norm(p_reel)) * (1.0 + tether.slack) + tether.extra
                 self.pub_len.publish(Float64(data=length))
 

@@ -101,22 +101,21 @@ def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], flo
     the initial paid-out length [m] (the executor's length policy, never shorter than the chord)."""
     import numpy as np
 
-    from marsupial import frames
-    from marsupial_sim.config import UavConfig
-    from marsupial_sim.world_file import load_world
+    from marsupial_core import frames
+    from marsupial_core import transforms as tf
+    from marsupial_core.world import load_world
 
     first = mission.targets[0]
     p = np.asarray(first.position, dtype=float)
     if first.frame != "reel":
-        s = load_world(mission.world).ugv_start
-        base = (np.array([s.x, s.y, 0.0]), frames.quat_from_rpy(0.0, 0.0, s.yaw))
-        reel = frames.compose(*base, np.asarray(mission.reel_mount.xyz), frames.quat_from_rpy(*mission.reel_mount.rpy))
+        mount = frames.reel_mount(mission.reel_mount.xyz, mission.reel_mount.rpy)
         if first.frame == "map":
-            p = frames.transform_point(*frames.invert(*reel), p)
+            base = frames.odom_in_map(load_world(mission.world).ugv_start)
+            p = tf.transform_point(*tf.invert(*tf.compose(*base, *mount)), p)
         else:  # odom = the start pose
-            reel_odom = (np.asarray(mission.reel_mount.xyz), frames.quat_from_rpy(*mission.reel_mount.rpy))
-            p = frames.transform_point(*frames.invert(*reel_odom), p)
-    chord = float(np.linalg.norm(p + np.asarray(UavConfig().tether_attach_body_m)))
+            p = tf.transform_point(*tf.invert(*mount), p)
+    # the tether ends at the UAV's attachment point, the target is the UAV's centre (level)
+    chord = float(np.linalg.norm(frames.attachment_from_centre(p)))
     t = mission.tether
     length = max(chord * (1.0 + t.slack) + t.extra, chord + 1e-3)
     return (float(p[0]), float(p[1]), float(p[2])), length
@@ -185,10 +184,9 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
             {"use_sim_time": True, "mission": str(mission_file)})),
         "sim": python_target("marsupial_sim.bridge_node:main", *_ros_args(sim_params)),
     }
-    from marsupial_sim.world_file import load_world
+    from marsupial_core.world import load_world
 
-    s = load_world(mission.world).ugv_start
-    map_to_odom = [s.x, s.y, s.yaw]
+    map_to_odom = list(load_world(mission.world).ugv_start.as_tuple())
     if mission.planned:
         pl = mission.planner
         cmds["planner"] = python_target("tether_planner.node:main", *_ros_args({
@@ -198,10 +196,10 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
             "path_step": 0.25, "map_to_odom": map_to_odom, "frame_id": "odom"}))
     if mission.uses_navigation:
         from marsupial.executor_node import HOLD_TOPIC
-        from marsupial_sim.config import UavConfig
+        from marsupial_core.frames import UAV_TETHER_ATTACHMENT
 
         nav = mission.navigation
-        attach = UavConfig().tether_attach_body_m
+        attach = UAV_TETHER_ATTACHMENT
         cmds["navigation"] = python_target("marsupial.navigation.node:main", *_ros_args({
             "use_sim_time": True, "mode": "position", "world": mission.world, "map_to_odom": map_to_odom,
             "ki": nav.ki, "kp": 0.0, "reel_mount": list(mission.reel_mount.xyz),

@@ -93,13 +93,14 @@ A malformed file raises :class:`MissionError` whose message names the file and t
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from marsupial_core import validate
 
 METHODS = ("straight", "paper", "catenary")
 TARGET_FRAMES = ("map", "odom", "reel")
@@ -289,33 +290,15 @@ class Mission:
 
 
 def _number(value: Any, where: str, *, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise MissionError(f"{where}: expected a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise MissionError(f"{where}: expected a number > 0, got {value!r}")
-    if nonneg and value < 0:
-        raise MissionError(f"{where}: expected a number >= 0, got {value!r}")
-    return float(value)
+    return validate.number(value, where, positive=positive, nonneg=nonneg, error=MissionError)
 
 
 def _vec(value: Any, where: str, n: int) -> tuple[float, ...]:
-    if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise MissionError(f"{where}: expected a list of {n} numbers, got {value!r}")
-    return tuple(_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+    return validate.vector(value, where, n, error=MissionError)
 
 
 def _mapping(value: Any, where: str, known: set[str], required: set[str] = frozenset()) -> dict:
-    if value is None:
-        value = {}
-    if not isinstance(value, dict):
-        raise MissionError(f"{where}: expected a mapping, got {type(value).__name__}")
-    unknown = sorted(str(k) for k in set(value) - known)
-    if unknown:
-        raise MissionError(f"{where}: unknown field(s) {unknown}; known: {sorted(known)}")
-    for key in sorted(required):
-        if key not in value:
-            raise MissionError(f"{where}.{key}: required" if where else f"{key}: required")
-    return value
+    return validate.mapping(value, where, known, required, error=MissionError)
 
 
 def _numbers_section(raw: Any, where: str, cls: type, *, positive: bool = False,
@@ -327,14 +310,12 @@ def _numbers_section(raw: Any, where: str, cls: type, *, positive: bool = False,
 
 
 def _choice(value: Any, where: str, options: tuple[str, ...]) -> str:
-    if value not in options:
-        raise MissionError(f"{where}: expected one of {list(options)}, got {value!r}")
-    return str(value)
+    return validate.choice(value, where, options, error=MissionError)
 
 
 def _resolve_world(world: str, base: Path | None, where: str):
     """Load the world (built-in name or path) and return (string to pass on, World)."""
-    from marsupial_sim.world_file import WorldFileError, load_world
+    from marsupial_core.world import WorldFileError, load_world
 
     candidate = Path(world)
     if base is not None and not candidate.is_absolute() and candidate.suffix in (".yaml", ".yml"):
@@ -355,7 +336,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
         source: file name used in error messages.
         base_dir: folder that relative world paths are resolved against.
         check_world: load the world file and check waypoints and map-frame targets against its
-            bounds (needs ``marsupial_sim``).
+            bounds.
 
     Raises:
         MissionError: naming ``source`` and the field that is wrong.

@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from marsupial import frames
+from marsupial_core import frames
+from marsupial_core import transforms as tf
 from marsupial.recording import np_quat, np_vec, read_messages, stamp_ns
 
 TOPICS = ["/diagnostics", "/uav/path", "/ugv/path", "/tether/length_schedule", "/sim/ground_truth/uav",
@@ -36,15 +37,15 @@ def goal_in_map(goal, reel_pose: tuple[np.ndarray, np.ndarray] | None,
     if goal.frame == "map":
         return p
     if goal.frame == "odom":
-        return frames.transform_point(*odom_in_map, p)
+        return tf.transform_point(*odom_in_map, p)
     if reel_pose is None:
         return None
-    return frames.transform_point(*reel_pose, p)
+    return tf.transform_point(*reel_pose, p)
 
 
 def planning_summary(bag: Path | str, mission) -> dict[str, Any]:
     """JSON-ready ``planning`` section of ``summary.json`` (see the module docstring)."""
-    from marsupial_sim.world_file import load_world
+    from marsupial_core.world import load_world
 
     answers: list[dict[str, Any]] = []
     paths: list[dict[str, Any]] = []
@@ -76,8 +77,7 @@ def planning_summary(bag: Path | str, mission) -> dict[str, Any]:
             uav_p.append(np_vec(msg.pose.position))
         elif topic == "/sim/ground_truth/reel":
             reel[stamp_ns(msg.header)] = (np_vec(msg.pose.position), np_quat(msg.pose.orientation))
-    s = load_world(mission.world).ugv_start
-    odom_in_map = (np.array([s.x, s.y, 0.0]), frames.quat_from_rpy(0.0, 0.0, s.yaw))
+    odom_in_map = frames.odom_in_map(load_world(mission.world).ugv_start)
     ut = np.asarray(uav_t, dtype=np.int64)
     up = np.asarray(uav_p, dtype=float).reshape(-1, 3)
     reel_t = np.array(sorted(reel), dtype=np.int64)

@@ -29,7 +29,7 @@ import sys
 from collections import deque
 
 
-from marsupial import frames
+from marsupial_core import transforms as tf
 from marsupial.recording import BagWriter, Transform, deserialize, np_quat, np_vec, serialize_tf, stamp_ns
 
 log = logging.getLogger(__name__)
@@ -150,7 +150,7 @@ def main(args: list[str] | None = None) -> int:
         def _emit_map_odom(self, odom_entry: list, gt: list, now: int) -> None:
             t, p, q, parent, _ = odom_entry
             odom_entry[4] = True
-            mp, mq = frames.compose(gt[1], gt[2], *frames.invert(p, q))
+            mp, mq = tf.compose(gt[1], gt[2], *tf.invert(p, q))
             self.writer.write("/tf", now, serialize_tf([Transform("map", parent, t, tuple(mp), tuple(mq))]))
 
         def _nearest(self, history: deque, t: int):

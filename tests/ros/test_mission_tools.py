@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from marsupial import frames
+from marsupial_core import transforms as tf
 from marsupial.evaluation import error_stats
 from marsupial.executor_node import follow_waypoint
 from marsupial.launcher import initial_uav_state, node_commands, RunOptions
@@ -15,14 +15,14 @@ from marsupial.mission import load_mission
 
 
 def test_compose_and_invert_round_trip() -> None:
-    t, q = np.array([1.0, 2.0, 0.5]), frames.quat_from_rpy(0.1, -0.2, 1.3)
-    ti, qi = frames.invert(t, q)
-    t2, q2 = frames.compose(t, q, ti, qi)
+    t, q = np.array([1.0, 2.0, 0.5]), tf.quat_from_rpy(0.1, -0.2, 1.3)
+    ti, qi = tf.invert(t, q)
+    t2, q2 = tf.compose(t, q, ti, qi)
     np.testing.assert_allclose(t2, 0.0, atol=1e-12)
     assert abs(abs(q2[3]) - 1.0) < 1e-12
     p = np.array([0.3, -0.4, 2.0])
-    np.testing.assert_allclose(frames.transform_point(ti, qi, frames.transform_point(t, q, p)), p, atol=1e-12)
-    assert frames.yaw_of(frames.quat_from_rpy(0, 0, 2.5)) == pytest.approx(2.5)
+    np.testing.assert_allclose(tf.transform_point(ti, qi, tf.transform_point(t, q, p)), p, atol=1e-12)
+    assert tf.yaw_of(tf.quat_from_rpy(0, 0, 2.5)) == pytest.approx(2.5)
 
 
 def test_follow_waypoint_turns_then_drives_and_stops() -> None:

@@ -9,13 +9,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from marsupial_core.frames import DEFAULT_REEL_MOUNT_XYZ
 from ugv_carrier.transforms import matrix_to_rpy, quat_normalize, quat_to_matrix, rpy_to_quat
 
 __all__ = ["ReelMount", "DEFAULT_REEL_TRANSLATION"]
 
 #: Default reel exit point in ``base_link`` [m]: on the carrier's centre line, 0.45 m above
-#: ``base_link`` (the sim Husky's deck is at about 0.26 m; the reel sits on top of it).
-DEFAULT_REEL_TRANSLATION: tuple[float, float, float] = (0.0, 0.0, 0.45)
+#: ``base_link`` (the sim Husky's deck is at about 0.26 m; the reel sits on top of it); the value
+#: is :data:`marsupial_core.frames.DEFAULT_REEL_MOUNT_XYZ`.
+DEFAULT_REEL_TRANSLATION: tuple[float, float, float] = DEFAULT_REEL_MOUNT_XYZ
 
 
 @dataclass(frozen=True)

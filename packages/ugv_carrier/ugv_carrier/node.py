@@ -37,6 +37,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 
+from marsupial_core import frames
 from ugv_carrier.diff_drive import CommandStatus, DiffDriveController, DiffDriveLimits
 from ugv_carrier.mount import ReelMount
 from ugv_carrier.odometry import (DiffDriveParams, OdometryNoise, OdometryOptions, OdomStatus,
@@ -56,8 +57,8 @@ _DEFAULTS: dict[str, Any] = {
     "track_width": DiffDriveParams().track_width,             # [m]
     "left_wheel_joint": "left_wheel",
     "right_wheel_joint": "right_wheel",
-    "odom_frame": "odom",
-    "base_frame": "base_link",
+    "odom_frame": frames.ODOM,
+    "base_frame": frames.BASE_LINK,
     "k_left": OdometryNoise().k_left,                         # [m^2/m]
     "k_right": OdometryNoise().k_right,                       # [m^2/m]
     "sigma_z": OdometryNoise().sigma_z,                       # [m]
@@ -73,7 +74,7 @@ _DEFAULTS: dict[str, Any] = {
     "control_rate": 20.0,                                     # [Hz] wheel_cmd publication
     "encoder_timeout": 0.5,                                   # [s] stale wheel_states
     "diagnostics_rate": 2.0,                                  # [Hz]
-    "reel_mount": [0.0, 0.0, 0.45, 0.0, 0.0, 0.0],            # [m, m, m, rad, rad, rad] or xyz+quat
+    "reel_mount": [*frames.DEFAULT_REEL_MOUNT_XYZ, *frames.DEFAULT_REEL_MOUNT_RPY],  # [m, m, m, rad, rad, rad] or xyz+quat
 }
 
 

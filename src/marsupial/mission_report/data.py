@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from marsupial_core.tether import TetherStateError, decode_tether_state
+
 log = logging.getLogger(__name__)
 
 #: Default topic names (CONVENTIONS.md); ground truth topics are under ``/sim/ground_truth/``.
@@ -178,14 +180,12 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
                 continue
             t = _stamp(msg, log_ns)
             if key == "tether":
-                nm = list(msg.name)
-                pos = list(msg.position)
                 try:
-                    vals = [pos[nm.index(n)] for n in ("tether_length", "tether_elevation", "tether_azimuth")]
-                except (ValueError, IndexError):
-                    vals = (pos + [math.nan] * 3)[:3]
-                eff = list(msg.effort)
-                vals.append(float(eff[0]) if eff else math.nan)
+                    vals = list(decode_tether_state(list(msg.name), list(msg.position), list(msg.effort)).as_tuple())
+                except TetherStateError:   # unnamed joints: take them in the conventional order
+                    pos = list(msg.position)
+                    eff = list(msg.effort)
+                    vals = (pos + [math.nan] * 3)[:3] + [float(eff[0]) if eff else math.nan]
                 rows[key].append((t, vals))
             elif key == "imu":
                 o = msg.orientation

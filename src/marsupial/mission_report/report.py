@@ -18,24 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
+from marsupial_core import frames
+from marsupial_core import transforms as tf
+
 from marsupial.mission_report.data import MissionData, Series, load_mission
 
 log = logging.getLogger(__name__)
 
 METHODS = ("straight", "paper", "catenary")
 COLORS = {"straight": "tab:red", "paper": "tab:orange", "catenary": "tab:green", "online": "tab:blue"}
-
-
-def _quat_matrix(q: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) rotation matrices of (N, 4) xyzw quaternions."""
-    q = np.asarray(q, float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
 
 
 def _nearest(series: Series, t: np.ndarray) -> np.ndarray:
@@ -47,12 +38,7 @@ def _nearest(series: Series, t: np.ndarray) -> np.ndarray:
 
 def _defaults() -> tuple[np.ndarray, np.ndarray]:
     """Reel mount xyz in base_link and the UAV's tether attachment in its body frame [m]."""
-    try:
-        from marsupial_sim.config import ReelConfig, UavConfig
-
-        return np.array(ReelConfig().mount_xyz_m, float), np.array(UavConfig().tether_attach_body_m, float)
-    except Exception:  # the sim is optional for reports
-        return np.array([0.0, 0.0, 0.45]), np.array([0.0, 0.0, -0.05])
+    return np.array(frames.DEFAULT_REEL_MOUNT_XYZ, float), np.array(frames.UAV_TETHER_ATTACHMENT, float)
 
 
 class Analysis:
@@ -80,11 +66,11 @@ class Analysis:
         d = self.data
         if len(d.gt_reel):
             p = d.gt_reel.at(t)[:, :3]
-            R = _quat_matrix(d.gt_reel.v[_nearest(d.gt_reel, t), 3:7])
+            R = tf.quat_to_matrix(d.gt_reel.v[_nearest(d.gt_reel, t), 3:7])
             return p, R
         if len(d.gt_ugv):
             p = d.gt_ugv.at(t)[:, :3]
-            R = _quat_matrix(d.gt_ugv.v[_nearest(d.gt_ugv, t), 3:7])
+            R = tf.quat_to_matrix(d.gt_ugv.v[_nearest(d.gt_ugv, t), 3:7])
             return p + R @ self.mount, R
         return None
 
@@ -97,7 +83,7 @@ class Analysis:
         if not len(d.gt_uav):
             return None
         p = d.gt_uav.at(t)[:, :3]
-        R = _quat_matrix(d.gt_uav.v[_nearest(d.gt_uav, t), 3:7])
+        R = tf.quat_to_matrix(d.gt_uav.v[_nearest(d.gt_uav, t), 3:7])
         return p + R @ self.attach
 
     def _align_odom(self) -> None:
@@ -107,8 +93,8 @@ class Analysis:
         t = max(d.odom.t[0], d.gt_ugv.t[0])
         o = d.odom.v[_nearest(d.odom, np.array([t]))[0]]
         g = d.gt_ugv.v[_nearest(d.gt_ugv, np.array([t]))[0]]
-        R_o = _quat_matrix(o[3:7][None])[0]
-        R_g = _quat_matrix(g[3:7][None])[0]
+        R_o = tf.quat_to_matrix(o[3:7][None])[0]
+        R_g = tf.quat_to_matrix(g[3:7][None])[0]
         R = R_g @ R_o.T
         self.map_from_odom = (g[:3] - R @ o[:3], R)
 
@@ -199,7 +185,7 @@ def _load_world(name: str | None):
     if not name:
         return None
     try:
-        from marsupial_sim.world_file import load_world
+        from marsupial_core.world import load_world
 
         return load_world(name)
     except Exception as exc:  # unknown world: the map is drawn without obstacles

@@ -22,16 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from marsupial_core import transforms as tf
+
 from marsupial.navigation.path_follow import PurePursuit, PurePursuitParams, UavPathParams, UavPathTracker
 from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavigator, TetherNavParams, desired_arc_length
 
 MODES = ("position", "tether")
-
-
-def _yaw_rot(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 @dataclass(frozen=True)
@@ -167,7 +164,7 @@ class NavigationController:
         if self._odom is None:
             return None
         _, x, y, yaw = self._odom
-        R = _yaw_rot(yaw)
+        R = tf.quat_to_matrix(tf.quat_from_yaw(yaw))
         return np.array([x, y, 0.0]) + R @ self._mount, R
 
     def _fresh(self, item, stamp: float):

@@ -37,6 +37,8 @@ import sys
 
 import numpy as np
 
+from marsupial_core import transforms as tf
+
 from marsupial.navigation.controller import NavControllerParams, NavigationController
 from marsupial.navigation.path_follow import PurePursuitParams, UavPathParams
 from marsupial.navigation.pid import PIDGains
@@ -48,16 +50,12 @@ def _bounds_in_odom(world: str, map_to_odom: list[float]) -> tuple[tuple, tuple]
     """World bounds (map) expressed in ``odom`` (axis-aligned box around the rotated box)."""
     if not world:
         return None, None
-    from marsupial_sim.world_file import load_world
+    from marsupial_core.world import load_world
 
     w = load_world(world)
-    ox, oy, oyaw = (list(map_to_odom) + [0.0, 0.0, 0.0])[:3]
-    c, s = math.cos(oyaw), math.sin(oyaw)
-    corners = []
-    for x in (w.bounds_min[0], w.bounds_max[0]):
-        for y in (w.bounds_min[1], w.bounds_max[1]):
-            dx, dy = x - ox, y - oy
-            corners.append((c * dx + s * dy, -s * dx + c * dy))
+    map_in_odom = tf.se2_invert((list(map_to_odom) + [0.0, 0.0, 0.0])[:3])
+    corners = [tf.se2_transform_point(map_in_odom, x, y)
+               for x in (w.bounds_min[0], w.bounds_max[0]) for y in (w.bounds_min[1], w.bounds_max[1])]
     arr = np.array(corners)
     lo = (float(arr[:, 0].min()), float(arr[:, 1].min()), float(w.bounds_min[2]))
     hi = (float(arr[:, 0].max()), float(arr[:, 1].max()), float(w.bounds_max[2]))
@@ -142,7 +140,7 @@ def main(args: list[str] | None = None) -> int:
 
         def _on_odom(self, msg) -> None:
             p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+            yaw = tf.yaw_of((q.x, q.y, q.z, q.w))
             self.ctl.on_odom(self._stamp(msg.header), p.x, p.y, yaw)
 
         def _on_goal(self, msg) -> None:

@@ -12,10 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def _clean_path(path: np.ndarray, dim: int, name: str) -> np.ndarray:
     pts = np.asarray(path, dtype=float)
     if pts.ndim != 2 or pts.shape[1] < dim or pts.shape[0] == 0:
