@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-PKGS   := packages/marsupial_core packages/tether_localizer packages/ugv_carrier packages/planner sim
+PKGS   := packages/marsupial_core packages/marsupial_ros packages/tether_localizer packages/ugv_carrier packages/planner sim
 DEPS   := constraints.txt pyproject.toml $(foreach p,$(PKGS),$(p)/pyproject.toml)
 PYTEST_ARGS ?=
 

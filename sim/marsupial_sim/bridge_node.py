@@ -52,8 +52,32 @@ import time
 from dataclasses import replace
 
 import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Path as PathMsg
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Bool, Float64
 
+from marsupial_core import frames
+from marsupial_core.tether import TetherReading
+from marsupial_core.transforms import quat_to_matrix
+from marsupial_ros import diagnostics
+from marsupial_ros.messages import pose_stamped, tether_state_msg
+from marsupial_ros.node_main import run_node
+from marsupial_sim.bridge_loop import BridgeLoop
 from marsupial_sim.config import GustConfig, ReelConfig, SimConfig, UavConfig
+
+SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: ground-truth topics ``/sim/ground_truth/<key>``
+GROUND_TRUTH_KEYS = ("ugv", "reel", "uav", "tether_end")
 
 
 def build_config(get) -> SimConfig:
@@ -102,302 +126,242 @@ def wheel_speeds_to_twist(left: float, right: float, radius: float, track: float
     return 0.5 * radius * (left + right), radius * (right - left) / track
 
 
-def main(args: list[str] | None = None) -> int:
-    """Console script ``marsupial-sim-bridge``."""
-    import rclpy
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from geometry_msgs.msg import PoseStamped, Twist
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-    from rclpy.node import Node
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, HistoryPolicy
-    from rclpy.time import Time
-    from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import Imu, JointState
-    from std_msgs.msg import Bool, Float64
+class SimBridge(Node):
+    """The simulation loop on ROS (see the module docstring). Builds the PyBullet world on
+    construction (pybullet is imported then, not with this module)."""
 
-    from marsupial_core import frames
-    from marsupial_core.tether import TETHER_FRAME, TetherReading, encode_tether_state
-    from marsupial_core.transforms import quat_to_matrix
-    from marsupial_sim.simulation import MarsupialSim
+    def __init__(self, **kwargs) -> None:
+        # the bridge IS the clock: it never runs on sim time itself
+        super().__init__("sim_bridge", **kwargs)
+        decl = {}
 
-    sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                            reliability=ReliabilityPolicy.BEST_EFFORT)
-    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        def get(name, default):
+            if name not in decl:
+                decl[name] = self.declare_parameter(name, default).value
+            return decl[name]
 
-    class SimBridge(Node):
-        def __init__(self) -> None:
-            # the bridge IS the clock: it never runs on sim time itself
-            super().__init__("sim_bridge")
-            decl = {}
+        self.cfg = build_config(get)
+        speed = float(get("speed", 1.0))
+        self.sensor_rate = float(get("sensor_rate", self.cfg.control_hz / 2.0))
+        duration = float(get("duration", 0.0))
+        pause_at = float(get("pause_at", 0.0))
+        cmd_timeout = float(get("cmd_timeout", 0.5))
+        self.ugv_input = str(get("ugv_input", "wheel_cmd"))
+        gui = bool(get("gui", False))
+        paused = bool(get("start_paused", False))
+        if self.ugv_input not in ("wheel_cmd", "cmd_vel"):
+            raise ValueError(f"parameter ugv_input: expected 'wheel_cmd' or 'cmd_vel', got {self.ugv_input!r}")
+        if not (self.sensor_rate > 0):
+            raise ValueError("parameter sensor_rate must be > 0 [Hz]")
+        ratio = self.cfg.control_hz / self.sensor_rate
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"parameter sensor_rate: {self.sensor_rate} Hz must divide control_rate "
+                             f"{self.cfg.control_hz} Hz")
+        shape_every = max(1, int(round(self.cfg.control_hz / float(get("tether_shape_rate", 5.0)))))
 
-            def get(name, default):
-                if name not in decl:
-                    decl[name] = self.declare_parameter(name, default).value
-                return decl[name]
+        from marsupial_sim.client import connect
+        from marsupial_sim.simulation import MarsupialSim
+        try:
+            self.client = connect(gui)
+        except ValueError as exc:
+            raise ValueError(f"parameter {exc}") from None
+        self.sim = MarsupialSim(self.client, self.cfg)
+        # odom frame = the carrier's start pose (where its odometry starts at zero)
+        self.odom_origin = frames.odom_in_map(self.sim.world.ugv_start)
+        if gui and speed <= 0:
+            speed = 1.0
+        self.loop = BridgeLoop(sensor_every=int(round(ratio)), shape_every=shape_every,
+                               diag_every=max(1, int(round(self.cfg.control_hz))), speed=speed,
+                               duration=duration, pause_at=pause_at, cmd_timeout=cmd_timeout, paused=paused)
 
-            self.cfg = build_config(get)
-            self.speed = float(get("speed", 1.0))
-            self.sensor_rate = float(get("sensor_rate", self.cfg.control_hz / 2.0))
-            self.duration = float(get("duration", 0.0))
-            self.pause_at = float(get("pause_at", 0.0))
-            self.cmd_timeout = float(get("cmd_timeout", 0.5))
-            self.ugv_input = str(get("ugv_input", "wheel_cmd"))
-            gui = bool(get("gui", False))
-            paused = bool(get("start_paused", False))
-            if self.ugv_input not in ("wheel_cmd", "cmd_vel"):
-                raise ValueError(f"parameter ugv_input: expected 'wheel_cmd' or 'cmd_vel', got {self.ugv_input!r}")
-            if not (self.sensor_rate > 0):
-                raise ValueError("parameter sensor_rate must be > 0 [Hz]")
-            ratio = self.cfg.control_hz / self.sensor_rate
-            if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-                raise ValueError(f"parameter sensor_rate: {self.sensor_rate} Hz must divide control_rate "
-                                 f"{self.cfg.control_hz} Hz")
-            self.sensor_every = int(round(ratio))
+        self.pub_clock = self.create_publisher(Clock, "/clock", RELIABLE)
+        self.pub_tether = self.create_publisher(JointState, "/tether/state", SENSOR_QOS)
+        self.pub_imu = self.create_publisher(Imu, "/uav/imu", SENSOR_QOS)
+        self.pub_wheels = self.create_publisher(JointState, "/ugv/wheel_states", SENSOR_QOS)
+        self.pub_gt = {k: self.create_publisher(PoseStamped, f"/sim/ground_truth/{k}", SENSOR_QOS)
+                       for k in GROUND_TRUTH_KEYS}
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+        self.pub_tether_shape = self.create_publisher(PathMsg, "/sim/tether", SENSOR_QOS)
+        self.counts: dict[str, int] = {}
+        if self.ugv_input == "wheel_cmd":
+            self.create_subscription(JointState, "/ugv/wheel_cmd", self.on_wheel_cmd, RELIABLE)
+        else:
+            self.create_subscription(Twist, "/ugv/cmd_vel", self.on_cmd_vel, RELIABLE)
+        self.create_subscription(Float64, "/tether/length_cmd", self.on_length_cmd, RELIABLE)
+        self.create_subscription(Float64, "/tether/tension_cmd", self.on_tension_cmd, RELIABLE)
+        self.create_subscription(PoseStamped, "/uav/cmd", self.on_uav_cmd, RELIABLE)
+        self.create_subscription(Bool, "/sim/pause", self.on_pause, LATCHED)
+        self.rejected_cmds = 0
+        self.get_logger().info(
+            f"world {self.cfg.world}, {self.cfg.control_hz:g} Hz steps, sensors {self.sensor_rate:g} Hz, "
+            f"speed {'max' if speed <= 0 else speed}, ugv input /ugv/{self.ugv_input}"
+            + (", paused" if paused else ""))
 
-            from marsupial_sim.client import connect
-            try:
-                self.client = connect(gui)
-            except ValueError as exc:
-                raise ValueError(f"parameter {exc}") from None
-            self.sim = MarsupialSim(self.client, self.cfg)
-            # odom frame = the carrier's start pose (where its odometry starts at zero)
-            self.odom_origin = frames.odom_in_map(self.sim.world.ugv_start)
-            self.paused = paused
-            if gui and self.speed <= 0:
-                self.speed = 1.0
+    @property
+    def paused(self) -> bool:
+        return self.loop.paused
 
-            self.pub_clock = self.create_publisher(Clock, "/clock", reliable)
-            self.pub_tether = self.create_publisher(JointState, "/tether/state", sensor_qos)
-            self.pub_imu = self.create_publisher(Imu, "/uav/imu", sensor_qos)
-            self.pub_wheels = self.create_publisher(JointState, "/ugv/wheel_states", sensor_qos)
-            self.pub_gt = {k: self.create_publisher(PoseStamped, f"/sim/ground_truth/{k}", sensor_qos)
-                           for k in ("ugv", "reel", "uav", "tether_end")}
-            self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
-            from nav_msgs.msg import Path as PathMsg
-            self._path_type = PathMsg
-            self.pub_tether_shape = self.create_publisher(PathMsg, "/sim/tether", sensor_qos)
-            self.shape_every = max(1, int(round(self.cfg.control_hz / float(get("tether_shape_rate", 5.0)))))
-            self.counts: dict[str, int] = {}
-            if self.ugv_input == "wheel_cmd":
-                self.create_subscription(JointState, "/ugv/wheel_cmd", self.on_wheel_cmd, reliable)
-            else:
-                self.create_subscription(Twist, "/ugv/cmd_vel", self.on_cmd_vel, reliable)
-            self.create_subscription(Float64, "/tether/length_cmd", self.on_length_cmd, reliable)
-            self.create_subscription(Float64, "/tether/tension_cmd", self.on_tension_cmd, reliable)
-            self.create_subscription(PoseStamped, "/uav/cmd", self.on_uav_cmd, reliable)
-            self.create_subscription(Bool, "/sim/pause", self.on_pause, latched)
-            self.last_ugv_cmd = -math.inf
-            self.ugv_moving = False
-            self.rejected_cmds = 0
-            self.diag_every = max(1, int(round(self.cfg.control_hz)))
-            self._types = (Clock, JointState, Imu, PoseStamped, DiagnosticArray, DiagnosticStatus, KeyValue, Time)
-            self.get_logger().info(
-                f"world {self.cfg.world}, {self.cfg.control_hz:g} Hz steps, sensors {self.sensor_rate:g} Hz, "
-                f"speed {'max' if self.speed <= 0 else self.speed}, ugv input /ugv/{self.ugv_input}"
-                + (", paused" if self.paused else ""))
+    # ------------------------------------------------------------------ commands
+    def on_wheel_cmd(self, msg) -> None:
+        try:
+            il, ir = list(msg.name).index("left_wheel"), list(msg.name).index("right_wheel")
+            left, right = float(msg.velocity[il]), float(msg.velocity[ir])
+        except (ValueError, IndexError):
+            self.rejected_cmds += 1
+            self.get_logger().warning("/ugv/wheel_cmd needs velocity for left_wheel and right_wheel",
+                                      throttle_duration_sec=5.0)
+            return
+        u = self.cfg.ugv
+        v, w = wheel_speeds_to_twist(left, right, u.wheel_radius_m, u.track_width_m)
+        self.sim.set_ugv_cmd(v, w)
+        self.loop.on_ugv_cmd(self.sim.time)
 
-        # ------------------------------------------------------------------ commands
-        def on_wheel_cmd(self, msg) -> None:
-            try:
-                il, ir = list(msg.name).index("left_wheel"), list(msg.name).index("right_wheel")
-                left, right = float(msg.velocity[il]), float(msg.velocity[ir])
-            except (ValueError, IndexError):
-                self.rejected_cmds += 1
-                self.get_logger().warning("/ugv/wheel_cmd needs velocity for left_wheel and right_wheel",
-                                          throttle_duration_sec=5.0)
-                return
-            u = self.cfg.ugv
-            v, w = wheel_speeds_to_twist(left, right, u.wheel_radius_m, u.track_width_m)
-            self.sim.set_ugv_cmd(v, w)
-            self.last_ugv_cmd = self.sim.time
-            self.ugv_moving = True
+    def on_cmd_vel(self, msg) -> None:
+        self.sim.set_ugv_cmd(float(msg.linear.x), float(msg.angular.z))
+        self.loop.on_ugv_cmd(self.sim.time)
 
-        def on_cmd_vel(self, msg) -> None:
-            self.sim.set_ugv_cmd(float(msg.linear.x), float(msg.angular.z))
-            self.last_ugv_cmd = self.sim.time
-            self.ugv_moving = True
+    def on_length_cmd(self, msg) -> None:
+        self.sim.set_reel_length_cmd(float(msg.data))
 
-        def on_length_cmd(self, msg) -> None:
-            self.sim.set_reel_length_cmd(float(msg.data))
+    def on_tension_cmd(self, msg) -> None:
+        self.sim.set_reel_tension_cmd(float(msg.data))
 
-        def on_tension_cmd(self, msg) -> None:
-            self.sim.set_reel_tension_cmd(float(msg.data))
+    def on_uav_cmd(self, msg) -> None:
+        p = msg.pose.position
+        pos = np.array([p.x, p.y, p.z], dtype=float)
+        frame = msg.header.frame_id or frames.MAP
+        if frame == frames.ODOM:
+            t0, q0 = self.odom_origin
+            pos = t0 + quat_to_matrix(q0) @ pos
+        elif frame != frames.MAP:
+            self.rejected_cmds += 1
+            self.get_logger().warning(f"/uav/cmd in frame {frame!r} rejected: use map or odom",
+                                      throttle_duration_sec=5.0)
+            return
+        self.sim.set_uav_setpoint(pos)
 
-        def on_uav_cmd(self, msg) -> None:
-            p = msg.pose.position
-            pos = np.array([p.x, p.y, p.z], dtype=float)
-            frame = msg.header.frame_id or "map"
-            if frame == "odom":
-                t0, q0 = self.odom_origin
-                pos = t0 + quat_to_matrix(q0) @ pos
-            elif frame != "map":
-                self.rejected_cmds += 1
-                self.get_logger().warning(f"/uav/cmd in frame {frame!r} rejected: use map or odom",
-                                          throttle_duration_sec=5.0)
-                return
-            self.sim.set_uav_setpoint(pos)
+    def on_pause(self, msg) -> None:
+        if bool(msg.data) != self.loop.paused:
+            self.loop.paused = bool(msg.data)
+            self.get_logger().info("paused" if self.loop.paused else "running")
+            if self.loop.paused:  # final counts for whoever records the run
+                self.publish_diagnostics(0.0)
 
-        def on_pause(self, msg) -> None:
-            if bool(msg.data) != self.paused:
-                self.paused = bool(msg.data)
-                self.get_logger().info("paused" if self.paused else "running")
-                if self.paused:  # final counts for whoever records the run
-                    self.publish_diagnostics(0.0)
+    # ------------------------------------------------------------------ outputs
+    def _stamp(self):
+        return Time(nanoseconds=int(round(self.sim.time * 1e9))).to_msg()
 
-        # ------------------------------------------------------------------ outputs
-        def _stamp(self):
-            Time = self._types[7]
-            return Time(nanoseconds=int(round(self.sim.time * 1e9))).to_msg()
+    def _pub(self, pub, topic: str, msg) -> None:
+        pub.publish(msg)
+        self.counts[topic] = self.counts.get(topic, 0) + 1
 
-        def _pub(self, pub, topic: str, msg) -> None:
-            pub.publish(msg)
-            self.counts[topic] = self.counts.get(topic, 0) + 1
+    def publish_clock(self) -> None:
+        self._pub(self.pub_clock, "/clock", Clock(clock=self._stamp()))
 
-        def publish_clock(self) -> None:
-            Clock = self._types[0]
-            self._pub(self.pub_clock, "/clock", Clock(clock=self._stamp()))
+    def publish_sensors(self) -> None:
+        stamp = self._stamp()
+        s = self.sim.read_sensors()
+        reading = TetherReading(s.tether_length, s.tether_elevation, s.tether_azimuth, s.tension)
+        self._pub(self.pub_tether, "/tether/state", tether_state_msg(reading, stamp))
+        imu = Imu()
+        imu.header.stamp = stamp
+        imu.header.frame_id = frames.UAV
+        (imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w) = s.imu_orientation
+        (imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z) = s.imu_angular_velocity
+        var_a = self.cfg.noise.imu_attitude_noise_rad ** 2
+        imu.orientation_covariance = [var_a, 0.0, 0.0, 0.0, var_a, 0.0, 0.0, 0.0, var_a]
+        var_g = self.cfg.noise.gyro_noise_rad_s ** 2
+        imu.angular_velocity_covariance = [var_g, 0.0, 0.0, 0.0, var_g, 0.0, 0.0, 0.0, var_g]
+        imu.linear_acceleration_covariance = [-1.0] + [0.0] * 8  # not provided
+        self._pub(self.pub_imu, "/uav/imu", imu)
+        wh = JointState()
+        wh.header.stamp = stamp
+        wh.name = ["left_wheel", "right_wheel"]
+        wh.position = [s.wheel_left_angle, s.wheel_right_angle]
+        self._pub(self.pub_wheels, "/ugv/wheel_states", wh)
+        gt = self.sim.ground_truth()
+        # the tether attachment point on the UAV: the point the localizer estimates
+        attach = np.array(gt.reel_position) + quat_to_matrix(np.array(gt.reel_orientation)) @ \
+            np.array(gt.uav_position_reel)
+        for key, (pos, orn) in (("ugv", (gt.ugv_position, gt.ugv_orientation)),
+                                ("reel", (gt.reel_position, gt.reel_orientation)),
+                                ("uav", (gt.uav_position, gt.uav_orientation)),
+                                ("tether_end", (tuple(attach), gt.uav_orientation))):
+            self._pub(self.pub_gt[key], f"/sim/ground_truth/{key}", pose_stamped(pos, frames.MAP, stamp, orn))
 
-        def publish_sensors(self) -> None:
-            _, JointState, Imu, PoseStamped, *_ = self._types
-            stamp = self._stamp()
-            s = self.sim.read_sensors()
-            js = JointState()
-            js.header.stamp = stamp
-            js.header.frame_id = TETHER_FRAME
-            js.name, js.position, js.effort = encode_tether_state(
-                TetherReading(s.tether_length, s.tether_elevation, s.tether_azimuth, s.tension))
-            self._pub(self.pub_tether, "/tether/state", js)
-            imu = Imu()
-            imu.header.stamp = stamp
-            imu.header.frame_id = "uav"
-            (imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w) = s.imu_orientation
-            (imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z) = s.imu_angular_velocity
-            var_a = self.cfg.noise.imu_attitude_noise_rad ** 2
-            imu.orientation_covariance = [var_a, 0.0, 0.0, 0.0, var_a, 0.0, 0.0, 0.0, var_a]
-            var_g = self.cfg.noise.gyro_noise_rad_s ** 2
-            imu.angular_velocity_covariance = [var_g, 0.0, 0.0, 0.0, var_g, 0.0, 0.0, 0.0, var_g]
-            imu.linear_acceleration_covariance = [-1.0] + [0.0] * 8  # not provided
-            self._pub(self.pub_imu, "/uav/imu", imu)
-            wh = JointState()
-            wh.header.stamp = stamp
-            wh.name = ["left_wheel", "right_wheel"]
-            wh.position = [s.wheel_left_angle, s.wheel_right_angle]
-            self._pub(self.pub_wheels, "/ugv/wheel_states", wh)
-            gt = self.sim.ground_truth()
-            attach = np.array(gt.reel_position) + quat_to_matrix(np.array(gt.reel_orientation)) @ \
-                np.array(gt.uav_position_reel)
-            for key, (pos, orn) in (("ugv", (gt.ugv_position, gt.ugv_orientation)),
-                                    ("reel", (gt.reel_position, gt.reel_orientation)),
-                                    ("uav", (gt.uav_position, gt.uav_orientation)),
-                                    ("tether_end", (tuple(attach), gt.uav_orientation))):
-                m = PoseStamped()
-                m.header.stamp = stamp
-                m.header.frame_id = "map"
-                m.pose.position.x, m.pose.position.y, m.pose.position.z = (float(v) for v in pos)
-                (m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
-                 m.pose.orientation.w) = (float(v) for v in orn)
-                self._pub(self.pub_gt[key], f"/sim/ground_truth/{key}", m)
+    def publish_tether_shape(self) -> None:
+        path = PathMsg()
+        path.header.stamp = self._stamp()
+        path.header.frame_id = frames.MAP
+        for pt in self.sim.tether_points():
+            ps = pose_stamped(pt, frames.MAP, path.header.stamp)
+            path.poses.append(ps)
+        self._pub(self.pub_tether_shape, "/sim/tether", path)
 
-        def publish_tether_shape(self) -> None:
-            PoseStamped = self._types[3]
-            path = self._path_type()
-            path.header.stamp = self._stamp()
-            path.header.frame_id = "map"
-            for pt in self.sim.tether_points():
-                ps = PoseStamped()
-                ps.header = path.header
-                ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = (float(v) for v in pt)
-                ps.pose.orientation.w = 1.0
-                path.poses.append(ps)
-            self._pub(self.pub_tether_shape, "/sim/tether", path)
+    def publish_diagnostics(self, rtf: float) -> None:
+        values = {"sim_time": f"{self.sim.time:.3f}", "real_time_factor": f"{rtf:.3f}",
+                  "reel_mode": self.sim.reel_mode, "reel_length": f"{self.sim.reel_length:.3f}",
+                  "rejected_commands": self.rejected_cmds}
+        values.update({f"published.{k}": v for k, v in sorted(self.counts.items())})
+        st = diagnostics.status("sim_bridge: simulation", diagnostics.OK,
+                                "paused" if self.loop.paused else f"running x{rtf:.2f}", values,
+                                hardware_id="pybullet")
+        self.pub_diag.publish(diagnostics.diagnostic_array(self._stamp(), st))
 
-        def publish_diagnostics(self, rtf: float) -> None:
-            DiagnosticArray, DiagnosticStatus, KeyValue = self._types[4:7]
-            st = DiagnosticStatus(name="sim_bridge: simulation", hardware_id="pybullet",
-                                  level=DiagnosticStatus.OK,
-                                  message="paused" if self.paused else f"running x{rtf:.2f}")
-            values = {"sim_time": f"{self.sim.time:.3f}", "real_time_factor": f"{rtf:.3f}",
-                      "reel_mode": self.sim.reel_mode, "reel_length": f"{self.sim.reel_length:.3f}",
-                      "rejected_commands": self.rejected_cmds}
-            values.update({f"published.{k}": v for k, v in sorted(self.counts.items())})
-            st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-            arr = DiagnosticArray(status=[st])
-            arr.header.stamp = self._stamp()
-            self.pub_diag.publish(arr)
-
-        # ------------------------------------------------------------------ loop
-        def run(self, executor) -> int:
+    # ------------------------------------------------------------------ loop
+    def run(self, stop=lambda: False) -> int:
+        """Step the sim until ``duration`` (exit code 0), rclpy shuts down or ``stop()``."""
+        executor = SingleThreadedExecutor()
+        executor.add_node(self)
+        try:
             period = self.sim.control_period
-            wall0, sim0 = time.monotonic(), self.sim.time
-            last_diag_wall, last_diag_sim = wall0, sim0
-            steps = 0
+            loop = self.loop
+            loop.start_run(time.monotonic(), self.sim.time)
             self.publish_clock()
-            while rclpy.ok():
+            while rclpy.ok() and not stop():
                 executor.spin_once(timeout_sec=0.0)
-                if self.paused:
+                if loop.paused:
                     self.publish_clock()
                     executor.spin_once(timeout_sec=0.05)
-                    wall0, sim0 = time.monotonic(), self.sim.time
+                    loop.start(time.monotonic(), self.sim.time)
                     continue
-                if self.ugv_moving and self.sim.time - self.last_ugv_cmd > self.cmd_timeout:
+                if loop.ugv_cmd_timed_out(self.sim.time):
                     self.sim.set_ugv_cmd(0.0, 0.0)  # command timeout: stop the carrier
-                    self.ugv_moving = False
                 self.sim.step()
-                steps += 1
+                due = loop.after_step(self.sim.time, time.monotonic())
                 self.publish_clock()
-                if steps % self.sensor_every == 0:
+                if due.sensors:
                     self.publish_sensors()
-                if steps % self.shape_every == 0:
+                if due.shape:
                     self.publish_tether_shape()
-                if steps % self.diag_every == 0:
-                    now = time.monotonic()
-                    rtf = (self.sim.time - last_diag_sim) / max(now - last_diag_wall, 1e-9)
-                    last_diag_wall, last_diag_sim = now, self.sim.time
-                    self.publish_diagnostics(rtf)
-                if self.pause_at > 0 and self.sim.time >= self.pause_at - 1e-9 and not self.paused:
-                    self.paused = True  # the mission's end: hold the clock there, final counts out
-                    self.pause_at = 0.0
+                if due.rtf is not None:
+                    self.publish_diagnostics(due.rtf)
+                if due.pause:
                     self.get_logger().info(f"paused at t = {self.sim.time:.3f} s (pause_at)")
                     self.publish_diagnostics(0.0)
                     continue
-                if self.duration > 0 and self.sim.time >= self.duration - 1e-9:
+                if due.finished:
                     self.publish_diagnostics(0.0)
-                    self.get_logger().info(f"duration {self.duration} s reached")
+                    self.get_logger().info(f"duration {loop.duration} s reached")
                     return 0
-                if self.speed > 0:
-                    target = wall0 + (self.sim.time - sim0) / self.speed
-                    while rclpy.ok():
-                        remaining = target - time.monotonic()
-                        if remaining <= 0:
-                            break
-                        executor.spin_once(timeout_sec=min(remaining, period))
+                deadline = loop.wall_deadline(self.sim.time)
+                while deadline is not None and rclpy.ok():
+                    remaining = deadline - time.monotonic()
+                    if remaining <= 0:
+                        break
+                    executor.spin_once(timeout_sec=min(remaining, period))
             return 0
-
-        def close(self) -> None:
-            self.sim.close()
-
-    rclpy.init(args=args)
-    node = None
-    executor = None
-    try:
-        node = SimBridge()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        return node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
-    except ValueError as exc:
-        sys.stderr.write(f"marsupial-sim-bridge: {exc}\n")
-        return 2
-    finally:
-        if executor is not None:
+        finally:
+            executor.remove_node(self)
             executor.shutdown()
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
+
+    def close(self) -> None:
+        self.sim.close()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``marsupial-sim-bridge``."""
+    return run_node(SimBridge, args, prog="marsupial-sim-bridge", loop=lambda node, stop: node.run(stop))
 
 
 if __name__ == "__main__":

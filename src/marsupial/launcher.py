@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from marsupial.executor_node import EXIT_PLAN_FAILED
+from marsupial.mission_executor import EXIT_PLAN_FAILED
 from marsupial.mission import Mission
 from marsupial.recording import bag_path, recover_bag
 from marsupial.ros_env import isolated_ros_env, release_domain
@@ -195,7 +195,7 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
             "slack": pl.slack, "tether_model": "catenary", "reel_offset": list(mission.reel_mount.xyz),
             "path_step": 0.25, "map_to_odom": map_to_odom, "frame_id": "odom"}))
     if mission.uses_navigation:
-        from marsupial.executor_node import HOLD_TOPIC
+        from marsupial.mission_executor import HOLD_TOPIC
         from marsupial_core.frames import UAV_TETHER_ATTACHMENT
 
         nav = mission.navigation

@@ -24,15 +24,19 @@ from __future__ import annotations
 
 import importlib
 import json
-import logging
 import sys
-from collections import deque
 
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from marsupial_core import transforms as tf
+from marsupial_core import frames
+from marsupial_ros import diagnostics
+from marsupial_ros.node_main import run_node
+
 from marsupial.recording import BagWriter, Transform, deserialize, np_quat, np_vec, serialize_tf, stamp_ns
-
-log = logging.getLogger(__name__)
+from marsupial.tf_pairing import MapOdomPairing
 
 _DEFAULT_EXCLUDE = ("/parameter_events",)
 
@@ -42,168 +46,118 @@ def _msg_class(msgtype: str):
     return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
 
 
+class RecorderNode(Node):
+    """Records every topic of the domain into a rosbag2/MCAP folder (see the module docstring)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("mission_recorder", **kwargs)
+        output = self.declare_parameter("output", "").value
+        if not output:
+            raise ValueError("parameter 'output' (bag folder) is required")
+        self.only = [t for t in list(self.declare_parameter("topics", [""]).value or []) if t]
+        self.exclude = set(self.declare_parameter("exclude", list(_DEFAULT_EXCLUDE)).value or [])
+        period = float(self.declare_parameter("discovery_period", 0.5).value)
+        flush = float(self.declare_parameter("flush_period", 1.0).value)
+        self.writer = BagWriter(output, flush_period=flush)
+        self.writer.add_topic("/tf", "tf2_msgs/msg/TFMessage")
+        self.writer.add_topic("/tf_static", "tf2_msgs/msg/TFMessage", transient_local=True)
+        self.subs: dict[str, object] = {}
+        self.pairing = MapOdomPairing(int(1e9 * float(self.declare_parameter("tf_pair_tolerance", 0.005).value)))
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(period, self.discover, clock=self.steady)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_timer(1.0, self.publish_diagnostics, clock=self.steady)
+        self.discover()
+
+    # -------------------------------------------------------------------- discovery
+    def discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subs or topic in self.exclude or topic in ("/tf", "/tf_static"):
+                continue
+            if self.only and topic not in self.only:
+                continue
+            msgtype = types[0]
+            infos = self.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue
+            best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos)
+            latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+            if not self.writer.add_topic(topic, msgtype, reliable=not best_effort, transient_local=latched):
+                self.subs[topic] = None
+                continue
+            try:
+                cls = _msg_class(msgtype)
+            except (ImportError, AttributeError, ValueError):
+                self.get_logger().warning(f"not recording {topic}: cannot import {msgtype}")
+                self.subs[topic] = None
+                continue
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1 if latched else 200,
+                             reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
+                             else ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                             else DurabilityPolicy.VOLATILE)
+            self.subs[topic] = self.create_subscription(
+                cls, topic, lambda raw, t=topic, m=msgtype: self.on_message(t, m, raw), qos, raw=True)
+            self.get_logger().info(f"recording {topic} [{msgtype}]")
+
+    # -------------------------------------------------------------------- recording
+    def on_message(self, topic: str, msgtype: str, raw: bytes) -> None:
+        now = self.get_clock().now().nanoseconds
+        self.writer.write(topic, now, raw)
+        try:
+            self.derive_tf(topic, msgtype, raw, now)
+        except Exception as exc:  # noqa: BLE001 - a bad message must not stop the recording
+            self.get_logger().warning(f"/tf from {topic}: {exc}", throttle_duration_sec=5.0)
+
+    def _write_tf(self, topic: str, now: int, parent: str, child: str, stamp: int, p, q) -> None:
+        self.writer.write(topic, now, serialize_tf([Transform(parent, child, stamp, tuple(p), tuple(q))]))
+
+    def derive_tf(self, topic: str, msgtype: str, raw: bytes, now: int) -> None:
+        pair = None
+        if msgtype == "nav_msgs/msg/Odometry" and topic.endswith("odom"):
+            msg = deserialize(raw, msgtype)
+            t = stamp_ns(msg.header)
+            p, q = np_vec(msg.pose.pose.position), np_quat(msg.pose.pose.orientation)
+            parent, child = msg.header.frame_id or frames.ODOM, msg.child_frame_id or frames.BASE_LINK
+            self._write_tf("/tf", now, parent, child, t, p, q)
+            pair = self.pairing.add_odom(t, p, q, parent)
+        elif topic == "/sim/ground_truth/ugv":
+            msg = deserialize(raw, msgtype)
+            pair = self.pairing.add_ground_truth(stamp_ns(msg.header), np_vec(msg.pose.position),
+                                                 np_quat(msg.pose.orientation))
+        elif topic.endswith("reel_mount") and msgtype == "geometry_msgs/msg/PoseStamped":
+            msg = deserialize(raw, msgtype)
+            self._write_tf("/tf_static", now, msg.header.frame_id or frames.BASE_LINK, frames.REEL,
+                           stamp_ns(msg.header), np_vec(msg.pose.position), np_quat(msg.pose.orientation))
+        elif topic.endswith("pose_reel") and msgtype == "geometry_msgs/msg/PoseWithCovarianceStamped":
+            msg = deserialize(raw, msgtype)
+            self._write_tf("/tf", now, msg.header.frame_id or frames.REEL, frames.UAV, stamp_ns(msg.header),
+                           np_vec(msg.pose.pose.position), np_quat(msg.pose.pose.orientation))
+        if pair is not None:
+            t, parent, mp, mq = pair
+            self._write_tf("/tf", now, frames.MAP, parent, t, mp, mq)
+
+    def publish_diagnostics(self) -> None:
+        n = sum(self.writer.counts.values())
+        values = {"output": str(self.writer.path)}
+        values.update({f"recorded.{t}": c for t, c in sorted(self.writer.counts.items())})
+        st = diagnostics.status("mission_recorder: bag", diagnostics.OK,
+                                f"{n} messages, {len(self.writer.counts)} topics", values, hardware_id="rosbag2")
+        self.pub_diag.publish(diagnostics.diagnostic_array(self.get_clock().now().to_msg(), st))
+
+    def close(self) -> None:
+        try:
+            self.writer.set_custom_data("marsupial.recorded_counts", json.dumps(self.writer.counts))
+        finally:
+            self.writer.close()
+
+
 def main(args: list[str] | None = None) -> int:
-    """Console entry point (``python -m marsupial.recorder_node --ros-args -p output:=DIR``)."""
-    import rclpy
-    from rclpy.clock import Clock, ClockType
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.node import Node
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, HistoryPolicy
+    """Console entry point (``python -m marsupial.recorder_node --ros-args -p output:=DIR``).
 
-    class Recorder(Node):
-        def __init__(self) -> None:
-            super().__init__("mission_recorder")
-            output = self.declare_parameter("output", "").value
-            if not output:
-                raise ValueError("parameter 'output' (bag folder) is required")
-            self.only = list(self.declare_parameter("topics", [""]).value or [])
-            self.only = [t for t in self.only if t]
-            self.exclude = set(self.declare_parameter("exclude", list(_DEFAULT_EXCLUDE)).value or [])
-            period = float(self.declare_parameter("discovery_period", 0.5).value)
-            flush = float(self.declare_parameter("flush_period", 1.0).value)
-            self.writer = BagWriter(output, flush_period=flush)
-            self.writer.add_topic("/tf", "tf2_msgs/msg/TFMessage")
-            self.writer.add_topic("/tf_static", "tf2_msgs/msg/TFMessage", transient_local=True)
-            self.subs: dict[str, object] = {}
-            self.gt_ugv: deque[list] = deque(maxlen=200)
-            self.odom_hist: deque[list] = deque(maxlen=200)
-            self.pair_tolerance = int(1e9 * float(self.declare_parameter("tf_pair_tolerance", 0.005).value))
-            self.mount_written = False
-            self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-            self.create_timer(period, self.discover, clock=self.steady)
-            from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-            self._diag_types = (DiagnosticArray, DiagnosticStatus, KeyValue)
-            self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-            self.create_timer(1.0, self.publish_diagnostics, clock=self.steady)
-            self.discover()
-
-        # -------------------------------------------------------------------- discovery
-        def discover(self) -> None:
-            for topic, types in self.get_topic_names_and_types():
-                if topic in self.subs or topic in self.exclude or topic in ("/tf", "/tf_static"):
-                    continue
-                if self.only and topic not in self.only:
-                    continue
-                msgtype = types[0]
-                infos = self.get_publishers_info_by_topic(topic)
-                if not infos:
-                    continue
-                best_effort = any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos)
-                latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
-                if not self.writer.add_topic(topic, msgtype, reliable=not best_effort, transient_local=latched):
-                    self.subs[topic] = None
-                    continue
-                try:
-                    cls = _msg_class(msgtype)
-                except (ImportError, AttributeError, ValueError):
-                    self.get_logger().warning(f"not recording {topic}: cannot import {msgtype}")
-                    self.subs[topic] = None
-                    continue
-                qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1 if latched else 200,
-                                 reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
-                                 else ReliabilityPolicy.RELIABLE,
-                                 durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
-                                 else DurabilityPolicy.VOLATILE)
-                self.subs[topic] = self.create_subscription(
-                    cls, topic, lambda raw, t=topic, m=msgtype: self.on_message(t, m, raw), qos, raw=True)
-                self.get_logger().info(f"recording {topic} [{msgtype}]")
-
-        # -------------------------------------------------------------------- recording
-        def on_message(self, topic: str, msgtype: str, raw: bytes) -> None:
-            now = self.get_clock().now().nanoseconds
-            self.writer.write(topic, now, raw)
-            try:
-                self.derive_tf(topic, msgtype, raw, now)
-            except Exception as exc:  # noqa: BLE001 - a bad message must not stop the recording
-                self.get_logger().warning(f"/tf from {topic}: {exc}", throttle_duration_sec=5.0)
-
-        def derive_tf(self, topic: str, msgtype: str, raw: bytes, now: int) -> None:
-            if msgtype == "nav_msgs/msg/Odometry" and topic.endswith("odom"):
-                msg = deserialize(raw, msgtype)
-                t = stamp_ns(msg.header)
-                p, q = np_vec(msg.pose.pose.position), np_quat(msg.pose.pose.orientation)
-                parent, child = msg.header.frame_id or "odom", msg.child_frame_id or "base_link"
-                self.writer.write("/tf", now, serialize_tf([Transform(parent, child, t, tuple(p), tuple(q))]))
-                entry = [t, p, q, parent, False]
-                self.odom_hist.append(entry)
-                gt = self._nearest(self.gt_ugv, t)
-                if gt is not None:
-                    self._emit_map_odom(entry, gt, now)
-            elif topic == "/sim/ground_truth/ugv":
-                msg = deserialize(raw, msgtype)
-                gt = [stamp_ns(msg.header), np_vec(msg.pose.position), np_quat(msg.pose.orientation)]
-                self.gt_ugv.append(gt)
-                entry = self._nearest(self.odom_hist, gt[0])
-                if entry is not None and not entry[4]:
-                    self._emit_map_odom(entry, gt, now)
-            elif topic.endswith("reel_mount") and msgtype == "geometry_msgs/msg/PoseStamped":
-                msg = deserialize(raw, msgtype)
-                tr = Transform(msg.header.frame_id or "base_link", "reel", stamp_ns(msg.header),
-                               tuple(np_vec(msg.pose.position)), tuple(np_quat(msg.pose.orientation)))
-                self.writer.write("/tf_static", now, serialize_tf([tr]))
-            elif topic.endswith("pose_reel") and msgtype == "geometry_msgs/msg/PoseWithCovarianceStamped":
-                msg = deserialize(raw, msgtype)
-                tr = Transform(msg.header.frame_id or "reel", "uav", stamp_ns(msg.header),
-                               tuple(np_vec(msg.pose.pose.position)), tuple(np_quat(msg.pose.pose.orientation)))
-                self.writer.write("/tf", now, serialize_tf([tr]))
-
-        def _emit_map_odom(self, odom_entry: list, gt: list, now: int) -> None:
-            t, p, q, parent, _ = odom_entry
-            odom_entry[4] = True
-            mp, mq = tf.compose(gt[1], gt[2], *tf.invert(p, q))
-            self.writer.write("/tf", now, serialize_tf([Transform("map", parent, t, tuple(mp), tuple(mq))]))
-
-        def _nearest(self, history: deque, t: int):
-            """Entry of ``history`` (stamp first) nearest to ``t`` within ``pair_tolerance``."""
-            best, best_dt = None, self.pair_tolerance
-            for entry in reversed(history):
-                dt = abs(entry[0] - t)
-                if dt <= best_dt:
-                    best, best_dt = entry, dt
-                if entry[0] < t - self.pair_tolerance:
-                    break
-            return best
-
-        def publish_diagnostics(self) -> None:
-            DiagnosticArray, DiagnosticStatus, KeyValue = self._diag_types
-            n = sum(self.writer.counts.values())
-            st = DiagnosticStatus(level=DiagnosticStatus.OK, name="mission_recorder: bag",
-                                  hardware_id="rosbag2", message=f"{n} messages, {len(self.writer.counts)} topics")
-            st.values = [KeyValue(key="output", value=str(self.writer.path))] + [
-                KeyValue(key=f"recorded.{t}", value=str(c)) for t, c in sorted(self.writer.counts.items())]
-            arr = DiagnosticArray(status=[st])
-            arr.header.stamp = self.get_clock().now().to_msg()
-            self.pub_diag.publish(arr)
-
-        def close(self) -> None:
-            try:
-                self.writer.set_custom_data("marsupial.recorded_counts", json.dumps(self.writer.counts))
-            finally:
-                self.writer.close()
-
-    # Signals only set a flag: an exception raised in the middle of a write could leave a message
-    # index entry without its record. The loop then closes the bag properly.
-    import signal
-
-    from rclpy.signals import SignalHandlerOptions
-
-    stop = []
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda signum, frame: stop.append(signum))
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
-        node = Recorder()
-        while rclpy.ok() and not stop:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    Signals only set a flag: an exception raised in the middle of a write could leave a message
+    index entry without its record. The loop then closes the bag properly."""
+    return run_node(RecorderNode, args, prog="mission_recorder", flag_signals=True)
 
 
 if __name__ == "__main__":

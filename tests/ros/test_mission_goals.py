@@ -6,7 +6,7 @@ import copy
 
 import pytest
 
-from marsupial.executor_node import GoalTracker, setpoint_rate_limiter
+from marsupial.mission_executor import GoalTracker, setpoint_rate_limiter
 from marsupial.mission import MissionError, load_mission, parse_mission
 
 PLANNED = {

@@ -9,7 +9,7 @@ import pytest
 
 from marsupial_core import transforms as tf
 from marsupial.evaluation import error_stats
-from marsupial.executor_node import follow_waypoint
+from marsupial.mission_executor import follow_waypoint
 from marsupial.launcher import initial_uav_state, node_commands, RunOptions
 from marsupial.mission import load_mission
 

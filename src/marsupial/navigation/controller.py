@@ -158,6 +158,14 @@ class NavigationController:
         self.pursuit.set_path(pts[:, :2])
         self._ugv_active = True
 
+    def on_reel_mount(self, xyz) -> None:
+        """The reel exit point in ``base_link`` [m] (the carrier's ``/ugv/reel_mount``); replaces
+        :attr:`NavControllerParams.reel_mount_xyz`."""
+        mount = np.asarray(xyz, dtype=float).reshape(-1)
+        if mount.shape != (3,) or not np.all(np.isfinite(mount)):
+            raise ValueError(f"reel mount must be 3 finite numbers [m], got {xyz!r}")
+        self._mount = mount
+
     # ------------------------------------------------------------------ frames
     def reel_pose_odom(self) -> tuple[np.ndarray, np.ndarray] | None:
         """Reel position [m] and rotation in ``odom`` from the latest odometry (level carrier)."""

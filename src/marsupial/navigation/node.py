@@ -18,7 +18,8 @@ Parameters
     ``mode`` (``position`` | ``tether``), ``control_rate`` [Hz] (20), ``ki`` [1/s] (0.8),
     ``kp`` (0.0), ``max_correction`` [m] (1.5), ``world`` (world name/path for the set point
     bounds; empty = none), ``map_to_odom`` ([x, y, yaw] of ``odom`` in ``map``, [0, 0, 0]),
-    ``margin`` [m] (0.1), ``reel_mount`` ([x, y, z] in ``base_link``, [0, 0, 0.45]),
+    ``margin`` [m] (0.1), ``reel_mount`` ([x, y, z] in ``base_link``, [0, 0, 0.45]; the carrier's
+    latched ``/ugv/reel_mount`` overrides it once received),
     ``command_reel`` (true), ``length_slack`` (0.05), ``horizontal_tension`` [N] (1.0),
     ``stale_timeout`` [s] (0.5), ``ki_length`` / ``ki_elevation`` / ``ki_azimuth`` (0.6, tether
     mode), ``lookahead`` [m] (0.5), ``max_linear`` [m/s] (0.3), ``max_angular`` [rad/s] (0.8),
@@ -36,14 +37,26 @@ import math
 import sys
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
+from nav_msgs.msg import Odometry, Path
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from std_msgs.msg import Float64, Float64MultiArray
 
+from marsupial_core import frames
 from marsupial_core import transforms as tf
+from marsupial_ros import diagnostics
+from marsupial_ros.messages import pose_stamped, xyz_of, xyzw_of
+from marsupial_ros.node_main import run_node
 
 from marsupial.navigation.controller import NavControllerParams, NavigationController
 from marsupial.navigation.path_follow import PurePursuitParams, UavPathParams
 from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavParams
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def _bounds_in_odom(world: str, map_to_odom: list[float]) -> tuple[tuple, tuple] | tuple[None, None]:
@@ -62,161 +75,140 @@ def _bounds_in_odom(world: str, map_to_odom: list[float]) -> tuple[tuple, tuple]
     return lo, hi
 
 
+class NavigationNode(Node):
+    """ROS adapter of :class:`NavigationController` (see the module docstring)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("navigation", **kwargs)
+        g = self.declare_parameter
+        bounds = _bounds_in_odom(str(g("world", "").value), list(g("map_to_odom", [0.0, 0.0, 0.0]).value))
+        corrector = SetpointCorrectorParams(
+            kp=float(g("kp", 0.0).value), ki=float(g("ki", 0.8).value),
+            max_correction=float(g("max_correction", 1.5).value),
+            bounds_min=bounds[0], bounds_max=bounds[1], margin=float(g("margin", 0.1).value),
+            max_rate=(float(g("max_rate", 0.0).value) or None))
+        # /uav/pose is the tether's attachment point on the UAV; /uav/cmd is the UAV's centre
+        self.estimate_offset = np.array([float(v) for v in g("estimate_offset", [0.0, 0.0, 0.0]).value])
+
+        def loop(name: str, limit: float) -> PIDGains:
+            return PIDGains(kp=0.0, ki=float(g(f"ki_{name}", 0.6).value), out_min=-limit, out_max=limit)
+
+        tension = float(g("horizontal_tension", 1.0).value)
+        params = NavControllerParams(
+            mode=str(g("mode", "position").value), corrector=corrector,
+            tether_nav=TetherNavParams(length_gains=loop("length", 1.0), elevation_gains=loop("elevation", 0.6),
+                                       azimuth_gains=loop("azimuth", 0.6), horizontal_tension=tension),
+            pursuit=PurePursuitParams(lookahead=float(g("lookahead", 0.5).value),
+                                      max_linear=float(g("max_linear", 0.3).value),
+                                      max_angular=float(g("max_angular", 0.8).value)),
+            uav_path=UavPathParams(cruise_speed=float(g("cruise_speed", 0.4).value)),
+            reel_mount_xyz=tuple(float(v) for v in g("reel_mount", list(frames.DEFAULT_REEL_MOUNT_XYZ)).value),
+            command_reel=bool(g("command_reel", True).value),
+            length_slack=float(g("length_slack", 0.05).value), horizontal_tension=tension,
+            stale_timeout=float(g("stale_timeout", 0.5).value))
+        self.ctl = NavigationController(params)
+        rate = float(g("control_rate", 20.0).value)
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.cmd_pub = self.create_publisher(PoseStamped, "/uav/cmd", reliable)
+        self.len_pub = self.create_publisher(Float64, "/tether/length_cmd", reliable)
+        self.vel_pub = self.create_publisher(Twist, "/ugv/cmd_vel", reliable)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self._on_pose, qos_profile_sensor_data)
+        self.create_subscription(PoseWithCovarianceStamped, "/uav/pose_reel", self._on_pose_reel,
+                                 qos_profile_sensor_data)
+        self.create_subscription(Odometry, "/ugv/odom", self._on_odom, qos_profile_sensor_data)
+        self.create_subscription(PoseStamped, "/uav/goal", self._on_goal, reliable)
+        self.create_subscription(Path, "/uav/path", self._on_uav_path, reliable)
+        self.create_subscription(Path, "/ugv/path", self._on_ugv_path, reliable)
+        self.create_subscription(Float64MultiArray, "/tether/length_schedule", self._on_schedule, reliable)
+        # the carrier's latched mount wins over the parameter
+        self.create_subscription(PoseStamped, "/ugv/reel_mount", self._on_reel_mount, LATCHED)
+        self.create_timer(1.0 / rate, self._tick)
+        self._last_diag = -math.inf
+        self._last_level = -1
+        self._ugv_was_active = False
+        self._pending_schedule: list[float] | None = None
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _stamp(self, header) -> float:
+        t = header.stamp.sec + header.stamp.nanosec * 1e-9
+        return t if t > 0 else self._now()
+
+    def _on_pose(self, msg) -> None:
+        self.ctl.on_uav_pose(self._stamp(msg.header), xyz_of(msg.pose.pose.position) + self.estimate_offset)
+
+    def _on_pose_reel(self, msg) -> None:
+        p = msg.pose.pose.position
+        self.ctl.on_uav_pose_reel(self._stamp(msg.header), (p.x, p.y, p.z))
+
+    def _on_odom(self, msg) -> None:
+        p = msg.pose.pose.position
+        self.ctl.on_odom(self._stamp(msg.header), p.x, p.y, tf.yaw_of(xyzw_of(msg.pose.pose.orientation)))
+
+    def _on_reel_mount(self, msg) -> None:
+        try:
+            self.ctl.on_reel_mount(xyz_of(msg.pose.position))
+        except ValueError as exc:
+            self._diagnose(diagnostics.ERROR, f"/ugv/reel_mount ignored: {exc}", {})
+
+    def _on_goal(self, msg) -> None:
+        p = msg.pose.position
+        try:
+            self.ctl.on_goal((p.x, p.y, p.z), frames.REEL if msg.header.frame_id == frames.REEL else frames.ODOM)
+        except ValueError as exc:
+            self._diagnose(diagnostics.ERROR, f"goal rejected: {exc}", {})
+
+    def _on_uav_path(self, msg) -> None:
+        pts = [(ps.pose.position.x, ps.pose.position.y, ps.pose.position.z) for ps in msg.poses]
+        if not pts:
+            return
+        try:
+            sched = self._pending_schedule if self._pending_schedule and len(self._pending_schedule) == len(pts) \
+                else None
+            self.ctl.on_uav_path(np.array(pts), sched)
+        except ValueError as exc:
+            self._diagnose(diagnostics.ERROR, f"/uav/path rejected: {exc}", {})
+
+    def _on_schedule(self, msg) -> None:
+        self._pending_schedule = list(msg.data)
+        try:
+            self.ctl.on_length_schedule(np.array(msg.data))
+        except ValueError:
+            pass  # the schedule belongs to a path not received yet; kept for it
+
+    def _on_ugv_path(self, msg) -> None:
+        pts = np.array([(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]).reshape(-1, 2)
+        try:
+            self.ctl.on_ugv_path(pts)
+        except ValueError as exc:
+            self._diagnose(diagnostics.ERROR, f"/ugv/path rejected: {exc}", {})
+
+    def _tick(self) -> None:
+        now = self._now()
+        out = self.ctl.step(now)
+        stamp = self.get_clock().now().to_msg()
+        if out.uav_setpoint is not None:
+            self.cmd_pub.publish(pose_stamped(out.uav_setpoint, frames.ODOM, stamp))
+        if out.length_cmd is not None and math.isfinite(out.length_cmd):
+            self.len_pub.publish(Float64(data=float(out.length_cmd)))
+        if out.ugv_cmd is not None:
+            tw = Twist()
+            tw.linear.x, tw.angular.z = float(out.ugv_cmd[0]), float(out.ugv_cmd[1])
+            self.vel_pub.publish(tw)
+        if out.level != self._last_level or now - self._last_diag >= 1.0:
+            self._diagnose(out.level, out.status.get("uav", "ok"), out.status)
+            self._last_level, self._last_diag = out.level, now
+
+    def _diagnose(self, level: int, message: str, values: dict) -> None:
+        st = diagnostics.status("navigation", level, message, values, hardware_id="marsupial_navigation")
+        self.diag_pub.publish(diagnostics.diagnostic_array(self.get_clock().now().to_msg(), st))
+
+
 def main(args: list[str] | None = None) -> int:
     """Console entry point (Jazzy pattern)."""
-    import rclpy
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
-    from nav_msgs.msg import Odometry, Path
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.node import Node
-    from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-    from std_msgs.msg import Float64, Float64MultiArray
-
-    class NavigationNode(Node):
-        def __init__(self) -> None:
-            super().__init__("navigation")
-            g = self.declare_parameter
-            bounds = _bounds_in_odom(str(g("world", "").value), list(g("map_to_odom", [0.0, 0.0, 0.0]).value))
-            corrector = SetpointCorrectorParams(
-                kp=float(g("kp", 0.0).value), ki=float(g("ki", 0.8).value),
-                max_correction=float(g("max_correction", 1.5).value),
-                bounds_min=bounds[0], bounds_max=bounds[1], margin=float(g("margin", 0.1).value),
-                max_rate=(float(g("max_rate", 0.0).value) or None))
-            # /uav/pose is the tether's attachment point on the UAV; /uav/cmd is the UAV's centre
-            self.estimate_offset = np.array([float(v) for v in g("estimate_offset", [0.0, 0.0, 0.0]).value])
-
-            def loop(name: str, limit: float) -> PIDGains:
-                return PIDGains(kp=0.0, ki=float(g(f"ki_{name}", 0.6).value), out_min=-limit, out_max=limit)
-
-            tension = float(g("horizontal_tension", 1.0).value)
-            params = NavControllerParams(
-                mode=str(g("mode", "position").value), corrector=corrector,
-                tether_nav=TetherNavParams(length_gains=loop("length", 1.0), elevation_gains=loop("elevation", 0.6),
-                                           azimuth_gains=loop("azimuth", 0.6), horizontal_tension=tension),
-                pursuit=PurePursuitParams(lookahead=float(g("lookahead", 0.5).value),
-                                          max_linear=float(g("max_linear", 0.3).value),
-                                          max_angular=float(g("max_angular", 0.8).value)),
-                uav_path=UavPathParams(cruise_speed=float(g("cruise_speed", 0.4).value)),
-                reel_mount_xyz=tuple(float(v) for v in g("reel_mount", [0.0, 0.0, 0.45]).value),
-                command_reel=bool(g("command_reel", True).value),
-                length_slack=float(g("length_slack", 0.05).value), horizontal_tension=tension,
-                stale_timeout=float(g("stale_timeout", 0.5).value))
-            self.ctl = NavigationController(params)
-            rate = float(g("control_rate", 20.0).value)
-            reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-            self.cmd_pub = self.create_publisher(PoseStamped, "/uav/cmd", reliable)
-            self.len_pub = self.create_publisher(Float64, "/tether/length_cmd", reliable)
-            self.vel_pub = self.create_publisher(Twist, "/ugv/cmd_vel", reliable)
-            self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-            self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self._on_pose, qos_profile_sensor_data)
-            self.create_subscription(PoseWithCovarianceStamped, "/uav/pose_reel", self._on_pose_reel,
-                                     qos_profile_sensor_data)
-            self.create_subscription(Odometry, "/ugv/odom", self._on_odom, qos_profile_sensor_data)
-            self.create_subscription(PoseStamped, "/uav/goal", self._on_goal, reliable)
-            self.create_subscription(Path, "/uav/path", self._on_uav_path, reliable)
-            self.create_subscription(Path, "/ugv/path", self._on_ugv_path, reliable)
-            self.create_subscription(Float64MultiArray, "/tether/length_schedule", self._on_schedule, reliable)
-            self.create_timer(1.0 / rate, self._tick)
-            self._last_diag = -math.inf
-            self._last_level = -1
-            self._ugv_was_active = False
-            self._pending_schedule: list[float] | None = None
-
-        def _now(self) -> float:
-            return self.get_clock().now().nanoseconds * 1e-9
-
-        def _stamp(self, header) -> float:
-            t = header.stamp.sec + header.stamp.nanosec * 1e-9
-            return t if t > 0 else self._now()
-
-        def _on_pose(self, msg) -> None:
-            p = msg.pose.pose.position
-            self.ctl.on_uav_pose(self._stamp(msg.header), np.array([p.x, p.y, p.z]) + self.estimate_offset)
-
-        def _on_pose_reel(self, msg) -> None:
-            p = msg.pose.pose.position
-            self.ctl.on_uav_pose_reel(self._stamp(msg.header), (p.x, p.y, p.z))
-
-        def _on_odom(self, msg) -> None:
-            p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            yaw = tf.yaw_of((q.x, q.y, q.z, q.w))
-            self.ctl.on_odom(self._stamp(msg.header), p.x, p.y, yaw)
-
-        def _on_goal(self, msg) -> None:
-            p = msg.pose.position
-            try:
-                self.ctl.on_goal((p.x, p.y, p.z), "reel" if msg.header.frame_id == "reel" else "odom")
-            except ValueError as exc:
-                self._diagnose(2, f"goal rejected: {exc}", {})
-
-        def _on_uav_path(self, msg) -> None:
-            pts = [(ps.pose.position.x, ps.pose.position.y, ps.pose.position.z) for ps in msg.poses]
-            if not pts:
-                return
-            try:
-                sched = self._pending_schedule if self._pending_schedule and len(self._pending_schedule) == len(pts) \
-                    else None
-                self.ctl.on_uav_path(np.array(pts), sched)
-            except ValueError as exc:
-                self._diagnose(2, f"/uav/path rejected: {exc}", {})
-
-        def _on_schedule(self, msg) -> None:
-            self._pending_schedule = list(msg.data)
-            try:
-                self.ctl.on_length_schedule(np.array(msg.data))
-            except ValueError:
-                pass  # the schedule belongs to a path not received yet; kept for it
-
-        def _on_ugv_path(self, msg) -> None:
-            pts = np.array([(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]).reshape(-1, 2)
-            try:
-                self.ctl.on_ugv_path(pts)
-            except ValueError as exc:
-                self._diagnose(2, f"/ugv/path rejected: {exc}", {})
-
-        def _tick(self) -> None:
-            now = self._now()
-            out = self.ctl.step(now)
-            stamp = self.get_clock().now().to_msg()
-            if out.uav_setpoint is not None:
-                cmd = PoseStamped()
-                cmd.header.stamp = stamp
-                cmd.header.frame_id = "odom"
-                cmd.pose.position.x, cmd.pose.position.y, cmd.pose.position.z = (float(v) for v in out.uav_setpoint)
-                cmd.pose.orientation.w = 1.0
-                self.cmd_pub.publish(cmd)
-            if out.length_cmd is not None and math.isfinite(out.length_cmd):
-                self.len_pub.publish(Float64(data=float(out.length_cmd)))
-            if out.ugv_cmd is not None:
-                tw = Twist()
-                tw.linear.x, tw.angular.z = float(out.ugv_cmd[0]), float(out.ugv_cmd[1])
-                self.vel_pub.publish(tw)
-            if out.level != self._last_level or now - self._last_diag >= 1.0:
-                self._diagnose(out.level, out.status.get("uav", "ok"), out.status)
-                self._last_level, self._last_diag = out.level, now
-
-        def _diagnose(self, level: int, message: str, values: dict) -> None:
-            arr = DiagnosticArray()
-            arr.header.stamp = self.get_clock().now().to_msg()
-            st = DiagnosticStatus(level=bytes([level]), name="navigation", message=message,
-                                  hardware_id="marsupial_navigation")
-            st.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
-            arr.status.append(st)
-            self.diag_pub.publish(arr)
-
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = NavigationNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(NavigationNode, args, prog="navigation")
 
 
 if __name__ == "__main__":
