@@ -1,24 +1,32 @@
-"""Offline evaluation of a mission recording: localization error per method, drops, durations.
+"""The one analysis of a mission recording: used by ``summary.json`` (the launcher), the report
+(:mod:`marsupial.mission_report`) and ``marsupial mission evaluate``.
 
 Reads the rosbag2 folder with ``rosbags`` (no ROS), then
 
-- re-runs **every** localizer method (``straight``, ``paper``, ``catenary``) on the recorded
-  ``/tether/state`` + ``/uav/imu`` stream, paired by stamp, and compares each estimate with the
-  true tether attachment point in the reel frame (``/sim/ground_truth/tether_end`` expressed in
-  ``/sim/ground_truth/reel`` at the same stamp);
+- parses the streams (:func:`load_recording`; tether readings with the one ``/tether/state``
+  codec of :mod:`marsupial_core.tether`);
+- places the truth in the reel frame (:func:`truth_in_reel`): the true tether attachment point
+  (``/sim/ground_truth/tether_end``, or the UAV centre moved by the attachment offset) in the true
+  reel pose (``/sim/ground_truth/reel``, or the carrier's pose with the recorded reel mount), at the
+  same stamp;
+- re-runs **every** localizer method on the recorded ``/tether/state`` + ``/uav/imu`` stream, paired
+  by stamp, through :func:`run_estimators` (the one call of ``tether_localizer.estimate``);
 - scores the in-loop estimates the localizer node published: ``/uav/pose_reel`` against the same
   reel-frame truth, and ``/uav/pose`` against the truth in ``odom`` (``odom`` placed in ``map``
-  from the first odometry / carrier ground-truth pair, so odometry drift counts as error);
+  from the first odometry / carrier ground-truth pair, :func:`odom_in_map`, so odometry drift
+  counts as error);
 - counts drops: messages the sim bridge says it published (its last ``/diagnostics``
   ``published./topic`` values) minus messages in the bag, and tether readings that gave no pose.
 
-Error statistics are Euclidean position errors [m]: ``n``, ``mean``, ``median``, ``rmse``,
-``p95``, ``max``; plus ``valid_fraction`` (readings that gave a finite estimate) and, where a
-covariance exists, ``nees_mean`` (mean squared Mahalanobis distance; 3 for a consistent filter).
+Error statistics (:func:`error_stats`) are Euclidean position errors [m]: ``n``, ``mean``,
+``median``, ``rmse``, ``p95``, ``max``; plus ``valid_fraction`` (readings that gave a finite
+estimate) and, where a covariance exists, ``nees_mean`` (mean squared Mahalanobis distance; 3 for
+a consistent filter).
 """
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,12 +34,70 @@ from typing import Any
 
 import numpy as np
 
+from marsupial_core import frames
 from marsupial_core import transforms as tf
 from marsupial_core.tether import TetherStateError, decode_tether_state
+
 from marsupial.recording import np_quat, np_vec, read_messages, stamp_ns, topic_counts
 
 TOPICS = ["/tether/state", "/uav/imu", "/sim/ground_truth/reel", "/sim/ground_truth/tether_end",
-          "/sim/ground_truth/ugv", "/ugv/odom", "/uav/pose_reel", "/uav/pose", "/diagnostics", "/clock"]
+          "/sim/ground_truth/ugv", "/sim/ground_truth/uav", "/ugv/odom", "/ugv/reel_mount", "/uav/pose_reel",
+          "/uav/pose", "/diagnostics", "/clock"]
+
+Pose = tuple[np.ndarray, np.ndarray]
+
+
+def physical_params():
+    """:class:`tether_localizer.LocalizerParams` matching the sim's UAV and tether."""
+    from marsupial_sim.config import SimConfig
+    from tether_localizer import LocalizerParams
+
+    cfg = SimConfig()
+    return LocalizerParams(uav_weight_n=cfg.uav.mass_kg * cfg.gravity_m_s2,
+                           tether_density_kg_m=cfg.tether.linear_density_kg_m,
+                           gravity_m_s2=cfg.gravity_m_s2)
+
+
+def localizer_noise(noise_settings=None):
+    """:class:`tether_localizer.SensorNoise` for a mission's ``noise`` section (the sim's 1-sigmas,
+    floored so that the covariance stays positive definite); None = the defaults."""
+    from tether_localizer import SensorNoise
+
+    if noise_settings is None:
+        return None
+    n = noise_settings
+    return SensorNoise(length_m=max(n.length, 1e-4), elevation_rad=max(n.angle, 1e-4),
+                       azimuth_rad=max(n.angle, 1e-4), lean_rad=max(n.attitude, 1e-4),
+                       tension_n=max(n.tension, 1e-3))
+
+
+def recorded_mission_noise(mission: dict | None):
+    """:func:`localizer_noise` for the ``noise`` section of a mission file as the launcher saved it
+    (``OUT/mission.yaml``, parsed; missing or bad fields take the defaults)."""
+    from marsupial.mission import NoiseSettings
+
+    raw = mission.get("noise") if isinstance(mission, dict) else None
+    raw = raw if isinstance(raw, dict) else {}
+    try:
+        ns = NoiseSettings(**{k: float(v) for k, v in raw.items() if k in NoiseSettings.__dataclass_fields__})
+    except (TypeError, ValueError):
+        ns = NoiseSettings()
+    return localizer_noise(ns)
+
+
+def mission_of_bag(bag: Path | str) -> dict:
+    """The mission file saved beside a recording (``OUT/mission.yaml`` for ``OUT/bag``), parsed; {}."""
+    import yaml
+
+    path = Path(bag).parent / "mission.yaml"
+    try:
+        data = yaml.safe_load(path.read_text()) if path.exists() else {}
+    except (OSError, yaml.YAMLError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+# ------------------------------------------------------------------------------- statistics
 
 
 def error_stats(err: np.ndarray, valid_fraction: float | None = None,
@@ -54,22 +120,45 @@ def error_stats(err: np.ndarray, valid_fraction: float | None = None,
     return out
 
 
+def nees(err_vec: np.ndarray, cov: np.ndarray) -> float:
+    """Squared Mahalanobis distance; NaN when the covariance is not positive definite."""
+    try:
+        chol = np.linalg.cholesky(cov)
+    except np.linalg.LinAlgError:
+        return math.nan
+    z = np.linalg.solve(chol, err_vec)
+    return float(z @ z)
+
+
+# ------------------------------------------------------------------------------- recording
+
+
 @dataclass
 class Recording:
-    """The streams of a mission bag that the evaluation uses, keyed by stamp [ns]."""
+    """The streams of a mission bag that the analysis uses, keyed by stamp [ns]."""
 
     tether: dict[int, tuple[float, float, float, float]] = field(default_factory=dict)
     imu: dict[int, np.ndarray] = field(default_factory=dict)
-    reel: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    reel: dict[int, Pose] = field(default_factory=dict)
     tether_end: dict[int, np.ndarray] = field(default_factory=dict)
-    ugv: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
-    odom: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    ugv: dict[int, Pose] = field(default_factory=dict)
+    uav: dict[int, Pose] = field(default_factory=dict)
+    odom: dict[int, Pose] = field(default_factory=dict)
     pose_reel: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     pose_odom: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    reel_mount: Pose | None = None
     published: dict[str, int] = field(default_factory=dict)
     localizer_diag: dict[str, str] = field(default_factory=dict)
     last_clock_ns: int = 0
     counts: dict[str, int] = field(default_factory=dict)
+
+    def after(self, t_min_ns: int) -> "Recording":
+        """The same recording with the estimates' inputs and outputs from ``t_min_ns`` on."""
+        out = Recording(**vars(self))
+        out.tether = {t: v for t, v in self.tether.items() if t >= t_min_ns}
+        out.pose_reel = {t: v for t, v in self.pose_reel.items() if t >= t_min_ns}
+        out.pose_odom = {t: v for t, v in self.pose_odom.items() if t >= t_min_ns}
+        return out
 
 
 def _pose_cov(msg) -> tuple[np.ndarray, np.ndarray]:
@@ -78,7 +167,7 @@ def _pose_cov(msg) -> tuple[np.ndarray, np.ndarray]:
 
 
 def load_recording(bag: Path | str) -> Recording:
-    """Read the evaluation streams of a mission bag."""
+    """Read the analysis streams of a mission bag."""
     rec = Recording(counts=topic_counts(bag))
     for topic, _, _, msg in read_messages(bag, TOPICS):
         if topic == "/clock":
@@ -92,6 +181,9 @@ def load_recording(bag: Path | str) -> Recording:
                                      if k.startswith("published.")}
                 elif "tether localizer" in st.name:
                     rec.localizer_diag = values
+            continue
+        if topic == "/ugv/reel_mount":
+            rec.reel_mount = (np_vec(msg.pose.position), np_quat(msg.pose.orientation))
             continue
         t = stamp_ns(msg.header)
         if topic == "/tether/state":
@@ -107,6 +199,8 @@ def load_recording(bag: Path | str) -> Recording:
             rec.tether_end[t] = np_vec(msg.pose.position)
         elif topic == "/sim/ground_truth/ugv":
             rec.ugv[t] = (np_vec(msg.pose.position), np_quat(msg.pose.orientation))
+        elif topic == "/sim/ground_truth/uav":
+            rec.uav[t] = (np_vec(msg.pose.position), np_quat(msg.pose.orientation))
         elif topic == "/ugv/odom":
             rec.odom[t] = (np_vec(msg.pose.pose.position), np_quat(msg.pose.pose.orientation))
         elif topic == "/uav/pose_reel":
@@ -116,34 +210,176 @@ def load_recording(bag: Path | str) -> Recording:
     return rec
 
 
-def truth_in_reel(rec: Recording) -> dict[int, np.ndarray]:
+# ------------------------------------------------------------------------------- frames
+
+
+def reel_mount_of(rec: Recording, fallback_xyz=None, fallback_rpy=None) -> Pose:
+    """``base_link -> reel``: as recorded (``/ugv/reel_mount``), else ``fallback_*`` (e.g. the
+    mission's), else the default mount."""
+    if rec.reel_mount is not None:
+        return rec.reel_mount
+    return frames.reel_mount(frames.DEFAULT_REEL_MOUNT_XYZ if fallback_xyz is None else fallback_xyz,
+                             frames.DEFAULT_REEL_MOUNT_RPY if fallback_rpy is None else fallback_rpy)
+
+
+def floor_z(rec: Recording, fallback_xyz=None) -> float:
+    """The floor's height in the reel frame [m] from the recorded reel mount (``base_link`` on the
+    ground): ``-(reel height above base_link)``."""
+    return frames.floor_z_in_reel(reel_mount_of(rec, fallback_xyz)[0])
+
+
+def reel_in_map(rec: Recording, fallback_mount_xyz=None) -> dict[int, Pose]:
+    """True reel pose in ``map`` by stamp: ``/sim/ground_truth/reel``, or (not recorded) the
+    carrier's true pose composed with the reel mount."""
+    if rec.reel:
+        return rec.reel
+    mount = reel_mount_of(rec, fallback_mount_xyz)
+    return {t: tf.compose(p, q, *mount) for t, (p, q) in rec.ugv.items()}
+
+
+def attachment_in_map(rec: Recording) -> dict[int, np.ndarray]:
+    """True tether attachment point in ``map`` [m] by stamp: ``/sim/ground_truth/tether_end``, or
+    (not recorded) the UAV's centre moved by the attachment offset in its attitude."""
+    if rec.tether_end:
+        return rec.tether_end
+    return {t: frames.attachment_from_centre(p, q) for t, (p, q) in rec.uav.items()}
+
+
+def truth_in_reel(rec: Recording, fallback_mount_xyz=None) -> dict[int, np.ndarray]:
     """True tether attachment point in the reel frame [m], by stamp."""
+    reel = reel_in_map(rec, fallback_mount_xyz)
     out = {}
-    for t, p_map in rec.tether_end.items():
-        if t in rec.reel:
-            pos, q = rec.reel[t]
+    for t, p_map in attachment_in_map(rec).items():
+        if t in reel:
+            pos, q = reel[t]
             out[t] = tf.quat_to_matrix(q).T @ (p_map - pos)
     return out
 
 
-def odom_in_map(rec: Recording):
+def align_odom(odom: Pose, truth: Pose) -> Pose:
+    """``map -> odom`` from one odometry pose (``base_link`` in ``odom``) and the true carrier pose
+    (``base_link`` in ``map``) at the same instant: ``truth ∘ odom⁻¹``."""
+    return tf.compose(*truth, *tf.invert(*odom))
+
+
+def odom_in_map(rec: Recording) -> Pose | None:
     """``map -> odom`` from the first stamp with both odometry and carrier ground truth, or None."""
     for t in sorted(rec.odom):
         if t in rec.ugv:
-            p_o, q_o = rec.odom[t]
-            p_m, q_m = rec.ugv[t]
-            return tf.compose(p_m, q_m, *tf.invert(p_o, q_o))
+            return align_odom(rec.odom[t], rec.ugv[t])
     return None
 
 
-def _nees(err_vec: np.ndarray, cov: np.ndarray) -> float:
-    """Squared Mahalanobis distance; NaN when the covariance is not positive definite."""
-    try:
-        chol = np.linalg.cholesky(cov)
-    except np.linalg.LinAlgError:
-        return math.nan
-    z = np.linalg.solve(chol, err_vec)
-    return float(z @ z)
+# ------------------------------------------------------------------------------- estimators
+
+
+def run_estimators(tether: np.ndarray, quat: np.ndarray, methods: tuple[str, ...], params=None, noise=None,
+                   floor_z: float | None = None) -> dict[str, Any]:
+    """Every method on readings ``tether`` (N, 4: length [m], elevation, azimuth [rad], tension [N],
+    NaN = unknown) with UAV attitudes ``quat`` (N, 4, xyzw, reel frame): the one place that calls
+    ``tether_localizer.estimate``. The reel tension is given to ``catenary`` only.
+
+    Args:
+        floor_z: the floor's height in the reel frame [m] (:func:`floor_z`), passed on as
+            ``floor_z=`` when the estimator accepts it.
+
+    Returns:
+        ``{method: tether_localizer.Estimate}``.
+    """
+    from tether_localizer import estimate
+
+    tether = np.asarray(tether, dtype=float).reshape(-1, 4)
+    tension = np.where(np.isfinite(tether[:, 3]), tether[:, 3], np.nan)
+    extra: dict[str, Any] = {}
+    # TODO(floor_z): remove this guard once tether_localizer.estimate takes floor_z (another
+    # engineer's change); then always pass floor_z=floor_z.
+    if floor_z is not None and "floor_z" in inspect.signature(estimate).parameters:
+        extra["floor_z"] = floor_z
+    return {m: estimate(m, tether[:, 0], tether[:, 1], tether[:, 2], quat, tension if m == "catenary" else None,
+                        params, noise, **extra)
+            for m in methods}
+
+
+@dataclass
+class OfflineResult:
+    """Every method re-run on the recorded stream: ``stamps`` [ns] (N,), ``truth`` in the reel
+    frame (N, 3) [m], and per method ``position`` (N, 3), ``covariance`` (N, 3, 3), ``error`` (N,)
+    [m] (NaN where the estimate is not finite), ``nees`` (N,)."""
+
+    stamps: np.ndarray
+    truth: np.ndarray
+    position: dict[str, np.ndarray] = field(default_factory=dict)
+    covariance: dict[str, np.ndarray] = field(default_factory=dict)
+    error: dict[str, np.ndarray] = field(default_factory=dict)
+    nees: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def stats(self, method: str, t_min_ns: int = 0) -> dict[str, Any]:
+        """:func:`error_stats` of ``method`` over readings stamped at or after ``t_min_ns``."""
+        sel = self.stamps >= t_min_ns
+        if not np.any(sel) or method not in self.error:
+            return error_stats(np.array([]), valid_fraction=0.0)
+        err = self.error[method][sel]
+        valid = np.isfinite(err)
+        return error_stats(err[valid], valid_fraction=float(valid.mean()), nees=self.nees[method][sel])
+
+
+def offline(rec: Recording, methods: tuple[str, ...], params=None, noise=None,
+            fallback_mount_xyz=None) -> OfflineResult:
+    """Re-run ``methods`` on every recorded tether reading that has an IMU sample and the truth at
+    its stamp."""
+    truth = truth_in_reel(rec, fallback_mount_xyz)
+    stamps = sorted(t for t in rec.tether if t in rec.imu and t in truth)
+    res = OfflineResult(stamps=np.asarray(stamps, dtype=np.int64),
+                        truth=np.array([truth[t] for t in stamps]).reshape(-1, 3))
+    if not stamps:
+        return res
+    arr = np.array([rec.tether[t] for t in stamps])
+    quat = np.array([rec.imu[t] for t in stamps])
+    for m, est in run_estimators(arr, quat, methods, params, noise, floor_z(rec, fallback_mount_xyz)).items():
+        pos = np.asarray(est.position, dtype=float).reshape(-1, 3)
+        cov = np.asarray(est.covariance, dtype=float).reshape(-1, 3, 3)
+        valid = np.isfinite(pos).all(axis=1)
+        err = np.where(valid, np.linalg.norm(pos - res.truth, axis=1), np.nan)
+        res.position[m], res.covariance[m], res.error[m] = pos, cov, err
+        res.nees[m] = np.array([nees(pos[i] - res.truth[i], cov[i]) if valid[i] else math.nan
+                                for i in range(len(stamps))])
+    return res
+
+
+@dataclass
+class InLoopErrors:
+    """Errors [m] of what the localizer node published, by stamp [ns]: ``pose_reel`` against the
+    reel-frame truth, ``pose_odom`` against the truth in ``odom``; each ``(stamps, error, nees)``."""
+
+    pose_reel: tuple[np.ndarray, np.ndarray, np.ndarray]
+    pose_odom: tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def in_loop(rec: Recording, fallback_mount_xyz=None) -> InLoopErrors:
+    """Score ``/uav/pose_reel`` and ``/uav/pose`` against the truth at their stamps."""
+    truth = truth_in_reel(rec, fallback_mount_xyz)
+    reel = [(t, float(np.linalg.norm(p - truth[t])), nees(p - truth[t], c))
+            for t, (p, c) in rec.pose_reel.items() if t in truth]
+    odom = []
+    map_odom = odom_in_map(rec)
+    if map_odom is not None:
+        odom_from_map = tf.invert(*map_odom)
+        attach = attachment_in_map(rec)
+        for t, (p, c) in rec.pose_odom.items():
+            if t in attach:
+                d = p - tf.transform_point(*odom_from_map, attach[t])
+                odom.append((t, float(np.linalg.norm(d)), nees(d, c)))
+
+    def cols(rows):
+        if not rows:
+            return np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0)
+        t, e, n = zip(*rows)
+        return np.asarray(t, dtype=np.int64), np.asarray(e, dtype=float), np.asarray(n, dtype=float)
+
+    return InLoopErrors(pose_reel=cols(reel), pose_odom=cols(odom))
+
+
+# ------------------------------------------------------------------------------- summary
 
 
 def evaluate(bag: Path | str, params=None, noise=None, methods: tuple[str, ...] | None = None,
@@ -151,65 +387,28 @@ def evaluate(bag: Path | str, params=None, noise=None, methods: tuple[str, ...] 
     """Evaluate a mission bag; returns the JSON-ready ``localization`` / ``drops`` / ``odometry``
     sections of ``summary.json``. With ``settle_time`` [s] > 0 the localization section also has
     ``settled``: the same statistics over readings stamped at or after that time."""
-    result = _evaluate(bag, params, noise, methods, in_loop_method, 0)
+    from tether_localizer import METHODS
+
+    rec = load_recording(bag)
+    methods = tuple(methods or METHODS)
+    off = offline(rec, methods, params, noise)
+    result = _summary(rec, off, methods, in_loop_method, 0)
     if settle_time > 0:
-        settled = _evaluate(bag, params, noise, methods, in_loop_method, int(settle_time * 1e9))
+        settled = _summary(rec, off, methods, in_loop_method, int(settle_time * 1e9))
         result["localization"]["settled"] = {"after_s": settle_time, **settled["localization"]}
     return result
 
 
-def _evaluate(bag, params, noise, methods, in_loop_method, t_min_ns: int) -> dict[str, Any]:
-    from tether_localizer import METHODS, estimate
-
-    rec = load_recording(bag)
+def _summary(rec: Recording, off: OfflineResult, methods, in_loop_method, t_min_ns: int) -> dict[str, Any]:
     if t_min_ns > 0:
-        rec.tether = {t: v for t, v in rec.tether.items() if t >= t_min_ns}
-        rec.pose_reel = {t: v for t, v in rec.pose_reel.items() if t >= t_min_ns}
-        rec.pose_odom = {t: v for t, v in rec.pose_odom.items() if t >= t_min_ns}
-    truth = truth_in_reel(rec)
-    methods = tuple(methods or METHODS)
-
-    # offline: every method on the recorded sensor stream
-    stamps = sorted(t for t in rec.tether if t in rec.imu and t in truth)
-    offline: dict[str, Any] = {}
-    if stamps:
-        arr = np.array([rec.tether[t] for t in stamps])
-        quat = np.array([rec.imu[t] for t in stamps])
-        tru = np.array([truth[t] for t in stamps])
-        tension = np.where(np.isfinite(arr[:, 3]), arr[:, 3], np.nan)
-        for m in methods:
-            est = estimate(m, arr[:, 0], arr[:, 1], arr[:, 2], quat, tension if m == "catenary" else None,
-                           params, noise)
-            pos = np.asarray(est.position)
-            valid = np.isfinite(pos).all(axis=1)
-            err = np.linalg.norm(pos - tru, axis=1)
-            nees = np.array([_nees(pos[i] - tru[i], est.covariance[i]) if valid[i] else math.nan
-                             for i in range(len(stamps))])
-            offline[m] = error_stats(err[valid], valid_fraction=float(valid.mean()), nees=nees)
-    else:
-        offline = {m: error_stats(np.array([]), valid_fraction=0.0) for m in methods}
-
-    # in loop: what the node published
-    reel_err, reel_nees = [], []
-    for t, (p, c) in rec.pose_reel.items():
-        if t in truth:
-            d = p - truth[t]
-            reel_err.append(float(np.linalg.norm(d)))
-            reel_nees.append(_nees(d, c))
-    odom_err, odom_nees = [], []
-    map_odom = odom_in_map(rec)
-    if map_odom is not None:
-        odom_from_map = tf.invert(*map_odom)
-        for t, (p, c) in rec.pose_odom.items():
-            if t in rec.tether_end:
-                d = p - tf.transform_point(*odom_from_map, rec.tether_end[t])
-                odom_err.append(float(np.linalg.norm(d)))
-                odom_nees.append(_nees(d, c))
+        rec = rec.after(t_min_ns)
+    offline_stats = {m: off.stats(m, t_min_ns) for m in methods}
+    il = in_loop(rec)
     n_readings = len(rec.tether)
-    in_loop = {
+    in_loop_section = {
         "method": in_loop_method,
-        "pose_reel": error_stats(np.array(reel_err), nees=np.array(reel_nees)),
-        "pose_odom": error_stats(np.array(odom_err), nees=np.array(odom_nees)),
+        "pose_reel": error_stats(il.pose_reel[1], nees=il.pose_reel[2]),
+        "pose_odom": error_stats(il.pose_odom[1], nees=il.pose_odom[2]),
         "readings_recorded": n_readings,
         "poses_reel_recorded": len(rec.pose_reel),
         "poses_odom_recorded": len(rec.pose_odom),
@@ -218,6 +417,7 @@ def _evaluate(bag, params, noise, methods, in_loop_method, t_min_ns: int) -> dic
 
     # odometry drift against ground truth (in odom)
     odometry: dict[str, Any] = {}
+    map_odom = odom_in_map(rec)
     if map_odom is not None and rec.odom:
         odom_from_map = tf.invert(*map_odom)
         errs = [float(np.linalg.norm(rec.odom[t][0][:2] - tf.transform_point(*odom_from_map, rec.ugv[t][0])[:2]))
@@ -233,7 +433,7 @@ def _evaluate(bag, params, noise, methods, in_loop_method, t_min_ns: int) -> dic
                         "dropped": max(0, published - recorded)}
     drops["localizer"] = {"tether_readings": n_readings, "poses_reel": len(rec.pose_reel),
                           "readings_without_pose": max(0, n_readings - len(rec.pose_reel))}
-    return {"localization": {"offline": offline, "in_loop": in_loop}, "odometry": odometry,
+    return {"localization": {"offline": offline_stats, "in_loop": in_loop_section}, "odometry": odometry,
             "drops": drops, "sim_time_s": rec.last_clock_ns * 1e-9, "topics": rec.counts}
 
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from marsupial.evaluation import physical_params
 from marsupial.mission_executor import EXIT_PLAN_FAILED
 from marsupial.mission import Mission
 from marsupial.recording import bag_path, recover_bag
@@ -83,17 +84,6 @@ class RunResult:
     summary: dict[str, Any]
     children: dict[str, int | None]
     report: Path | None = None
-
-
-def physical_params():
-    """:class:`tether_localizer.LocalizerParams` matching the sim's UAV and tether."""
-    from marsupial_sim.config import SimConfig
-    from tether_localizer import LocalizerParams
-
-    cfg = SimConfig()
-    return LocalizerParams(uav_weight_n=cfg.uav.mass_kg * cfg.gravity_m_s2,
-                           tether_density_kg_m=cfg.tether.linear_density_kg_m,
-                           gravity_m_s2=cfg.gravity_m_s2)
 
 
 def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], float]:
@@ -456,8 +446,6 @@ def _json_default(o):
 
 def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dict[str, float],
                children: dict[str, int | None], sup: Supervisor, opts: RunOptions) -> dict[str, Any]:
-    from tether_localizer import SensorNoise
-
     bag = bag_path(out)
     summary: dict[str, Any] = {
         "mission": mission.name, "status": "ok" if code == 0 else ("interrupted" if code > 128 else "failed"),
@@ -479,13 +467,9 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
         summary["bag_error"] = "no recording"
         return summary
     try:
-        from marsupial.evaluation import evaluate
+        from marsupial.evaluation import evaluate, localizer_noise
 
-        n = mission.noise
-        noise = SensorNoise(length_m=max(n.length, 1e-4), elevation_rad=max(n.angle, 1e-4),
-                            azimuth_rad=max(n.angle, 1e-4), lean_rad=max(n.attitude, 1e-4),
-                            tension_n=max(n.tension, 1e-3))
-        result = evaluate(bag, physical_params(), noise, in_loop_method=mission.localizer.method,
+        result = evaluate(bag, physical_params(), localizer_noise(mission.noise), in_loop_method=mission.localizer.method,
                           settle_time=mission.settle_time)
         summary.update(result)
         summary["durations"]["sim_s"] = result.get("sim_time_s")

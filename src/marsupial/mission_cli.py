@@ -121,10 +121,12 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from marsupial.evaluation import evaluate, format_table
-    from marsupial.launcher import physical_params
+    from marsupial.evaluation import (evaluate, format_table, mission_of_bag, physical_params,
+                                      recorded_mission_noise)
 
-    result = evaluate(Path(args.bag), physical_params(), in_loop_method=args.method)
+    # the noise model of the mission that ran (OUT/mission.yaml), as in its summary.json
+    result = evaluate(Path(args.bag), physical_params(), recorded_mission_noise(mission_of_bag(args.bag)),
+                      in_loop_method=args.method)
     print(json.dumps(result, indent=2, default=str) if args.json else format_table(result))
     return 0
 

@@ -75,6 +75,7 @@ class MissionData:
         length_cmd: reel length command [m].
         ugv_path, uav_path: last planned paths (M, 3) in their frames, or None.
         planned: every planned path, ``(key, frame_id, (M, 3) points)``, in recording order.
+        bag: the recording folder (None if none was found).
         problems: things missing or broken, for the report.
     """
 
@@ -95,6 +96,7 @@ class MissionData:
     ugv_path: np.ndarray | None = None
     uav_path: np.ndarray | None = None
     planned: list = field(default_factory=list)
+    bag: Path | None = None
     topic_counts: dict = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
 
@@ -167,6 +169,7 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
     if bag is None:
         data.problems.append("no recording (bag folder) found")
         return data
+    data.bag = bag
     from marsupial.recording import read_messages
 
     rows: dict[str, list] = {k: [] for k in names}

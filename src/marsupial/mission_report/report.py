@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import html
+import importlib.util
 import json
 import logging
 import math
@@ -21,6 +22,7 @@ import numpy as np
 from marsupial_core import frames
 from marsupial_core import transforms as tf
 
+from marsupial import evaluation
 from marsupial.mission_report.data import MissionData, Series, load_mission
 
 log = logging.getLogger(__name__)
@@ -36,31 +38,39 @@ def _nearest(series: Series, t: np.ndarray) -> np.ndarray:
     return np.where(use_prev, prev, idx)
 
 
-def _defaults() -> tuple[np.ndarray, np.ndarray]:
-    """Reel mount xyz in base_link and the UAV's tether attachment in its body frame [m]."""
-    return np.array(frames.DEFAULT_REEL_MOUNT_XYZ, float), np.array(frames.UAV_TETHER_ATTACHMENT, float)
-
-
 class Analysis:
-    """Error series derived from :class:`MissionData` (times relative to the first message [s])."""
+    """The report's view of :mod:`marsupial.evaluation` (the one analysis of a recording, as in
+    ``summary.json``): error series per method and of the online estimate (times relative to the
+    first message [s]), estimates placed in ``map``, the ``odom`` alignment; plus interpolated
+    truth for the plots."""
 
     def __init__(self, data: MissionData, methods: tuple[str, ...] = METHODS) -> None:
         self.data = data
         self.methods = methods
         starts = [s.t[0] for s in (data.tether, data.gt_uav, data.gt_ugv, data.odom, data.pose) if len(s)]
         self.t0 = min(starts) if starts else 0.0
-        mount, self.attach = _defaults()
-        mount_cfg = (data.mission.get("reel_mount") or {}).get("xyz") if isinstance(data.mission.get("reel_mount"),
-                                                                                    dict) else None
-        self.mount = np.asarray(mount_cfg, float) if mount_cfg is not None else mount
+        self.attach = np.array(frames.UAV_TETHER_ATTACHMENT, float)
+        raw_mount = data.mission.get("reel_mount") if isinstance(data.mission.get("reel_mount"), dict) else {}
+        self.mission_mount_xyz = raw_mount.get("xyz")
         self.errors: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self.estimates_map: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.method_stats: dict[str, dict] = {}
         self.map_from_odom: tuple[np.ndarray, np.ndarray] | None = None
         self.notes: list[str] = []
-        self._align_odom()
-        self._errors()
+        self.rec = None
+        if data.bag is not None:
+            try:
+                self.rec = evaluation.load_recording(data.bag)
+            except Exception as exc:  # a truncated recording: MissionData has what could be read
+                self.notes.append(f"recording not analysed: {type(exc).__name__}: {exc}")
+        mount = evaluation.reel_mount_of(self.rec, self.mission_mount_xyz) if self.rec is not None else \
+            frames.reel_mount(self.mission_mount_xyz or frames.DEFAULT_REEL_MOUNT_XYZ)
+        self.mount = np.asarray(mount[0], float)
+        if self.rec is not None:
+            self.map_from_odom = evaluation.odom_in_map(self.rec)
+            self._errors()
 
-    # -- frames
+    # -- frames (interpolated, for the plots)
     def reel_pose_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """Reel position (N, 3) and rotation (N, 3, 3) in map at ``t`` (ground truth)."""
         d = self.data
@@ -76,7 +86,7 @@ class Analysis:
 
     def uav_truth_at(self, t: np.ndarray) -> np.ndarray | None:
         """UAV tether attachment point in map at ``t`` [m]: ``/sim/ground_truth/tether_end`` when
-        recorded, else the UAV's centre of mass moved by the sim's default attachment offset."""
+        recorded, else the UAV's centre of mass moved by the attachment offset."""
         d = self.data
         if len(d.gt_tether_end):
             return d.gt_tether_end.at(t)[:, :3]
@@ -86,68 +96,63 @@ class Analysis:
         R = tf.quat_to_matrix(d.gt_uav.v[_nearest(d.gt_uav, t), 3:7])
         return p + R @ self.attach
 
-    def _align_odom(self) -> None:
-        d = self.data
-        if not (len(d.odom) and len(d.gt_ugv)):
-            return
-        t = max(d.odom.t[0], d.gt_ugv.t[0])
-        o = d.odom.v[_nearest(d.odom, np.array([t]))[0]]
-        g = d.gt_ugv.v[_nearest(d.gt_ugv, np.array([t]))[0]]
-        R_o = tf.quat_to_matrix(o[3:7][None])[0]
-        R_g = tf.quat_to_matrix(g[3:7][None])[0]
-        R = R_g @ R_o.T
-        self.map_from_odom = (g[:3] - R @ o[:3], R)
-
     def odom_to_map(self, pts: np.ndarray) -> np.ndarray:
         """Points in ``odom`` to ``map`` with the start-time alignment (odometry drift shows)."""
         if self.map_from_odom is None:
             return pts
-        tr, R = self.map_from_odom
-        return pts @ R.T + tr
+        return tf.transform_points(*self.map_from_odom, pts)
 
-    # -- errors
+    # -- errors (the summary's analysis)
     def _errors(self) -> None:
-        d = self.data
-        if len(d.tether) and len(d.gt_uav):
-            t = d.tether.t
-            reel = self.reel_pose_at(t)
-            truth = self.uav_truth_at(t)
-            if reel is None:
-                self.notes.append("no UGV/reel ground truth: offline estimators not evaluated")
+        rec = self.rec
+        if not rec.tether or not (rec.uav or rec.tether_end):
+            return
+        if not (rec.reel or rec.ugv):
+            self.notes.append("no UGV/reel ground truth: offline estimators not evaluated")
+        else:
+            if importlib.util.find_spec("tether_localizer") is None:   # optional for reports
+                self.notes.append("tether_localizer not installed: offline estimators skipped")
             else:
-                quat = d.imu.v[_nearest(d.imu, t)] if len(d.imu) else None
-                tension = d.tether.v[:, 3]
-                try:
-                    from tether_localizer import estimate
-                except ImportError:
-                    estimate = None
-                    self.notes.append("tether_localizer not installed: offline estimators skipped")
-                for m in self.methods if estimate is not None else ():
-                    try:
-                        est = estimate(m, d.tether.v[:, 0], d.tether.v[:, 1], d.tether.v[:, 2], quat,
-                                       tension=tension if np.any(np.isfinite(tension)) else None)
-                    except Exception as exc:
-                        self.notes.append(f"offline {m} failed: {exc}")
-                        continue
-                    pos = np.einsum("nij,nj->ni", reel[1], np.asarray(est.position, float).reshape(-1, 3)) + reel[0]
-                    err = np.linalg.norm(pos - truth, axis=1)
-                    self.errors[m] = (t - self.t0, err)
-                    self.estimates_map[m] = (t - self.t0, pos)
-        # online estimate: prefer the reel-frame pose (odometry-free), then /uav/pose via odom
+                self._offline()
         method = self._online_method()
-        if len(d.pose) and len(d.gt_uav):
-            pts = self.odom_to_map(d.pose.v[:, :3])
-            truth = self.uav_truth_at(d.pose.t)
-            self.errors[f"online ({method}, /uav/pose)"] = (d.pose.t - self.t0, np.linalg.norm(pts - truth, axis=1))
-            self.estimates_map["online"] = (d.pose.t - self.t0, pts)
-        elif len(d.pose_reel) and len(d.gt_uav):
-            reel = self.reel_pose_at(d.pose_reel.t)
-            if reel is not None:
-                pts = np.einsum("nij,nj->ni", reel[1], d.pose_reel.v[:, :3]) + reel[0]
-                truth = self.uav_truth_at(d.pose_reel.t)
-                self.errors[f"online ({method}, /uav/pose_reel)"] = (d.pose_reel.t - self.t0,
-                                                                    np.linalg.norm(pts - truth, axis=1))
-                self.estimates_map["online"] = (d.pose_reel.t - self.t0, pts)
+        il = evaluation.in_loop(rec, self.mission_mount_xyz)
+        if len(il.pose_odom[0]) and self.map_from_odom is not None:
+            t, err, n = il.pose_odom
+            name = f"online ({method}, /uav/pose)"
+            self.errors[name] = (t * 1e-9 - self.t0, err)
+            self.method_stats[name] = evaluation.error_stats(err, nees=n)
+            pts = np.array([rec.pose_odom[k][0] for k in t.tolist()])
+            self.estimates_map["online"] = (t * 1e-9 - self.t0, self.odom_to_map(pts))
+        elif len(il.pose_reel[0]):
+            t, err, n = il.pose_reel
+            name = f"online ({method}, /uav/pose_reel)"
+            self.errors[name] = (t * 1e-9 - self.t0, err)
+            self.method_stats[name] = evaluation.error_stats(err, nees=n)
+            reel = evaluation.reel_in_map(rec, self.mission_mount_xyz)
+            self.estimates_map["online"] = (t * 1e-9 - self.t0, np.array(
+                [tf.transform_point(*reel[k], rec.pose_reel[k][0]) for k in t.tolist()]).reshape(-1, 3))
+
+    def _offline(self) -> None:
+        rec = self.rec
+        try:
+            off = evaluation.offline(rec, self.methods, _physical_params(), self._noise(), self.mission_mount_xyz)
+        except Exception as exc:
+            self.notes.append(f"offline estimators failed: {exc}")
+            return
+        if not len(off.stamps):
+            return
+        t = off.stamps * 1e-9 - self.t0
+        reel = evaluation.reel_in_map(rec, self.mission_mount_xyz)
+        p_reel = np.array([reel[k][0] for k in off.stamps.tolist()])
+        q_reel = np.array([reel[k][1] for k in off.stamps.tolist()])
+        for m in self.methods:
+            self.errors[m] = (t, off.error[m])
+            self.estimates_map[m] = (t, tf.transform_points(p_reel, q_reel, off.position[m]))
+            self.method_stats[m] = off.stats(m)
+
+    def _noise(self):
+        """The localizer noise of the mission that ran (as the launcher's summary uses it)."""
+        return evaluation.recorded_mission_noise(self.data.mission)
 
     def _online_method(self) -> str:
         s = self.data.summary
@@ -158,16 +163,27 @@ class Analysis:
         return str(m) if m else "mission's method"
 
     def stats(self) -> dict[str, dict[str, float]]:
-        """Per series: mean, RMS, max and final localization error [m]."""
+        """Per series: the summary's statistics (``n``, ``mean``, ``median``, ``rmse``, ``p95``,
+        ``max``, ``nees_mean``; offline methods also ``valid_fraction``) and, for the report's
+        table, ``mean_m``, ``rms_m``, ``max_m``, ``final_m`` [m]."""
         out = {}
         for name, (_, e) in self.errors.items():
             e = e[np.isfinite(e)]
+            st = dict(self.method_stats.get(name) or evaluation.error_stats(e))
             if e.size:
-                out[name] = {"mean_m": float(e.mean()), "rms_m": float(np.sqrt(np.mean(e * e))),
-                             "max_m": float(e.max()), "final_m": float(e[-1]), "n": int(e.size)}
+                st.update(mean_m=float(e.mean()), rms_m=float(np.sqrt(np.mean(e * e))), max_m=float(e.max()),
+                          final_m=float(e[-1]), n=int(e.size))
             else:
-                out[name] = {"mean_m": math.nan, "rms_m": math.nan, "max_m": math.nan, "final_m": math.nan, "n": 0}
+                st.update(mean_m=math.nan, rms_m=math.nan, max_m=math.nan, final_m=math.nan, n=0)
+            out[name] = st
         return out
+
+
+def _physical_params():
+    try:
+        return evaluation.physical_params()
+    except ImportError:  # the sim is optional for reports: the paper's constants
+        return None
 
 
 # ---------------------------------------------------------------------------------------- plots
@@ -385,8 +401,10 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Pat
         (data.summary.get("name") or out.name)
     title = f"Mission report: {name}"
     headline = _headline(an, stats)
-    rows = [("| series | mean [m] | RMS [m] | max [m] | final [m] | samples |", "|---|---|---|---|---|---|")]
-    table = [f"| {k} | {_fmt(v['mean_m'])} | {_fmt(v['rms_m'])} | {_fmt(v['max_m'])} | {_fmt(v['final_m'])} | {v['n']} |"
+    rows = [("| series | mean [m] | median [m] | p95 [m] | RMS [m] | max [m] | final [m] | NEES | samples |",
+             "|---|---|---|---|---|---|---|---|---|")]
+    table = [f"| {k} | {_fmt(v['mean_m'])} | {_fmt(v.get('median'))} | {_fmt(v.get('p95'))} | {_fmt(v['rms_m'])} | "
+             f"{_fmt(v['max_m'])} | {_fmt(v['final_m'])} | {_fmt(v.get('nees_mean'))} | {v['n']} |"
              for k, v in stats.items()]
     skip = {"localization", "topics", "drops", "processes"}
     summary_items = _flatten({k: v for k, v in data.summary.items() if k not in skip})
@@ -438,8 +456,9 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Pat
         return f'<img alt="{p.stem}" src="data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}">'
 
     table_html = "".join(
-        f"<tr><td>{html.escape(k)}</td><td>{_fmt(v['mean_m'])}</td><td>{_fmt(v['rms_m'])}</td>"
-        f"<td>{_fmt(v['max_m'])}</td><td>{_fmt(v['final_m'])}</td><td>{v['n']}</td></tr>" for k, v in stats.items())
+        f"<tr><td>{html.escape(k)}</td><td>{_fmt(v['mean_m'])}</td><td>{_fmt(v.get('median'))}</td>"
+        f"<td>{_fmt(v.get('p95'))}</td><td>{_fmt(v['rms_m'])}</td><td>{_fmt(v['max_m'])}</td><td>{_fmt(v['final_m'])}</td>"
+        f"<td>{_fmt(v.get('nees_mean'))}</td><td>{v['n']}</td></tr>" for k, v in stats.items())
     summary_html = "".join(f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>" for k, v in summary_items[:60])
     goals_html = ""
     if planning and isinstance(planning.get("goals"), list):
@@ -465,7 +484,7 @@ img{{max-width:100%}}</style></head><body>
 <p>World: <code>{html.escape(data.world or 'unknown')}</code></p>
 {img(figs['map'])}
 <h2>Localization error</h2>
-<table><tr><th>series</th><th>mean [m]</th><th>RMS [m]</th><th>max [m]</th><th>final [m]</th><th>samples</th></tr>
+<table><tr><th>series</th><th>mean [m]</th><th>median [m]</th><th>p95 [m]</th><th>RMS [m]</th><th>max [m]</th><th>final [m]</th><th>NEES</th><th>samples</th></tr>
 {table_html}</table>
 {img(figs['errors'])}
 <h2>Tether</h2>{img(figs['tether'])}
