@@ -256,17 +256,11 @@ def truth_in_reel(rec: Recording, fallback_mount_xyz=None) -> dict[int, np.ndarr
     return out
 
 
-def align_odom(odom: Pose, truth: Pose) -> Pose:
-    """``map -> odom`` from one odometry pose (``base_link`` in ``odom``) and the true carrier pose
-    (``base_link`` in ``map``) at the same instant: ``truth ∘ odom⁻¹``."""
-    return tf.compose(*truth, *tf.invert(*odom))
-
-
 def odom_in_map(rec: Recording) -> Pose | None:
     """``map -> odom`` from the first stamp with both odometry and carrier ground truth, or None."""
     for t in sorted(rec.odom):
         if t in rec.ugv:
-            return align_odom(rec.odom[t], rec.ugv[t])
+            return frames.odom_in_map_from(rec.odom[t], rec.ugv[t])
     return None
 
 

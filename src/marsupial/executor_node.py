@@ -6,7 +6,8 @@ reel policy, planned-goal bookkeeping), and this node only turns messages into i
 calls and its :class:`~marsupial.mission_executor.ExecutorOutput` into messages. It runs on sim
 time and exits with 0 once the mission's duration has passed (the launcher takes that as success).
 
-Subscribes: ``/ugv/odom`` (nav_msgs/Odometry), ``/uav/pose`` (PoseWithCovarianceStamped, closed
+Subscribes: ``/ugv/odom`` (nav_msgs/Odometry), ``/ugv/reel_mount`` (PoseStamped, latched: the
+carrier's mount replaces the mission file's), ``/uav/pose`` (PoseWithCovarianceStamped, closed
 loop only: the tether attachment point), ``/diagnostics`` (the planner's status ``planner``).
 Publishes: ``/ugv/cmd_vel`` (Twist: the UGV route), ``/uav/cmd`` (PoseStamped in ``odom``: the
 open-loop set point), ``/navigation/hold`` (PoseStamped in ``odom``: the closed-loop target for the
@@ -26,7 +27,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64
 
 from marsupial_core import frames
@@ -39,6 +40,7 @@ from marsupial.mission import load_mission
 from marsupial.mission_executor import HOLD_TOPIC, MissionExecutor
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: diagnostic status name of the executor
 STATUS_NAME = "mission_executor: mission"
 
@@ -58,6 +60,7 @@ class MissionExecutorNode(Node):
         rate = float(self.declare_parameter("rate", 20.0).value)
         self.core = MissionExecutor(mission, load_world(mission.world))
         self.create_subscription(Odometry, "/ugv/odom", self.on_odom, qos_profile_sensor_data)
+        self.create_subscription(PoseStamped, "/ugv/reel_mount", self.on_reel_mount, LATCHED)
         if mission.uses_navigation:
             self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self.on_pose, qos_profile_sensor_data)
         self.pub_cmd_vel = self.create_publisher(Twist, "/ugv/cmd_vel", RELIABLE)
@@ -98,6 +101,9 @@ class MissionExecutorNode(Node):
     # ------------------------------------------------------------------ inputs
     def on_odom(self, msg) -> None:
         self.core.on_odom(xyz_of(msg.pose.pose.position), xyzw_of(msg.pose.pose.orientation))
+
+    def on_reel_mount(self, msg) -> None:
+        self.core.on_reel_mount(xyz_of(msg.pose.position), xyzw_of(msg.pose.orientation))
 
     def on_pose(self, msg) -> None:
         self.core.on_uav_pose(xyz_of(msg.pose.pose.position))

@@ -194,6 +194,11 @@ class MissionExecutor:
         """Carrier odometry: ``base_link`` in ``odom`` (position [m], quaternion xyzw)."""
         self.odom = (np.asarray(position, dtype=float), np.asarray(quaternion, dtype=float))
 
+    def on_reel_mount(self, translation, quaternion) -> None:
+        """The carrier's ``/ugv/reel_mount`` (``base_link -> reel``, [m], xyzw): replaces the
+        mission file's mount, so the executor places the reel where the carrier says it is."""
+        self.mount = (np.asarray(translation, dtype=float), np.asarray(quaternion, dtype=float))
+
     def on_uav_pose(self, attachment_odom) -> None:
         """The localizer's ``/uav/pose`` (the tether attachment point in ``odom`` [m])."""
         self.estimate = frames.centre_from_attachment(attachment_odom)

@@ -12,7 +12,7 @@ from collections import deque
 
 import numpy as np
 
-from marsupial_core import transforms as tf
+from marsupial_core import frames
 
 __all__ = ["MapOdomPairing"]
 
@@ -52,7 +52,7 @@ class MapOdomPairing:
     def _emit(entry: list, gt: list):
         t, p, q, frame, _ = entry
         entry[4] = True
-        mp, mq = tf.compose(gt[1], gt[2], *tf.invert(p, q))
+        mp, mq = frames.odom_in_map_from((p, q), (gt[1], gt[2]))
         return t, frame, mp, mq
 
     def _nearest(self, history: deque, t: int):

@@ -58,3 +58,11 @@ def test_estimate_is_the_attachment_point() -> None:
     ex = MissionExecutor(m, load_world(m.world))
     ex.on_uav_pose([1.0, 0.0, 1.0])
     np.testing.assert_allclose(ex.estimate, [1.0, 0.0, 1.05])   # the centre is 5 cm above
+
+
+def test_reel_mount_from_the_carrier_moves_reel_targets() -> None:
+    m = load_mission("short_hover")
+    ex = MissionExecutor(m, load_world(m.world))
+    ex.on_odom([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+    ex.on_reel_mount([0.1, 0.0, 0.5], [0.0, 0.0, 0.0, 1.0])
+    np.testing.assert_allclose(ex.step(0.5).uav_cmd, [0.7, 0.0, 1.5], atol=1e-9)

@@ -10,7 +10,8 @@ centre) -> ``reel`` (the tether exit point, fixed on the carrier); ``uav`` (the 
   body frame, 5 cm below the centre of mass, which is what the sim's position controller flies
   (``/uav/cmd``). Convert with :func:`centre_from_attachment` / :func:`attachment_from_centre`.
 - **odom in map**: the carrier's odometry starts at zero at its start pose, so ``odom`` is the
-  world's ``ugv_start`` pose in ``map`` (:func:`odom_in_map`).
+  world's ``ugv_start`` pose in ``map`` (:func:`odom_in_map`); measured at one instant from the
+  odometry and the carrier's true pose, it is :func:`odom_in_map_from`.
 - **Reel mount**: ``base_link -> reel``, :data:`DEFAULT_REEL_MOUNT_XYZ` / ``_RPY`` unless the
   mission says otherwise; the carrier publishes the one in use on ``/ugv/reel_mount`` (latched).
   The floor is ``z = 0`` in ``base_link``, so in the reel frame it is at
@@ -27,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from marsupial_core import transforms as tf
 
 __all__ = ["MAP", "ODOM", "BASE_LINK", "REEL", "UAV", "UAV_TETHER_ATTACHMENT", "DEFAULT_REEL_MOUNT_XYZ",
-           "DEFAULT_REEL_MOUNT_RPY", "odom_in_map", "reel_mount", "reel_in_odom", "centre_from_attachment",
+           "DEFAULT_REEL_MOUNT_RPY", "odom_in_map", "odom_in_map_from", "reel_mount", "reel_in_odom", "centre_from_attachment",
            "attachment_from_centre", "floor_z_in_reel"]
 
 Array = NDArray[np.float64]
@@ -52,6 +53,13 @@ def odom_in_map(ugv_start: Sequence[float] | object) -> tuple[Array, Array]:
     ``(x, y, yaw)``."""
     x, y, yaw = ugv_start.as_tuple() if hasattr(ugv_start, "as_tuple") else tuple(ugv_start)  # type: ignore[union-attr]
     return np.array([float(x), float(y), 0.0]), tf.quat_from_yaw(float(yaw))
+
+
+def odom_in_map_from(odom: tuple[ArrayLike, ArrayLike], truth: tuple[ArrayLike, ArrayLike]
+                     ) -> tuple[Array, Array]:
+    """``odom`` in ``map`` from one odometry pose (``base_link`` in ``odom``) and the carrier's pose
+    in ``map`` at the same instant (ground truth, or a global localizer): ``truth ∘ odom⁻¹``."""
+    return tf.compose(*truth, *tf.invert(*odom))
 
 
 def reel_mount(xyz: Sequence[float] = DEFAULT_REEL_MOUNT_XYZ,

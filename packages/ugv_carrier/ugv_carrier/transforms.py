@@ -13,27 +13,10 @@ from __future__ import annotations
 from numpy.typing import ArrayLike
 
 from marsupial_core import transforms as _core
-from marsupial_core.transforms import (Array, compose, invert, matrix_to_quat, matrix_to_rpy, quat_conjugate,
-                                       quat_multiply, quat_normalize, quat_to_rpy, rpy_matrix_derivatives,
-                                       rpy_to_matrix, rpy_to_quat, skew, transform_points, wrap_angle)
+from marsupial_core.transforms import *  # noqa: F401,F403  (the carrier's helpers are the core's)
+from marsupial_core.transforms import Array
 
-__all__ = [
-    "wrap_angle",
-    "skew",
-    "quat_normalize",
-    "quat_to_matrix",
-    "matrix_to_quat",
-    "quat_multiply",
-    "quat_conjugate",
-    "rpy_to_matrix",
-    "matrix_to_rpy",
-    "rpy_to_quat",
-    "quat_to_rpy",
-    "rpy_matrix_derivatives",
-    "compose",
-    "transform_points",
-    "invert",
-]
+__all__ = list(_core.__all__)
 
 
 def quat_to_matrix(q: ArrayLike) -> Array:

@@ -197,6 +197,19 @@ def _plt():
     return plt
 
 
+def _legend_grid(ax, fontsize: int = 8, **legend) -> None:
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=fontsize, **legend)
+
+
+def _save(plt, fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def _load_world(name: str | None):
     if not name:
         return None
@@ -253,13 +266,8 @@ def plot_map(an: Analysis, path: Path) -> Path:
     ax.set_xlabel("x [m] (map)")
     ax.set_ylabel("y [m] (map)")
     ax.set_title("Top-down map")
-    ax.grid(alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    _legend_grid(ax, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return _save(plt, fig, path)
 
 
 def plot_errors(an: Analysis, path: Path) -> Path:
@@ -279,13 +287,8 @@ def plot_errors(an: Analysis, path: Path) -> Path:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("localization error [m] (log)")
     ax.set_title("Localization error (estimate vs ground truth)")
-    ax.grid(alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    _legend_grid(ax)
+    return _save(plt, fig, path)
 
 
 def plot_tether(an: Analysis, path: Path) -> Path:
@@ -308,14 +311,9 @@ def plot_tether(an: Analysis, path: Path) -> Path:
     ax2.set_ylabel("tension [N]")
     ax2.set_xlabel("time [s]")
     for ax in (ax1, ax2):
-        ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
+        _legend_grid(ax)
     ax1.set_title("Tether")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 # ---------------------------------------------------------------------------------------- text
