@@ -46,7 +46,6 @@ constant-tension winch's pay-out speed per newton above the set point; it reels 
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from dataclasses import replace
@@ -64,7 +63,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool, Float64
 
-from marsupial_core import frames
+from marsupial_core import frames, validate
 from marsupial_core.tether import TetherReading
 from marsupial_core.transforms import quat_to_matrix
 from marsupial_ros import diagnostics
@@ -81,35 +80,35 @@ GROUND_TRUTH_KEYS = ("ugv", "reel", "uav", "tether_end")
 
 
 def build_config(get) -> SimConfig:
-    """A :class:`SimConfig` from parameter values (``get(name, default)``); ValueError names the field."""
+    """A :class:`SimConfig` from parameter values (``get(name, default)``); ValueError names the field
+    (the shared validators of :mod:`marsupial_core.validate`)."""
     base = SimConfig()
     n = base.noise
-    noise = replace(n, reel_encoder_noise_m=float(get("noise_length", n.reel_encoder_noise_m)),
-                    angle_noise_rad=float(get("noise_angle", n.angle_noise_rad)),
-                    tension_noise_n=float(get("noise_tension", n.tension_noise_n)),
-                    imu_attitude_noise_rad=float(get("noise_attitude", n.imu_attitude_noise_rad)))
-    for name in ("reel_encoder_noise_m", "angle_noise_rad", "tension_noise_n", "imu_attitude_noise_rad"):
-        v = getattr(noise, name)
-        if not (math.isfinite(v) and v >= 0):
-            raise ValueError(f"noise parameter {name} must be >= 0, got {v}")
-    wind = [float(v) for v in get("wind_mean", [0.0, 0.0, 0.0])]
-    turb = float(get("wind_turbulence", 0.0))
-    if len(wind) != 3:
-        raise ValueError("parameter wind_mean: expected 3 numbers [m/s]")
+
+    def noise_value(param: str, name: str) -> float:
+        return validate.number(get(param, getattr(n, name)), f"noise parameter {param} ({name})", nonneg=True,
+                               error=ValueError)
+
+    noise = replace(n, reel_encoder_noise_m=noise_value("noise_length", "reel_encoder_noise_m"),
+                    angle_noise_rad=noise_value("noise_angle", "angle_noise_rad"),
+                    tension_noise_n=noise_value("noise_tension", "tension_noise_n"),
+                    imu_attitude_noise_rad=noise_value("noise_attitude", "imu_attitude_noise_rad"))
+    wind = validate.vector(list(get("wind_mean", [0.0, 0.0, 0.0])), "parameter wind_mean [m/s]", 3, error=ValueError)
+    turb = validate.number(get("wind_turbulence", 0.0), "parameter wind_turbulence [m/s]", nonneg=True,
+                           error=ValueError)
     gusts = replace(GustConfig(), enabled=any(wind) or turb > 0, mean_wind_m_s=tuple(wind),
                     turbulence_std_m_s=turb)
-    mount = [float(v) for v in get("reel_mount", list(ReelConfig().mount_xyz_m) + list(ReelConfig().mount_rpy_rad))]
+    mount = list(get("reel_mount", [*frames.DEFAULT_REEL_MOUNT_XYZ, *frames.DEFAULT_REEL_MOUNT_RPY]))
     if len(mount) not in (3, 6):
         raise ValueError("parameter reel_mount: expected xyz [m] or xyz + rpy [rad] (3 or 6 numbers)")
-    gain = float(get("reel_tension_gain", ReelConfig().tension_gain_m_s_per_n))
-    if not (math.isfinite(gain) and gain > 0):
-        raise ValueError(f"parameter reel_tension_gain must be > 0 [m/s/N], got {gain}")
+    mount = validate.vector(mount, "parameter reel_mount", len(mount), error=ValueError)
+    gain = validate.number(get("reel_tension_gain", ReelConfig().tension_gain_m_s_per_n),
+                           "parameter reel_tension_gain [m/s/N]", positive=True, error=ValueError)
     reel = replace(ReelConfig(), mount_xyz_m=tuple(mount[:3]),
                    mount_rpy_rad=tuple(mount[3:6]) if len(mount) == 6 else (0.0, 0.0, 0.0),
                    tension_gain_m_s_per_n=gain)
-    start = [float(v) for v in get("uav_start", list(UavConfig().start_offset_reel_m))]
-    if len(start) != 3:
-        raise ValueError("parameter uav_start: expected 3 numbers [m]")
+    start = validate.vector(list(get("uav_start", list(UavConfig().start_offset_reel_m))), "parameter uav_start [m]",
+                            3, error=ValueError)
     uav = replace(UavConfig(), start_offset_reel_m=tuple(start))
     initial = float(get("tether_initial_length", 0.0))
     tether = replace(base.tether, initial_length_m=initial if initial > 0 else None)

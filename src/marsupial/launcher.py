@@ -235,10 +235,12 @@ class _LauncherNode:
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 10)
 
     def _on_diag(self, msg) -> None:
+        from marsupial_ros.diagnostics import level_of
+
         for st in msg.status:
             if st.name.startswith("sim_bridge") and st.message == "paused":
                 self.sim_paused_ack = True
-            level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+            level = level_of(st)
             if level >= 2 and st.name == "mission_executor: mission":
                 self.executor_error = st.message
             elif level >= 2 and st.name == "planner":
