@@ -8,7 +8,8 @@ Order of events:
 3. the recorder, the tether localizer, the ugv_carrier node, the mission executor and, last, the
    sim bridge (paused) are started through :class:`marsupial.supervisor.Supervisor`; the launcher's
    own small ROS node waits (bounded) until every node is in the graph and the recorder has
-   subscribed to the sensor topics, then un-pauses the sim (``/sim/pause`` False);
+   subscribed to the sensor topics (and, with planned goals, to ``/uav/goal``), then un-pauses the sim
+   (``/sim/pause`` False);
 4. the mission runs (progress bar on sim time) until the executor exits with 0 at the mission's
    duration -- success -- or any process dies or the wall-clock bound passes -- failure;
 5. everything is stopped in order (SIGINT, SIGTERM, SIGKILL per process group, bounded waits),
@@ -50,6 +51,8 @@ START_ORDER = ("recorder", "localizer", "carrier", "planner", "navigation", "exe
 #: stop order: the commanders first, then the sim (time stops), the recorder last (it must see everything)
 STOP_ORDER = ("executor", "navigation", "planner", "sim", "localizer", "carrier", "recorder")
 SENSOR_TOPICS = ("/tether/state", "/uav/imu", "/ugv/wheel_states", "/sim/ground_truth/tether_end")
+#: topics whose messages are sent once (planned missions): the recorder must listen before the start
+ONE_SHOT_TOPICS = ("/uav/goal",)
 
 
 class MissionFailed(RuntimeError):
@@ -258,6 +261,10 @@ class _LauncherNode:
     def subscribers(self, topic: str) -> int:
         return self.node.count_subscribers(topic)
 
+    def recorded(self, topic: str) -> bool:
+        """True once the recorder subscribes to ``topic``."""
+        return any(i.node_name == NODE_NAMES["recorder"] for i in self.node.get_subscriptions_info_by_topic(topic))
+
     def unpause(self) -> None:
         self.sim_paused_ack = False
         self.pause_pub.publish(self.Bool(data=False))
@@ -332,13 +339,15 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
             sup.start(name, cmds[name], env=env)
         # ---- wait until every node is up (bounded)
         expect = {NODE_NAMES[name] for name in cmds}
+        one_shot = ONE_SHOT_TOPICS if mission.planned else ()
 
         def ready() -> bool:
             ros.spin(0.02)
             if not expect <= ros.nodes():
                 return False
+            # one-shot messages (a planned goal is sent once) must not go out before the recorder listens
             return all(ros.subscribers(t) >= (2 if t in ("/tether/state", "/uav/imu") else 1)
-                       for t in SENSOR_TOPICS)
+                       for t in SENSOR_TOPICS) and all(ros.recorded(t) for t in one_shot)
 
         if not sup.wait_until(ready, mission.limits.startup_timeout, poll=0.05):
             missing = sorted(expect - ros.nodes())
