@@ -29,19 +29,52 @@ def _lock_dir() -> Path:
     return path
 
 
-def reserve_domain(seed: int | None = None) -> int:
+#: where Fast DDS keeps its shared-memory ports (``fastrtps_port<N>``); participants of domain ``d``
+#: use ports ``7400 + 250 d`` .. ``7400 + 250 d + 249`` (the RTPS port mapping)
+SHM_DIR = Path("/dev/shm")
+
+
+def domains_in_use(shm_dir: Path | None = None) -> set[int]:
+    """Domains whose Fast DDS shared-memory ports exist on this machine: participants of another
+    run that a reservation cannot see (another user, container or mount namespace with its own
+    temporary folder, or a robot's own graph). May include stale ports of crashed processes."""
+    folder = SHM_DIR if shm_dir is None else shm_dir
+    busy = set()
+    try:
+        names = [p.name for p in folder.iterdir()]
+    except OSError:
+        return busy
+    for name in names:
+        if name.startswith("fastrtps_port"):
+            digits = name[len("fastrtps_port"):].split("_", 1)[0]
+            if digits.isdigit() and int(digits) >= 7400:
+                busy.add((int(digits) - 7400) // 250)
+    return busy
+
+
+def candidate_order(seed: int | None, busy: set[int]) -> list[int]:
+    """Domains in the order a reservation tries them: shuffled by ``seed``, ``busy`` ones last."""
+    candidates = list(_DOMAIN_RANGE)
+    random.Random(seed).shuffle(candidates)
+    return [d for d in candidates if d not in busy] + [d for d in candidates if d in busy]
+
+
+def reserve_domain(seed: int | None = None, shm_dir: Path | None = None) -> int:
     """Reserve a ROS domain ID (1..101) that no other run on this machine holds.
+
+    Domains that already have DDS participants (:func:`domains_in_use`) are taken only when every
+    other one is held, so runs that do not share this reservation (another session's temporary
+    folder) are not joined.
 
     Args:
         seed: seed for the order in which candidates are tried (None: random).
+        shm_dir: Fast DDS's shared-memory folder (default ``/dev/shm``).
 
     Raises:
         RuntimeError: every domain is held.
     """
-    candidates = list(_DOMAIN_RANGE)
-    random.Random(seed).shuffle(candidates)
     folder = _lock_dir()
-    for domain_id in candidates:
+    for domain_id in candidate_order(seed, domains_in_use(shm_dir)):
         if domain_id in _leases:
             continue
         fh = open(folder / f"{domain_id}.lock", "ab")  # noqa: SIM115 - held for the lease

@@ -33,3 +33,21 @@ def test_a_released_domain_can_be_reserved_again_and_env_is_isolated() -> None:
     release_domain(d)
     assert reserve_domain(seed=1) == d
     release_domain(d)
+
+
+def test_domains_with_dds_participants_are_taken_last(tmp_path) -> None:
+    from marsupial.ros_env import candidate_order, domains_in_use
+
+    for port in (7400 + 250 * 5 + 11, 7400 + 250 * 5 + 13, 7400 + 250 * 9 + 10):
+        (tmp_path / f"fastrtps_port{port}").touch()
+    (tmp_path / f"fastrtps_port{7400 + 250 * 9 + 10}_el").touch()
+    (tmp_path / "fastrtps_4983db6762671951").touch()
+    assert domains_in_use(tmp_path) == {5, 9}
+    order = candidate_order(3, {5, 9})
+    assert sorted(order) == list(range(1, 102)) and set(order[-2:]) == {5, 9}
+    assert [d for d in order if d not in (5, 9)] == [d for d in candidate_order(3, set()) if d not in (5, 9)]
+    d = reserve_domain(seed=3, shm_dir=tmp_path)
+    try:
+        assert d not in (5, 9)
+    finally:
+        release_domain(d)

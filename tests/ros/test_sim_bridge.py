@@ -87,7 +87,10 @@ def test_bridge_alone_driven_by_cmd_vel(ros_env: dict[str, str], tmp_path: Path)
                         raise AssertionError(bridge.log_tail())
                 return pred()
 
-            assert spin_until(lambda: got["clock"] and got["clock"][-1] > 4.0, 90), bridge.log_tail()
+            # 4 s of sim time *seen by this driver*: on a loaded machine discovery can take longer
+            # than the first 4 s of a sim that starts running at once
+            assert spin_until(lambda: got["clock"] and got["clock"][-1] > got["clock"][0] + 4.0, 90), \
+                bridge.log_tail()
             assert len(got["ugv"]) > 20
             x0, y0 = got["ugv"][0]
             x1, y1 = got["ugv"][-1]
