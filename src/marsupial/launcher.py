@@ -8,7 +8,8 @@ Order of events:
 3. the recorder, the tether localizer, the ugv_carrier node, the mission executor and, last, the
    sim bridge (paused) are started through :class:`marsupial.supervisor.Supervisor`; the launcher's
    own small ROS node waits (bounded) until every node is in the graph and the recorder has
-   subscribed to the sensor topics, then un-pauses the sim (``/sim/pause`` False);
+   subscribed to the sensor topics (and, with planned goals, to ``/uav/goal``), then un-pauses the sim
+   (``/sim/pause`` False);
 4. the mission runs (progress bar on sim time) until the executor exits with 0 at the mission's
    duration -- success -- or any process dies or the wall-clock bound passes -- failure;
 5. everything is stopped in order (SIGINT, SIGTERM, SIGKILL per process group, bounded waits),
@@ -32,7 +33,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from marsupial.executor_node import EXIT_PLAN_FAILED
+from marsupial.evaluation import physical_params
+from marsupial.mission_executor import EXIT_PLAN_FAILED
 from marsupial.mission import Mission
 from marsupial.recording import bag_path, recover_bag
 from marsupial.ros_env import isolated_ros_env, release_domain
@@ -49,6 +51,8 @@ START_ORDER = ("recorder", "localizer", "carrier", "planner", "navigation", "exe
 #: stop order: the commanders first, then the sim (time stops), the recorder last (it must see everything)
 STOP_ORDER = ("executor", "navigation", "planner", "sim", "localizer", "carrier", "recorder")
 SENSOR_TOPICS = ("/tether/state", "/uav/imu", "/ugv/wheel_states", "/sim/ground_truth/tether_end")
+#: topics whose messages are sent once (planned missions): the recorder must listen before the start
+ONE_SHOT_TOPICS = ("/uav/goal",)
 
 
 class MissionFailed(RuntimeError):
@@ -85,38 +89,26 @@ class RunResult:
     report: Path | None = None
 
 
-def physical_params():
-    """:class:`tether_localizer.LocalizerParams` matching the sim's UAV and tether."""
-    from marsupial_sim.config import SimConfig
-    from tether_localizer import LocalizerParams
-
-    cfg = SimConfig()
-    return LocalizerParams(uav_weight_n=cfg.uav.mass_kg * cfg.gravity_m_s2,
-                           tether_density_kg_m=cfg.tether.linear_density_kg_m,
-                           gravity_m_s2=cfg.gravity_m_s2)
-
-
 def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], float]:
     """UAV start offset in the reel frame [m] (at the first target, so the run starts in hover) and
     the initial paid-out length [m] (the executor's length policy, never shorter than the chord)."""
     import numpy as np
 
-    from marsupial import frames
-    from marsupial_sim.config import UavConfig
-    from marsupial_sim.world_file import load_world
+    from marsupial_core import frames
+    from marsupial_core import transforms as tf
+    from marsupial_core.world import load_world
 
     first = mission.targets[0]
     p = np.asarray(first.position, dtype=float)
     if first.frame != "reel":
-        s = load_world(mission.world).ugv_start
-        base = (np.array([s.x, s.y, 0.0]), frames.quat_from_rpy(0.0, 0.0, s.yaw))
-        reel = frames.compose(*base, np.asarray(mission.reel_mount.xyz), frames.quat_from_rpy(*mission.reel_mount.rpy))
+        mount = frames.reel_mount(mission.reel_mount.xyz, mission.reel_mount.rpy)
         if first.frame == "map":
-            p = frames.transform_point(*frames.invert(*reel), p)
+            base = frames.odom_in_map(load_world(mission.world).ugv_start)
+            p = tf.transform_point(*tf.invert(*tf.compose(*base, *mount)), p)
         else:  # odom = the start pose
-            reel_odom = (np.asarray(mission.reel_mount.xyz), frames.quat_from_rpy(*mission.reel_mount.rpy))
-            p = frames.transform_point(*frames.invert(*reel_odom), p)
-    chord = float(np.linalg.norm(p + np.asarray(UavConfig().tether_attach_body_m)))
+            p = tf.transform_point(*tf.invert(*mount), p)
+    # the tether ends at the UAV's attachment point, the target is the UAV's centre (level)
+    chord = float(np.linalg.norm(frames.attachment_from_centre(p)))
     t = mission.tether
     length = max(chord * (1.0 + t.slack) + t.extra, chord + 1e-3)
     return (float(p[0]), float(p[1]), float(p[2])), length
@@ -185,10 +177,9 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
             {"use_sim_time": True, "mission": str(mission_file)})),
         "sim": python_target("marsupial_sim.bridge_node:main", *_ros_args(sim_params)),
     }
-    from marsupial_sim.world_file import load_world
+    from marsupial_core.world import load_world
 
-    s = load_world(mission.world).ugv_start
-    map_to_odom = [s.x, s.y, s.yaw]
+    map_to_odom = list(load_world(mission.world).ugv_start.as_tuple())
     if mission.planned:
         pl = mission.planner
         cmds["planner"] = python_target("tether_planner.node:main", *_ros_args({
@@ -197,11 +188,11 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
             "slack": pl.slack, "tether_model": "catenary", "reel_offset": list(mission.reel_mount.xyz),
             "path_step": 0.25, "map_to_odom": map_to_odom, "frame_id": "odom"}))
     if mission.uses_navigation:
-        from marsupial.executor_node import HOLD_TOPIC
-        from marsupial_sim.config import UavConfig
+        from marsupial.mission_executor import HOLD_TOPIC
+        from marsupial_core.frames import UAV_TETHER_ATTACHMENT
 
         nav = mission.navigation
-        attach = UavConfig().tether_attach_body_m
+        attach = UAV_TETHER_ATTACHMENT
         cmds["navigation"] = python_target("marsupial.navigation.node:main", *_ros_args({
             "use_sim_time": True, "mode": "position", "world": mission.world, "map_to_odom": map_to_odom,
             "ki": nav.ki, "kp": 0.0, "reel_mount": list(mission.reel_mount.xyz),
@@ -247,10 +238,12 @@ class _LauncherNode:
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 10)
 
     def _on_diag(self, msg) -> None:
+        from marsupial_ros.diagnostics import level_of
+
         for st in msg.status:
             if st.name.startswith("sim_bridge") and st.message == "paused":
                 self.sim_paused_ack = True
-            level = st.level[0] if isinstance(st.level, (bytes, bytearray)) else int(st.level)
+            level = level_of(st)
             if level >= 2 and st.name == "mission_executor: mission":
                 self.executor_error = st.message
             elif level >= 2 and st.name == "planner":
@@ -267,6 +260,10 @@ class _LauncherNode:
 
     def subscribers(self, topic: str) -> int:
         return self.node.count_subscribers(topic)
+
+    def recorded(self, topic: str) -> bool:
+        """True once the recorder subscribes to ``topic``."""
+        return any(i.node_name == NODE_NAMES["recorder"] for i in self.node.get_subscriptions_info_by_topic(topic))
 
     def unpause(self) -> None:
         self.sim_paused_ack = False
@@ -342,13 +339,15 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
             sup.start(name, cmds[name], env=env)
         # ---- wait until every node is up (bounded)
         expect = {NODE_NAMES[name] for name in cmds}
+        one_shot = ONE_SHOT_TOPICS if mission.planned else ()
 
         def ready() -> bool:
             ros.spin(0.02)
             if not expect <= ros.nodes():
                 return False
+            # one-shot messages (a planned goal is sent once) must not go out before the recorder listens
             return all(ros.subscribers(t) >= (2 if t in ("/tether/state", "/uav/imu") else 1)
-                       for t in SENSOR_TOPICS)
+                       for t in SENSOR_TOPICS) and all(ros.recorded(t) for t in one_shot)
 
         if not sup.wait_until(ready, mission.limits.startup_timeout, poll=0.05):
             missing = sorted(expect - ros.nodes())
@@ -458,8 +457,6 @@ def _json_default(o):
 
 def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dict[str, float],
                children: dict[str, int | None], sup: Supervisor, opts: RunOptions) -> dict[str, Any]:
-    from tether_localizer import SensorNoise
-
     bag = bag_path(out)
     summary: dict[str, Any] = {
         "mission": mission.name, "status": "ok" if code == 0 else ("interrupted" if code > 128 else "failed"),
@@ -481,13 +478,9 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
         summary["bag_error"] = "no recording"
         return summary
     try:
-        from marsupial.evaluation import evaluate
+        from marsupial.evaluation import evaluate, localizer_noise
 
-        n = mission.noise
-        noise = SensorNoise(length_m=max(n.length, 1e-4), elevation_rad=max(n.angle, 1e-4),
-                            azimuth_rad=max(n.angle, 1e-4), lean_rad=max(n.attitude, 1e-4),
-                            tension_n=max(n.tension, 1e-3))
-        result = evaluate(bag, physical_params(), noise, in_loop_method=mission.localizer.method,
+        result = evaluate(bag, physical_params(), localizer_noise(mission.noise), in_loop_method=mission.localizer.method,
                           settle_time=mission.settle_time)
         summary.update(result)
         summary["durations"]["sim_s"] = result.get("sim_time_s")

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from marsupial_core.tether import TetherStateError, decode_tether_state
+
 log = logging.getLogger(__name__)
 
 #: Default topic names (CONVENTIONS.md); ground truth topics are under ``/sim/ground_truth/``.
@@ -73,6 +75,7 @@ class MissionData:
         length_cmd: reel length command [m].
         ugv_path, uav_path: last planned paths (M, 3) in their frames, or None.
         planned: every planned path, ``(key, frame_id, (M, 3) points)``, in recording order.
+        bag: the recording folder (None if none was found).
         problems: things missing or broken, for the report.
     """
 
@@ -93,6 +96,7 @@ class MissionData:
     ugv_path: np.ndarray | None = None
     uav_path: np.ndarray | None = None
     planned: list = field(default_factory=list)
+    bag: Path | None = None
     topic_counts: dict = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
 
@@ -165,6 +169,7 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
     if bag is None:
         data.problems.append("no recording (bag folder) found")
         return data
+    data.bag = bag
     from marsupial.recording import read_messages
 
     rows: dict[str, list] = {k: [] for k in names}
@@ -178,14 +183,12 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> Mi
                 continue
             t = _stamp(msg, log_ns)
             if key == "tether":
-                nm = list(msg.name)
-                pos = list(msg.position)
                 try:
-                    vals = [pos[nm.index(n)] for n in ("tether_length", "tether_elevation", "tether_azimuth")]
-                except (ValueError, IndexError):
-                    vals = (pos + [math.nan] * 3)[:3]
-                eff = list(msg.effort)
-                vals.append(float(eff[0]) if eff else math.nan)
+                    vals = list(decode_tether_state(list(msg.name), list(msg.position), list(msg.effort)).as_tuple())
+                except TetherStateError:   # unnamed joints: take them in the conventional order
+                    pos = list(msg.position)
+                    eff = list(msg.effort)
+                    vals = (pos + [math.nan] * 3)[:3] + [float(eff[0]) if eff else math.nan]
                 rows[key].append((t, vals))
             elif key == "imu":
                 o = msg.orientation
