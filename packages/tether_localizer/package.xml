@@ -7,6 +7,7 @@
   <maintainer email="maintainers@marsupial.invalid">Marsupial maintainers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>marsupial_core</exec_depend>
   <exec_depend>ugv_carrier</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

@@ -26,7 +26,6 @@ a consistent filter).
 
 from __future__ import annotations
 
-import inspect
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -274,8 +273,8 @@ def run_estimators(tether: np.ndarray, quat: np.ndarray, methods: tuple[str, ...
     ``tether_localizer.estimate``. The reel tension is given to ``catenary`` only.
 
     Args:
-        floor_z: the floor's height in the reel frame [m] (:func:`floor_z`), passed on as
-            ``floor_z=`` when the estimator accepts it.
+        floor_z: the floor's height in the reel frame [m] (:func:`floor_z`); ``catenary`` uses it
+            for a tether lying on the floor.
 
     Returns:
         ``{method: tether_localizer.Estimate}``.
@@ -284,13 +283,8 @@ def run_estimators(tether: np.ndarray, quat: np.ndarray, methods: tuple[str, ...
 
     tether = np.asarray(tether, dtype=float).reshape(-1, 4)
     tension = np.where(np.isfinite(tether[:, 3]), tether[:, 3], np.nan)
-    extra: dict[str, Any] = {}
-    # TODO(floor_z): remove this guard once tether_localizer.estimate takes floor_z (another
-    # engineer's change); then always pass floor_z=floor_z.
-    if floor_z is not None and "floor_z" in inspect.signature(estimate).parameters:
-        extra["floor_z"] = floor_z
     return {m: estimate(m, tether[:, 0], tether[:, 1], tether[:, 2], quat, tension if m == "catenary" else None,
-                        params, noise, **extra)
+                        params, noise, floor_z=floor_z)
             for m in methods}
 
 

@@ -10,6 +10,10 @@ the paper's up axis ``[0, 1, 0]`` becomes ``[0, 0, 1]``.
 from __future__ import annotations
 
 import numpy as np
+from marsupial_core.transforms import quat_multiply, quat_to_matrix
+
+__all__ = ["PAPER_TO_REP103", "paper_to_rep103_point", "paper_to_rep103_quat", "quat_multiply",
+           "quat_to_matrix", "straight_paper_frame", "lean_angle_paper_frame", "readings_to_level"]
 
 #: Rotation matrix taking paper-frame coordinates to REP-103 reel coordinates.
 PAPER_TO_REP103 = np.array([[0.0, 0.0, 1.0],
@@ -20,16 +24,6 @@ PAPER_TO_REP103 = np.array([[0.0, 0.0, 1.0],
 def paper_to_rep103_point(p) -> np.ndarray:
     """Point(s) (..., 3) from the paper's frame to REP-103 [m]."""
     return np.asarray(p, dtype=float) @ PAPER_TO_REP103.T
-
-
-def quat_to_matrix(q) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) in (x, y, z, w) order."""
-    x, y, z, w = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
 
 
 def paper_to_rep103_quat(q) -> np.ndarray:
@@ -51,16 +45,6 @@ def lean_angle_paper_frame(q) -> np.ndarray:
     [rad]."""
     n = quat_to_matrix(q) @ np.array([0.0, 1.0, 0.0])
     return np.arcsin(n[..., 1] / np.linalg.norm(n, axis=-1))
-
-
-def quat_multiply(a, b) -> np.ndarray:
-    """Hamilton products ``a * b`` of quaternions (..., 4) in (x, y, z, w) order."""
-    ax, ay, az, aw = np.moveaxis(np.asarray(a, dtype=float), -1, 0)
-    bx, by, bz, bw = np.moveaxis(np.asarray(b, dtype=float), -1, 0)
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz], axis=-1)
 
 
 def readings_to_level(elevation, azimuth, quat_xyzw, reel_attitude):

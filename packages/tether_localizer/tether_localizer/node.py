@@ -50,9 +50,11 @@ from typing import Any
 import numpy as np
 
 from tether_localizer import METHODS, LocalizerParams, SensorNoise, estimate
-from tether_localizer.frames import quat_multiply
+from marsupial_core.tether import TETHER_JOINTS, decode_tether_state
+from marsupial_core.transforms import quat_conjugate, quat_multiply
 
-TETHER_NAMES = ("tether_length", "tether_elevation", "tether_azimuth")
+#: the JointState joint names of a tether reading (one home: marsupial_core.tether)
+TETHER_NAMES = TETHER_JOINTS
 UNKNOWN_ROTATION_VARIANCE = 1.0e6  # [rad^2] orientation not observed (no IMU)
 
 
@@ -105,24 +107,12 @@ class TetherReading:
 
 def parse_tether_state(names: list[str], position: list[float], effort: list[float],
                        stamp: float, stamp_ns: int | None = None) -> TetherReading:
-    """Read a ``JointState`` by joint name (order-free). Raises ValueError naming what is missing."""
-    index = {n: i for i, n in enumerate(names)}
-    values = []
-    for n in TETHER_NAMES:
-        if n not in index:
-            raise ValueError(f"JointState has no joint {n!r} (names: {list(names)})")
-        i = index[n]
-        if i >= len(position):
-            raise ValueError(f"JointState position has no entry for {n!r}")
-        values.append(float(position[i]))
-    tension = float(effort[0]) if len(effort) > 0 else math.nan
-    return TetherReading(stamp, values[0], values[1], values[2], tension,
+    """Read a ``JointState`` by joint name (order-free; the layout is
+    :func:`marsupial_core.tether.decode_tether_state`'s) and stamp it. Raises ValueError naming
+    what is missing."""
+    r = decode_tether_state(names, position, effort)
+    return TetherReading(stamp, r.length, r.elevation, r.azimuth, r.tension,
                          int(round(stamp * 1e9)) if stamp_ns is None else stamp_ns)
-
-
-def quat_conjugate(q) -> np.ndarray:
-    """Conjugate (inverse for unit quaternions), xyzw."""
-    return np.array([-q[0], -q[1], -q[2], q[3]], dtype=float)
 
 
 @dataclass

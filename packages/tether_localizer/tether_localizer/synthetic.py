@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from marsupial_core.transforms import quat_multiply
 
 from tether_localizer.params import LocalizerParams, SensorNoise
 
@@ -119,15 +120,6 @@ def readings_from_geometry(span, rise, azimuth, h_tension, params: LocalizerPara
                              lying=lying)
 
 
-def _quat_mul(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    px, py, pz, pw = np.moveaxis(p, -1, 0)
-    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
-    return np.stack([pw * qx + px * qw + py * qz - pz * qy,
-                     pw * qy - px * qz + py * qw + pz * qx,
-                     pw * qz + px * qy - py * qx + pz * qw,
-                     pw * qw - px * qx - py * qy - pz * qz], axis=-1)
-
-
 def add_noise(readings: SyntheticReadings, noise: SensorNoise,
               rng: np.random.Generator) -> SyntheticReadings:
     """A copy with Gaussian sensor noise of the given one-sigmas: length, elevation, azimuth,
@@ -138,7 +130,7 @@ def add_noise(readings: SyntheticReadings, noise: SensorNoise,
     ang = np.linalg.norm(rot, axis=1)
     axis = rot / np.where(ang > 0, ang, 1.0)[:, None]
     dq = np.concatenate([axis * np.sin(0.5 * ang)[:, None], np.cos(0.5 * ang)[:, None]], axis=1)
-    quat = _quat_mul(dq, readings.quat)
+    quat = quat_multiply(dq, readings.quat)
     return replace(readings,
                    length=readings.length + rng.normal(0.0, noise.length_m, n),
                    elevation=readings.elevation + rng.normal(0.0, noise.elevation_rad, n),
