@@ -40,18 +40,26 @@ def test_nodes_are_importable_and_built_in_process(rclpy_context, tmp_path) -> N
     rec.close()
     rec.destroy_node()
     assert (tmp_path / "bag" / "metadata.yaml").exists()
+    from tether_localizer.node import TetherLocalizerNode
+    loc = TetherLocalizerNode(context=rclpy_context,
+                              parameter_overrides=[Parameter("reel_mount", value=[0.0, 0.0, 0.3])])
+    assert loc.core.method == "catenary" and loc.core.floor_z == pytest.approx(-0.3)
+    loc.destroy_node()
 
 
 @pytest.mark.parametrize("module,prog,message", [
     ("marsupial.executor_node", "mission_executor", "parameter 'mission' is required"),
     ("marsupial.recorder_node", "mission_recorder", "parameter 'output' (bag folder) is required"),
     ("marsupial.navigation.node", "navigation", "unknown world"),
+    ("tether_localizer.node", "marsupial-tether-localizer", "parameter method"),
 ])
 def test_bad_parameters_exit_2_with_one_line(ros_env, module, prog, message) -> None:
     import subprocess
     import sys
 
-    args = ["--ros-args", "-p", "world:=no_such_world"] if module.endswith("navigation.node") else []
+    args = (["--ros-args", "-p", "world:=no_such_world"] if module.endswith("navigation.node")
+            else ["--ros-args", "-p", "method:=bogus"] if module.startswith("tether_localizer")
+            else [])
     out = subprocess.run([sys.executable, "-m", module, *args], env=ros_env, capture_output=True, text=True,
                          timeout=60)
     assert out.returncode == 2, out.stderr
