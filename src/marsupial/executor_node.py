@@ -113,8 +113,11 @@ class MissionExecutorNode(Node):
             if st.name == "planner":
                 ok = diagnostics.level_of(st) == diagnostics.OK
                 line = self.core.on_planner_status(self.now(), ok, st.message)
-                if line is not None:
-                    (self.get_logger().info if ok else self.get_logger().warning)(line)
+                # one call site per severity: rclpy refuses a call site that changes severity
+                if line is not None and ok:
+                    self.get_logger().info(line)
+                elif line is not None:
+                    self.get_logger().warning(line)
 
     # ------------------------------------------------------------------ outputs
     def tick(self) -> None:
