@@ -9,14 +9,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from marsupial_sim.config import (ControllerGains, GustConfig, ReelConfig, SensorNoise, SimConfig,
-                                  TetherConfig, UavConfig, UgvConfig)
+from marsupial_sim.config import (ControllerGains, GroundStationConfig, GustConfig, ReelConfig, SensorNoise,
+                                  SimConfig, TetherConfig, UavConfig, UgvConfig)
 
 if TYPE_CHECKING:  # pragma: no cover
     from marsupial_sim.simulation import GroundTruth, MarsupialSim, SensorFrame
 
 __all__ = ["SimConfig", "TetherConfig", "ReelConfig", "UavConfig", "ControllerGains", "SensorNoise",
-           "GustConfig", "UgvConfig", "MarsupialSim", "SensorFrame", "GroundTruth"]
+           "GustConfig", "UgvConfig", "GroundStationConfig", "MarsupialSim", "SensorFrame", "GroundTruth"]
 
 _LAZY = {"MarsupialSim", "SensorFrame", "GroundTruth"}
 

@@ -85,6 +85,31 @@ class ReelConfig:
 
 
 @dataclass
+class GroundStationConfig:
+    """A ground station in place of the UGV: the reel fixed on the floor, as the paper's Fotokite
+    ground station (Xiao et al., SSRR 2018, Fig. 4).
+
+    When enabled there is no Husky: a static base (no collision shape) stands on the floor at the
+    world's ``ugv_start`` pose (x, y, yaw) and the reel frame is that pose raised by
+    ``exit_height_m``, turned by :attr:`ReelConfig.mount_rpy_rad`
+    (:attr:`ReelConfig.mount_xyz_m` is ignored). UGV commands are ignored (logged once), the wheel
+    encoders read zero and the "UGV" ground truth is the base's fixed pose. The tether leaves the
+    reel at floor height, so whatever of it is not held up lies on the floor: the chain's capsules
+    collide with the ground plane with friction :attr:`TetherConfig.lateral_friction` (PyBullet
+    multiplies it with the ground's 1.0).
+
+    Attributes:
+        enabled: use the ground station instead of the UGV.
+        exit_height_m: height of the reel's tether exit above the floor [m]; None (default) = the
+            tether's radius, i.e. the tether's centre line at the exit rests on the floor, and the
+            floor is the plane ``z = 0`` of the reel frame for the tether's centre line.
+    """
+
+    enabled: bool = False
+    exit_height_m: float | None = None
+
+
+@dataclass
 class UavConfig:
     """The quadrotor body and rotors (rigid body from ``models/quadrotor.urdf``).
 
@@ -240,6 +265,8 @@ class SimConfig:
         solver_iterations: PyBullet constraint solver iterations per physics step.
         seed: seeds every noise source (same seed, same run).
         tether, reel, uav, controller, noise, gusts, ugv: sub-configs (see their docs).
+        ground_station: the reel fixed on the floor instead of the UGV (off by default; see
+            :class:`GroundStationConfig`).
     """
 
     world: str = "studio"
@@ -255,6 +282,7 @@ class SimConfig:
     noise: SensorNoise = field(default_factory=SensorNoise)
     gusts: GustConfig = field(default_factory=GustConfig)
     ugv: UgvConfig = field(default_factory=UgvConfig)
+    ground_station: GroundStationConfig = field(default_factory=GroundStationConfig)
 
     @property
     def substeps(self) -> int:
@@ -333,3 +361,21 @@ class SimConfig:
         if self.reel.mode not in ("length", "tension"):
             raise ValueError(f"SimConfig.reel.mode: expected 'length' or 'tension', got {self.reel.mode!r}")
         finite_pos("reel.max_speed_m_s", self.reel.max_speed_m_s)
+        gs = self.ground_station
+        if not isinstance(gs.enabled, bool):
+            raise ValueError(f"SimConfig.ground_station.enabled: expected true or false, got {gs.enabled!r}")
+        if gs.exit_height_m is not None:
+            h = gs.exit_height_m
+            if not (isinstance(h, (int, float)) and not isinstance(h, bool) and math.isfinite(h)
+                    and 0.5 * t.diameter_m - 1e-12 <= h <= 1.0):
+                raise ValueError(f"SimConfig.ground_station.exit_height_m: expected a number from the tether's "
+                                 f"radius ({0.5 * t.diameter_m:g} m, the tether on the floor) to 1 m, got {h!r}")
+
+    @property
+    def reel_exit_height_m(self) -> float | None:
+        """Height of the reel exit above the UGV base / station base [m] for the ground station
+        (``exit_height_m`` or the tether's radius); None without a ground station."""
+        gs = self.ground_station
+        if not gs.enabled:
+            return None
+        return float(gs.exit_height_m) if gs.exit_height_m is not None else 0.5 * self.tether.diameter_m

@@ -1,5 +1,9 @@
 """The marsupial world in PyBullet: a Husky carrying a tether reel, a chain tether, a quadrotor.
 
+With ``SimConfig.ground_station.enabled`` the Husky is replaced by a static ground station, the
+reel's exit at floor height (the paper's Fotokite setup); the tether then lies on the floor
+wherever it is not held up, in PyBullet contact with friction.
+
 Everything uses the client passed in (a ``pybullet_utils.bullet_client.BulletClient``); nothing
 touches PyBullet's global connection. One :meth:`MarsupialSim.step` is one control period:
 the UAV controller (:mod:`marsupial_sim.uav_controller`, a pure function of state) and the reel
@@ -30,7 +34,7 @@ import numpy as np
 from marsupial_sim.config import SimConfig
 from marsupial_sim.geometry import (quat_conjugate, quat_from_rotvec, quat_from_rpy, quat_multiply,
                                     quat_to_matrix, sag_polyline, wrap_angle)
-from marsupial_sim.tether import GROUP_STATIC, GROUP_TETHER, GROUP_UGV, TetherChain
+from marsupial_sim.tether import GROUP_STATIC, GROUP_TETHER, GROUP_UGV, TetherChain, fabrik
 from marsupial_sim.uav_model import load_uav_body
 from marsupial_sim.uav_controller import (QuadrotorParams, UavState, compute_rotor_thrusts,
                                           initial_memory, rotor_positions_body, ROTOR_SPIN)
@@ -159,7 +163,10 @@ class MarsupialSim:
         if gui:
             p.configureDebugVisualizer(pybullet.COV_ENABLE_RENDERING, 0)
         self._build_world()
-        self._build_ugv()
+        if cfg.ground_station.enabled:
+            self._build_station()
+        else:
+            self._build_ugv()
         self._build_uav()
         self._build_tether()
         self._set_collision_groups()
@@ -227,6 +234,30 @@ class MarsupialSim:
         self._reel_mount_pos = np.array(cfg.reel.mount_xyz_m, float)
         self._reel_mount_orn = quat_from_rpy(*cfg.reel.mount_rpy_rad)
 
+    def _build_station(self) -> None:
+        """The ground station: a static base on the floor at the world's ``ugv_start`` pose, the
+        reel exit ``reel_exit_height_m`` above it (see :class:`~marsupial_sim.config.GroundStationConfig`)."""
+        p, pb, cfg = self._p, self._pb, self.config
+        start = self.world.ugv_start
+        orn = quat_from_rpy(0.0, 0.0, start.yaw)
+        vis = -1
+        if self._gui:
+            vis = p.createVisualShape(pb.GEOM_BOX, halfExtents=[0.1, 0.1, 0.04], visualFramePosition=[0, 0, 0.04],
+                                      rgbaColor=[0.2, 0.3, 0.6, 1])
+        # mass 0: static; no collision shape, so neither the tether nor the UAV can snag on it
+        self._ugv = p.createMultiBody(0.0, -1, vis, [start.x, start.y, 0.0], orn.tolist())
+        self._ugv_inertial_pos = np.zeros(3)
+        self._ugv_inertial_orn = np.array([0.0, 0.0, 0.0, 1.0])
+        self._wheel_joints = []
+        self._reel_mount_pos = np.array([0.0, 0.0, cfg.reel_exit_height_m], float)
+        self._reel_mount_orn = quat_from_rpy(*cfg.reel.mount_rpy_rad)
+        self._ugv_cmd_warned = False
+
+    @property
+    def ground_station(self) -> bool:
+        """Whether the reel stands on the floor (no UGV)."""
+        return self.config.ground_station.enabled
+
     def _ugv_base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """UGV base frame (base_footprint) pose in map from the COM pose PyBullet reports."""
         pos, orn = self._p.getBasePositionAndOrientation(self._ugv)
@@ -282,7 +313,13 @@ class MarsupialSim:
         self._chain = TetherChain(p, tc, self._ugv, frame, self._uav_body, cfg.uav.mass_kg, self._attach_body,
                                   spool_mass_kg=cfg.reel.spool_mass_kg, gui=self._gui)
         n = self._chain.segments_for(length)
-        self._chain.build_along(sag_polyline(reel_pos, end, length, n), reel_orn, self._uav_start_orn, length)
+        pts = sag_polyline(reel_pos, end, length, n)
+        if self.world.ground:
+            # a start shape that sags below the floor (a reel on the floor) is laid on it instead
+            for _ in range(4):
+                pts[:, 2] = np.maximum(pts[:, 2], 0.5 * tc.diameter_m)
+                pts = fabrik(pts, reel_pos, end, length / n)
+        self._chain.build_along(pts, reel_orn, self._uav_start_orn, length)
 
     def _set_collision_groups(self) -> None:
         p = self._p
@@ -299,6 +336,13 @@ class MarsupialSim:
         """Drive the UGV: forward speed [m/s] and yaw rate [rad/s], clamped to the UGV limits.
         Non-finite input stops the UGV."""
         u = self.config.ugv
+        if not self._wheel_joints:        # ground station: nothing to drive
+            if (linear_m_s != 0.0 or angular_rad_s != 0.0) and not self._ugv_cmd_warned:
+                _LOG.warning("ground station: UGV command (%r, %r) ignored (there is no UGV)", linear_m_s,
+                             angular_rad_s)
+                self._ugv_cmd_warned = True
+            self._ugv_cmd = (0.0, 0.0)
+            return
         if not (math.isfinite(linear_m_s) and math.isfinite(angular_rad_s)):
             _LOG.warning("non-finite UGV command (%r, %r): stopping", linear_m_s, angular_rad_s)
             linear_m_s, angular_rad_s = 0.0, 0.0
@@ -391,6 +435,8 @@ class MarsupialSim:
         self._wheel_slip += self._rng.normal(0.0, 1.0, size=2) * n.wheel_slip_std_rad_per_rad * np.sqrt(np.abs(delta))
 
     def _wheel_angles_true(self) -> np.ndarray:
+        if not self._wheel_joints:        # ground station
+            return np.zeros(2)
         states = self._p.getJointStates(self._ugv, self._wheel_joints)
         a = [s[0] for s in states]
         return np.array([0.5 * (a[0] + a[1]), 0.5 * (a[2] + a[3])])
@@ -443,6 +489,25 @@ class MarsupialSim:
             self.step()
 
     # ------------------------------------------------------------------ outputs
+    def tether_floor_contacts(self) -> list[tuple[int, float, float]]:
+        """Contacts between the tether's segments and the ground plane now.
+
+        Returns ``[(segment index, normal force [N], friction force [N]), ...]`` (one entry per
+        PyBullet contact point; the friction force is the magnitude of the two lateral friction
+        impulses of the last physics step divided by its time step, as PyBullet reports them).
+        Empty without a ground plane or when the tether is airborne.
+        """
+        ground = getattr(self, "_ground", None)
+        if ground is None:
+            return []
+        out = []
+        uav = self._chain.uav_link
+        for c in self._p.getContactPoints(bodyA=self._chain.body, bodyB=ground):
+            if c[3] == uav:
+                continue
+            out.append((int(c[3]), float(c[9]), float(math.hypot(c[10], c[12]))))
+        return out
+
     def tether_points(self) -> np.ndarray:
         """Chain node positions in ``map`` [m], shape (N + 1, 3): reel exit first, UAV
         attachment point last (N = current segment count)."""
