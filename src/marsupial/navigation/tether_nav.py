@@ -23,7 +23,14 @@ import numpy as np
 
 from marsupial.navigation.pid import PID, PIDGains
 
-ARC_MODELS = ("general", "paper", "straight")
+#: ``general``: catenary of a given horizontal tension through reel and point; ``paper`` and
+#: ``vertex`` (the same curve): the catenary with its vertex at the reel through the point, i.e. the
+#: published model's Eq. 18 evaluated for a point; ``straight``: the chord; ``measured``: the
+#: caller gives the arc length each step (e.g. Eq. 18's ``S = a tan(theta)`` from the current
+#: readings, ``tether_localizer.paper_correction``).
+ARC_MODELS = ("general", "paper", "vertex", "straight", "measured")
+#: what the reel's length command is computed for: the (corrected) set point or the target itself
+LENGTH_FROM = ("setpoint", "target")
 
 
 def spherical_from_point(p: np.ndarray) -> tuple[float, float, float]:
@@ -114,6 +121,19 @@ def paper_arc_length(span: float, rise: float) -> float:
     return a * math.sinh(span / a)
 
 
+def vertex_arc_length(span: float, rise: float) -> float:
+    """Arc length [m] of the catenary with its vertex at the reel through a point ``span`` [m]
+    away horizontally and ``rise`` [m] above the reel.
+
+    ``rise = a (cosh(span / a) − 1)`` is solved for ``a`` and ``S = sqrt(rise² + 2 a rise)``
+    (= ``a sinh(span / a)``). The tether then leaves the reel horizontally, as the published model
+    assumes; it is what ``catenary`` flies on in the paper-grid experiment's ground station (the
+    same curve as :func:`paper_arc_length`, which it calls). Points at or below the reel's height,
+    or straight above it, get the chord.
+    """
+    return paper_arc_length(span, rise)
+
+
 def desired_arc_length(target_reel: np.ndarray, model: str = "general",
                        horizontal_tension: float | None = None,
                        rho: float = 0.0061, g: float = 9.81) -> float:
@@ -121,8 +141,10 @@ def desired_arc_length(target_reel: np.ndarray, model: str = "general",
 
     Args:
         target_reel: target in the reel frame [m].
-        model: ``"paper"`` (Eq. 18, vertex at the reel), ``"general"`` (catenary of the given
-            horizontal tension through reel and target) or ``"straight"`` (the chord).
+        model: ``"paper"`` / ``"vertex"`` (Eq. 18, vertex at the reel), ``"general"`` (catenary
+            of the given horizontal tension through reel and target) or ``"straight"`` (the
+            chord). ``"measured"`` has no geometric value: it gives the chord here (the navigator
+            takes the caller's arc length instead).
         horizontal_tension: horizontal tether tension [N] for ``"general"``; None = straight.
         rho: tether linear density [kg/m].
         g: gravity [m/s²].
@@ -132,9 +154,9 @@ def desired_arc_length(target_reel: np.ndarray, model: str = "general",
     p = np.asarray(target_reel, dtype=float).reshape(3)
     span = math.hypot(p[0], p[1])
     rise = float(p[2])
-    if model == "straight":
+    if model in ("straight", "measured"):
         return math.hypot(span, rise)
-    if model == "paper":
+    if model in ("paper", "vertex"):
         return paper_arc_length(span, rise)
     a = catenary_parameter(horizontal_tension if horizontal_tension is not None else math.nan, rho, g)
     return general_arc_length(span, rise, a)
@@ -152,7 +174,12 @@ class TetherNavParams:
         length_gains: PID on the chord length error ``r_d − r`` [m → m of set-point correction].
         elevation_gains: PID on ``θ_d − θ`` [rad → rad of set-point correction].
         azimuth_gains: PID on ``φ_d − φ`` (wrapped) [rad → rad of set-point correction].
-        arc_model: ``"general"``, ``"paper"`` or ``"straight"`` (see :func:`desired_arc_length`).
+        arc_model: ``"general"``, ``"paper"``, ``"vertex"``, ``"straight"`` (see
+            :func:`desired_arc_length`) or ``"measured"`` (the arc length passed to
+            :meth:`TetherNavigator.update` each step; held while it is not finite).
+        length_from: ``"setpoint"`` (default: the arc of the corrected set point) or
+            ``"target"`` (the arc of the target itself, the desired value of Eq. 21; the loops
+            then move only the UAV's set point).
         horizontal_tension: default horizontal tension [N] for the ``general`` arc model when the
             caller gives none.
         slack: extra tether paid out beyond the desired arc length [m].
@@ -168,6 +195,7 @@ class TetherNavParams:
     elevation_gains: PIDGains = field(default_factory=lambda: PIDGains(kp=0.0, ki=0.6, out_min=-0.6, out_max=0.6))
     azimuth_gains: PIDGains = field(default_factory=lambda: PIDGains(kp=0.0, ki=0.6, out_min=-0.6, out_max=0.6))
     arc_model: str = "general"
+    length_from: str = "setpoint"
     horizontal_tension: float = 1.0
     slack: float = 0.0
     min_length: float = 0.2
@@ -180,6 +208,8 @@ class TetherNavParams:
     def __post_init__(self) -> None:
         if self.arc_model not in ARC_MODELS:
             raise ValueError(f"TetherNavParams.arc_model must be one of {ARC_MODELS}, got {self.arc_model!r}")
+        if self.length_from not in LENGTH_FROM:
+            raise ValueError(f"TetherNavParams.length_from must be one of {LENGTH_FROM}, got {self.length_from!r}")
         if not (0 < self.min_length <= self.max_length):
             raise ValueError("TetherNavParams: need 0 < min_length <= max_length")
         if self.max_speed <= 0:
@@ -223,6 +253,7 @@ class TetherNavigator:
         self._last_sp: np.ndarray | None = None
         self._last_stamp: float | None = None
         self._target: np.ndarray | None = None
+        self._measured_arc: float | None = None
 
     def reset(self) -> None:
         """Forget integrators and the last set point (call on a new target)."""
@@ -232,7 +263,7 @@ class TetherNavigator:
         self._last_stamp = None
 
     def update(self, stamp: float, target_reel: np.ndarray, estimate_reel: np.ndarray,
-               horizontal_tension: float | None = None) -> TetherNavCommand:
+               horizontal_tension: float | None = None, arc_length: float | None = None) -> TetherNavCommand:
         """One control step.
 
         Args:
@@ -242,6 +273,9 @@ class TetherNavigator:
                 entries mean "no valid estimate" and hold the loops.
             horizontal_tension: current horizontal tether tension [N] for the ``general`` arc
                 model (None: :attr:`TetherNavParams.horizontal_tension`).
+            arc_length: the arc length [m] to pay out for the ``measured`` arc model (ignored by
+                the others); None or NaN holds the last finite one (the target's chord until
+                there is one).
         """
         p = self.params
         target = np.asarray(target_reel, dtype=float).reshape(3)
@@ -270,7 +304,16 @@ class TetherNavigator:
         th_sp = min(max(th_d + corr[1], p.min_elevation), math.pi / 2)
         ph_sp = ph_d + corr[2]
         sp = point_from_spherical(r_sp, th_sp, ph_sp)
-        length_cmd = desired_arc_length(sp, p.arc_model, h, p.rho, p.g) + p.slack
+        if p.arc_model == "measured":
+            if arc_length is not None and math.isfinite(arc_length) and arc_length > 0:
+                self._measured_arc = float(arc_length)
+            elif status == "ok":
+                status = "no measured arc length, last one held"
+            length_cmd = (self._measured_arc if self._measured_arc is not None else r_d) + p.slack
+            s_d = length_cmd - p.slack
+        else:
+            where = sp if p.length_from == "setpoint" else target
+            length_cmd = desired_arc_length(where, p.arc_model, h, p.rho, p.g) + p.slack
         if not math.isfinite(length_cmd):
             length_cmd = p.max_length
             status = "arc length not finite, max length"

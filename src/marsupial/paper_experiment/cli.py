@@ -48,10 +48,11 @@ def _positive_int(text: str) -> int:
 
 def _command_line(args: argparse.Namespace) -> str:
     """The command that reproduces this run (every option spelled out)."""
-    parts = ["marsupial", "experiment", "paper-grid", "--out", args.out, "--tension", f"{args.tension:g}",
+    parts = ["marsupial", "experiment", "paper-grid", "--setup", args.setup, "--out", args.out,
+             "--tension", f"{args.tension:g}",
              "--hover", f"{args.hover:g}", "--settle-min", f"{args.settle_min:g}",
              "--settle-max", f"{args.settle_max:g}", "--ki", f"{args.ki:g}", "--max-rate", f"{args.max_rate:g}",
-             "--nav", args.nav, "--seed", str(args.seed), "--world", args.world,
+             "--nav", args.nav or ("tether" if args.setup == "ground_station" else "position"), "--seed", str(args.seed), "--world", args.world,
              "--methods", *args.methods]
     if args.points is not None:
         parts += ["--points", str(args.points)]
@@ -79,7 +80,7 @@ def _paper_grid(args: argparse.Namespace) -> int:
     try:
         base = ExperimentConfig()
         corrector = replace(base.corrector, ki=args.ki, max_rate=args.max_rate)
-        config = ExperimentConfig(methods=tuple(args.methods), tension_n=args.tension, sweep_tensions_n=sweep,
+        config = ExperimentConfig(setup=args.setup, methods=tuple(args.methods), tension_n=args.tension, sweep_tensions_n=sweep,
                                   points=args.points, sweep_points=args.sweep_points, seed=args.seed,
                                   trial=trial, corrector=corrector, nav=args.nav)
     except ValueError as exc:
@@ -120,10 +121,14 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
         "paper-grid", help="the paper's 24-target grid, each localizer closed in the loop (Table I, Fig. 7)",
         description=(
             "Reproduce Sec. V of Xiao et al. (SSRR 2018) in simulation, in-process (no ROS, "
-            "deterministic): studio world, UGV parked, 24 targets on a 0.5 m grid in the -45 deg "
-            "azimuth plane, each flown once with each localizer closed in the loop, hover recorded "
-            "after settling; every estimator also run on the same recorded data; a sweep of reel "
-            "tension. Writes report.md, results.json, trials.csv and PNG figures to --out."))
+            "deterministic): studio world, 24 targets on a 0.5 m grid in the -45 deg azimuth plane, "
+            "each flown once with each localizer closed in the loop, hover recorded after settling; "
+            "Table I's tracking error (true hover vs target) and the localization error (estimate vs "
+            "truth); every estimator also run on the same recorded data; a sweep of reel tension. "
+            "--setup ground_station (default, the paper's): reel fixed on the floor, length mode "
+            "driven to each method's model arc length, Eq. 21 navigation. --setup ugv: reel on the "
+            "parked UGV 0.45 m up, constant tension. Writes report.md, results.json, trials.csv and "
+            "PNG figures to --out."))
     pg.add_argument("--out", default="paper-grid-results", help="output folder (default: ./paper-grid-results)")
     pg.add_argument("--json", action="store_true", help="print the numbers as one JSON object on stdout")
     pg.add_argument("--points", type=_positive_int, default=None,
@@ -133,8 +138,15 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SWEEP_N,
                                                      DEFAULT_TENSION_N)
 
+    from marsupial.paper_experiment.defaults import DEFAULT_SETUP, SETUPS
+
+    pg.add_argument("--setup", choices=SETUPS, default=DEFAULT_SETUP,
+                    help="ground_station (default): the paper's setup, reel on the floor in length mode, "
+                         "targets 0.5-2 m above the reel; ugv: reel on the parked UGV 0.45 m above the floor, "
+                         "constant tension, targets 0.5-2 m above the floor")
     pg.add_argument("--tension", type=_positive_float, default=DEFAULT_TENSION_N,
-                    help=f"reel tension of the main run [N] (default {DEFAULT_TENSION_N}: the paper's regime)")
+                    help=f"reel tension of the ugv setup's main run [N] (default {DEFAULT_TENSION_N}; the "
+                         "ground station's reel runs in length mode)")
     pg.add_argument("--tensions", type=_positive_float, nargs="+", default=list(DEFAULT_SWEEP_N),
                     metavar="N", help="reel tensions of the sweep [N] (default: "
                     + " ".join(f"{t:g}" for t in DEFAULT_SWEEP_N) + ")")
@@ -151,9 +163,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                     help=f"integral gain of the set-point correction on the estimate [1/s] (default {DEFAULT_KI:g})")
     pg.add_argument("--max-rate", type=_positive_float, default=DEFAULT_MAX_RATE_M_S,
                     help=f"set point speed limit [m/s] (default {DEFAULT_MAX_RATE_M_S:g})")
-    pg.add_argument("--nav", choices=("position", "tether"), default="position",
+    pg.add_argument("--nav", choices=("position", "tether"), default=None,
                     help="position: the UAV's set point corrected until the estimate sits on the target "
-                         "(default); tether: the paper's Eq. 21 PID loops on length, elevation, azimuth")
+                         "(default for --setup ugv); tether: the paper's Eq. 21 PID loops on length, elevation, "
+                         "azimuth (default for --setup ground_station)")
     pg.add_argument("--seed", type=int, default=0, help="sim noise seed (default 0)")
     pg.add_argument("--world", default="studio", help="world (default studio, the paper's 2.5 m cube)")
     pg.add_argument("--quiet", action="store_true", help="no per-trial progress lines on stderr")

@@ -18,11 +18,11 @@ import numpy as np
 from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavParams
-from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SWEEP_N,
-                                                 DEFAULT_TENSION_N)
+from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SETUP,
+                                                 DEFAULT_SWEEP_N, DEFAULT_TENSION_N, SETUPS)
 from marsupial.paper_experiment.grid import GridSpec, select_points
 from marsupial.paper_experiment.runner import (CATENARY_LEAN, METHODS, NAV_MODES, TRUTH, EstimateFn,
-                                               SimFactory, TrialSettings, fly_grid)
+                                               SimFactory, TrialSettings, floor_z_accepted, fly_grid)
 from marsupial.paper_experiment.stats import (PAPER_TABLE_I, improvement_pct, summarize_closed_loop,
                                               summarize_offline)
 
@@ -34,8 +34,13 @@ class ExperimentConfig:
     """Options of the paper-grid experiment.
 
     Attributes:
+        setup: ``ground_station`` (the paper's: the reel fixed on the floor, LENGTH mode driven to
+            each method's model arc length, Eq. 21 navigation; targets 0.5-2 m above the reel) or
+            ``ugv`` (the reel on the parked UGV 0.45 m above the floor, constant tension; targets
+            0.5-2 m above the floor).
         methods: localizers flown in the loop (and compared offline).
-        tension_n: reel tension of the main (Table I) run [N], constant-tension reel mode.
+        tension_n: reel tension of the main (Table I) run [N], constant-tension reel mode
+            (``ugv`` setup; the ground station's reel runs in length mode).
         sweep_tensions_n: reel tensions of the sweep [N]; empty = no sweep.
         points: number of grid targets (None = all 24); spread over the tether lengths.
         sweep_points: targets per sweep tension (None = same as ``points``).
@@ -44,11 +49,13 @@ class ExperimentConfig:
         corrector: the set-point correction loop closed on the estimate.
         grid: the target grid.
         park_margin_m: the grid stays this far inside the world's walls [m].
-        nav: ``position`` (set point corrected on the estimate, the default) or ``tether`` (the
-            paper's Eq. 21 loops on length, elevation and azimuth of the estimate).
+        nav: ``position`` (set point corrected on the estimate) or ``tether`` (the paper's Eq. 21
+            loops on length, elevation and azimuth of the estimate); None (default) = ``tether``
+            for the ground station, ``position`` for the UGV.
         tether_nav: the Eq. 21 loops' gains (``tether`` mode).
     """
 
+    setup: str = DEFAULT_SETUP
     methods: tuple[str, ...] = METHODS
     tension_n: float = DEFAULT_TENSION_N
     sweep_tensions_n: tuple[float, ...] = DEFAULT_SWEEP_N
@@ -60,13 +67,17 @@ class ExperimentConfig:
         kp=0.0, ki=DEFAULT_KI, max_correction=1.5, margin=0.1, max_rate=DEFAULT_MAX_RATE_M_S))
     grid: GridSpec = field(default_factory=GridSpec)
     park_margin_m: float = 0.15
-    nav: str = "position"
+    nav: str | None = None
     tether_nav: TetherNavParams = field(default_factory=lambda: TetherNavParams(
         length_gains=PIDGains(kp=0.0, ki=0.4, out_min=-1.5, out_max=1.5),
         elevation_gains=PIDGains(kp=0.0, ki=0.4, out_min=-0.6, out_max=0.6),
         azimuth_gains=PIDGains(kp=0.0, ki=0.4, out_min=-0.6, out_max=0.6)))
 
     def __post_init__(self) -> None:
+        if self.setup not in SETUPS:
+            raise ValueError(f"setup must be one of {SETUPS}, got {self.setup!r}")
+        if self.nav is None:
+            object.__setattr__(self, "nav", "tether" if self.setup == "ground_station" else "position")
         if self.nav not in NAV_MODES:
             raise ValueError(f"nav must be one of {NAV_MODES}, got {self.nav!r}")
         bad = [m for m in self.methods if m not in METHODS]
@@ -75,6 +86,17 @@ class ExperimentConfig:
         for t in (self.tension_n, *self.sweep_tensions_n):
             if not (math.isfinite(t) and t > 0):
                 raise ValueError(f"tensions must be finite and > 0 N, got {t!r}")
+
+    @property
+    def reel_mode(self) -> str:
+        """``length`` (ground station: each method's model arc length) or ``tension`` (UGV)."""
+        return "length" if self.setup == "ground_station" else "tension"
+
+
+def _nanmin(values: list[float]) -> float:
+    arr = np.asarray([v for v in values if v is not None], float)
+    arr = arr[np.isfinite(arr)]
+    return float(arr.min()) if arr.size else math.nan
 
 
 def _jsonable(obj: Any) -> Any:
@@ -94,7 +116,7 @@ def _jsonable(obj: Any) -> Any:
 
 def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: EstimateFn,
                    targets_reel: np.ndarray, *, localizer_params: Any = None, localizer_noise: Any = None,
-                   setup: dict | None = None,
+                   setup: dict | None = None, floor_z: float | None = None,
                    progress: Callable[[str], None] | None = None) -> dict:
     """Run the whole experiment and return the result dictionary (JSON-able, NaN as None).
 
@@ -106,7 +128,9 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         localizer_params: ``LocalizerParams`` matching the simulated UAV and tether.
         localizer_noise: ``SensorNoise`` matching the simulated sensors.
         setup: free-form description of the setup (park pose, reel height, sim settings) to keep
-            in the result.
+            in the result (``name`` is set to ``config.setup``).
+        floor_z: the floor's height in the reel frame [m] passed to the estimator (0.0 for a reel
+            on the floor, minus the reel's height above it on the UGV; None = no floor).
         progress: called with one line per trial.
     """
     t_start = time.monotonic()
@@ -117,12 +141,13 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
     common = dict(estimate_fn=estimate_fn, seed=config.seed, corrector=config.corrector,
                   settings=config.trial, localizer_params=localizer_params,
                   localizer_noise=localizer_noise, offline_methods=offline_methods, progress=progress,
-                  nav=config.nav, tether_nav=config.tether_nav)
+                  nav=config.nav, tether_nav=config.tether_nav, floor_z=floor_z)
 
     trials: list[dict] = []
     methods_out: dict[str, dict] = {}
     for m in config.methods:
-        recs = fly_grid(make_sim, m, targets_reel, idx, tension=config.tension_n, **common)
+        recs = fly_grid(make_sim, m, targets_reel, idx, tension=config.tension_n, reel_mode=config.reel_mode,
+                        **common)
         dicts = [r.to_dict() for r in recs]
         trials.extend(dicts)
         methods_out[m] = summarize_closed_loop(dicts)
@@ -143,18 +168,32 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
                  "n_failed": sum(1 for d in dicts if d["failed"]),
                  "tether_length_mean_m": float(np.nanmean([d["tether_length_m"] for d in dicts]))
                  if dicts else math.nan,
+                 "tether_lowest_min_m": _nanmin([d.get("tether_lowest_m", math.nan) for d in dicts]),
+                 "floor_contact_trials": sum(1 for d in dicts if (d.get("floor_contact_fraction") or 0) > 0),
                  "offline": summarize_offline(dicts, offline_methods)}
         sweep.append(entry)
 
     base = methods_out.get("straight", {}).get("loc_err_mean_m", math.nan)
     improvements = {f"{m}_vs_straight_pct": improvement_pct(base, methods_out[m]["loc_err_mean_m"])
                     for m in config.methods if m != "straight"}
+    base_tr = methods_out.get("straight", {}).get("tracking_err_mean_m", math.nan)
+    improvements.update({f"{m}_tracking_vs_straight_pct": improvement_pct(base_tr, methods_out[m]["tracking_err_mean_m"])
+                         for m in config.methods if m != "straight"})
     off_base = offline_main.get("straight", {}).get("loc_err_mean_m", math.nan)
     improvements.update({f"offline_{m}_vs_straight_pct": improvement_pct(off_base, offline_main[m]["loc_err_mean_m"])
                          for m in config.methods if m != "straight"})
     checks: dict[str, Any] = {}
     if "catenary" in config.methods and "straight" in config.methods:
-        checks["catenary_cut_ge_60pct"] = bool(improvements.get("catenary_vs_straight_pct", math.nan) >= 60.0)
+        cut = improvements.get("catenary_vs_straight_pct", math.nan)
+        checks["catenary_loc_cut_vs_straight_pct"] = cut
+        checks["catenary_loc_cut_ge_80pct"] = bool(cut >= 80.0)
+        checks["catenary_cut_ge_60pct"] = bool(cut >= 60.0)
+        for metric in ("tracking_err_mean_m", "loc_err_mean_m"):
+            vals = {m: methods_out[m][metric] for m in config.methods}
+            cat = vals["catenary"]
+            others = [v for m, v in vals.items() if m != "catenary"]
+            checks[f"catenary_lowest_{metric.replace('_mean_m', '')}"] = bool(
+                math.isfinite(cat) and all(not math.isfinite(v) or cat < v for v in others))
         worst = -math.inf
         for e in sweep:
             c = e["offline"]["catenary"]["loc_err_mean_m"]
@@ -165,11 +204,16 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         checks["catenary_never_worse_than_straight_by_1cm"] = bool(math.isfinite(worst) and worst <= 0.01) \
             if sweep else None
 
+    setup_out = {"name": config.setup, "reel_mode": config.reel_mode, "nav": config.nav, "floor_z_m": floor_z,
+                 "floor_z_passed_to_estimator": floor_z_accepted(estimate_fn)}
+    setup_out.update({k: v for k, v in (setup or {}).items() if k != "name"})
+    cfg_out = asdict(config)
+    cfg_out["nav"] = config.nav
     result = {
         "experiment": "paper-grid",
         "in_process": True,
-        "config": asdict(config),
-        "setup": setup or {},
+        "config": cfg_out,
+        "setup": setup_out,
         "paper_table_i": PAPER_TABLE_I,
         "methods": methods_out,
         "offline": offline_main,

@@ -22,6 +22,8 @@ import numpy as np
 
 from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavigator, TetherNavParams
+from marsupial.paper_experiment.reel_length import (ARC_MODEL_FOR_METHOD, model_arc_length,
+                                                    paper_arc_length_from_reading)
 
 log = logging.getLogger(__name__)
 
@@ -52,8 +54,49 @@ class Reading:
     tension: float
 
 
+# ---------------------------------------------------------------------------------------------
+# TEMPORARY GUARD (issue 9): remove ``estimate_with_floor`` and call ``estimate(..., floor_z=...)``
+# directly once ``tether_localizer.estimate`` has the ``floor_z`` keyword (being added in
+# packages/tether_localizer at the same time as this experiment).
+# ---------------------------------------------------------------------------------------------
+#: set to False the first time the estimator refuses ``floor_z`` (then it is no longer offered)
+FLOOR_Z_ACCEPTED: dict[int, bool] = {}
+
+
+def estimate_with_floor(estimate_fn: Callable[..., Any], *args: Any, floor_z: float | None, **kwargs: Any) -> Any:
+    """``estimate_fn(*args, floor_z=floor_z, **kwargs)``; while the estimator has no ``floor_z``
+    keyword yet (``TypeError`` naming it), the same call without it.
+
+    ``floor_z`` is the floor's height in the reel frame [m] (0.0 for a reel on the floor, negative
+    for a reel above it, None = no floor). Whether it was accepted is kept in
+    :data:`FLOOR_Z_ACCEPTED` (by estimator id) so the result can say so. TEMPORARY: see above.
+    """
+    key = id(estimate_fn)
+    if FLOOR_Z_ACCEPTED.get(key, True):
+        try:
+            out = estimate_fn(*args, floor_z=floor_z, **kwargs)
+            FLOOR_Z_ACCEPTED[key] = True
+            return out
+        except TypeError as exc:
+            if "floor_z" not in str(exc):
+                raise
+            log.warning("the estimator has no floor_z keyword yet: estimating without the floor")
+            FLOOR_Z_ACCEPTED[key] = False
+    return estimate_fn(*args, **kwargs)
+
+
+def floor_z_accepted(estimate_fn: Callable[..., Any]) -> bool | None:
+    """Whether ``estimate_fn`` took ``floor_z`` (None: not called yet). TEMPORARY: see above."""
+    return FLOOR_Z_ACCEPTED.get(id(estimate_fn))
+
+
 class SimHandle(Protocol):
-    """What the experiment needs from a simulator (one control period per ``step``)."""
+    """What the experiment needs from a simulator (one control period per ``step``).
+
+    Optional: ``command_reel_length(length)`` (the ground-station setup's length-mode reel) and
+    ``tether_floor_state() -> (lowest tether height above the floor [m], segments on the floor)``
+    (recorded when present).
+    """
 
     bounds_min: np.ndarray
     bounds_max: np.ndarray
@@ -75,6 +118,12 @@ CATENARY_LEAN = "catenary_lean"
 
 #: navigation modes: ``position`` (set point corrected on the estimate) or ``tether`` (Eq. 21)
 NAV_MODES: tuple[str, ...] = ("position", "tether")
+#: reel modes of a closed-loop flight: ``tension`` (constant-tension reel, the UGV setup) or
+#: ``length`` (driven to each method's model arc length, the ground-station setup)
+REEL_MODES: tuple[str, ...] = ("tension", "length")
+#: time constant of the low-pass on the ``paper`` method's measured Eq. 18 arc length [s] (the
+#: lean-angle tension it comes from is noisy; the reel cannot follow faster anyway)
+PAPER_ARC_FILTER_TAU_S = 1.0
 
 #: ``make_sim(tension [N], seed) -> SimHandle``
 SimFactory = Callable[[float, int], SimHandle]
@@ -133,11 +182,15 @@ class TrialRecord:
     valid_fraction: float = math.nan
     clamped_fraction: float = math.nan
     tether_length_m: float = math.nan
+    reel_length_cmd_m: float = math.nan
     reel_tension_n: float = math.nan
+    tether_lowest_m: float = math.nan
+    floor_contact_fraction: float = math.nan
     truth_mean: list[float] = field(default_factory=lambda: [math.nan] * 3)
     estimate_mean: list[float] = field(default_factory=lambda: [math.nan] * 3)
     loc_err_m: float = math.nan
     hover_err_m: float = math.nan
+    tracking_err_m: float = math.nan
     hover_std_m: float = math.nan
     status_counts: dict[str, int] = field(default_factory=dict)
     offline_loc_err_m: dict[str, float] = field(default_factory=dict)
@@ -159,7 +212,10 @@ class Flight:
     def __init__(self, sim: SimHandle, method: str, estimate_fn: EstimateFn, *, tension: float,
                  corrector: SetpointCorrectorParams, localizer_params: Any = None,
                  localizer_noise: Any = None, settings: TrialSettings | None = None,
-                 nav: str = "position", tether_nav: TetherNavParams | None = None) -> None:
+                 nav: str = "position", tether_nav: TetherNavParams | None = None,
+                 reel_mode: str = "tension", floor_z: float | None = None) -> None:
+        if reel_mode not in REEL_MODES:
+            raise ValueError(f"reel_mode must be one of {REEL_MODES}, got {reel_mode!r}")
         if method not in METHODS + (TRUTH,):
             raise ValueError(f"method must be one of {METHODS + (TRUTH,)}, got {method!r}")
         if nav not in NAV_MODES:
@@ -181,20 +237,36 @@ class Flight:
         self.corrector = SetpointCorrector(bounds)
         # tether mode: the Eq. 21 loops make the set point; a corrector without gains only
         # clamps it to the world and limits its rate
-        self.tether_nav = TetherNavigator(tether_nav)
         from dataclasses import replace
 
+        # ground truth flies in position mode on a constant-tension reel (the sweep), so a
+        # length-mode reel is only ever driven for a localizer
+        self.reel_mode = reel_mode if method != TRUTH else "tension"
+        self.floor_z = floor_z
+        nav_params = tether_nav or TetherNavParams()
+        if self.reel_mode == "length":
+            # the reel pays out the arc length of the method's own model for the target; the loops
+            # move the UAV's set point (Eq. 21)
+            nav_params = replace(nav_params, arc_model=ARC_MODEL_FOR_METHOD[method], length_from="target")
+        self.tether_nav = TetherNavigator(nav_params)
         self.limiter = SetpointCorrector(replace(bounds, kp=0.0, ki=0.0))
-        self.sim.command_reel_tension(tension)
+        #: UAV centre minus tether attachment point in ``map`` for a level UAV [m] (the sim's
+        #: ``attach_offset_map``; zero for a stand-in without one)
+        self.setpoint_offset = np.asarray(getattr(sim, "attach_offset_map", np.zeros(3)), float)
+        self._paper_arc: float | None = None
+        self._paper_arc_stamp: float | None = None
+        if self.reel_mode == "tension":
+            self.sim.command_reel_tension(tension)
 
     def _estimate_map(self, r: Reading, reel_p: np.ndarray, reel_R: np.ndarray) -> tuple[np.ndarray, str]:
         if self.method == TRUTH:
             return self.sim.uav_truth(), "ok"
         try:
-            est = self.estimate_fn(self.method, r.length, r.elevation, r.azimuth,
-                                   np.asarray(r.quat_xyzw, float),
-                                   tension=None if not math.isfinite(r.tension) else r.tension,
-                                   params=self.localizer_params, noise=self.localizer_noise)
+            est = estimate_with_floor(self.estimate_fn, self.method, r.length, r.elevation, r.azimuth,
+                                      np.asarray(r.quat_xyzw, float),
+                                      tension=None if not math.isfinite(r.tension) else r.tension,
+                                      params=self.localizer_params, noise=self.localizer_noise,
+                                      floor_z=self.floor_z)
             pos = np.asarray(est.position, float).reshape(3)
             word = _status_words(est)[0]
         except Exception as exc:  # a localizer bug must not end the experiment
@@ -203,6 +275,20 @@ class Flight:
         if not np.all(np.isfinite(pos)):
             return np.full(3, np.nan), word
         return reel_p + reel_R @ pos, word
+
+    def _measured_paper_arc(self, r: Reading) -> float:
+        """Eq. 18's ``S`` from the reading, low-passed (``PAPER_ARC_FILTER_TAU_S``); NaN until the
+        first valid one."""
+        s = paper_arc_length_from_reading(r.elevation, r.azimuth, r.quat_xyzw, self.localizer_params)
+        if math.isfinite(s):
+            if self._paper_arc is None or self._paper_arc_stamp is None:
+                self._paper_arc = s
+            else:
+                dt = max(0.0, r.stamp - self._paper_arc_stamp)
+                alpha = dt / (PAPER_ARC_FILTER_TAU_S + dt)
+                self._paper_arc += alpha * (s - self._paper_arc)
+            self._paper_arc_stamp = r.stamp
+        return self._paper_arc if self._paper_arc is not None else math.nan
 
     def fly(self, index: int, target_reel: np.ndarray) -> tuple[TrialRecord, dict[str, np.ndarray]]:
         """Fly to one target (reel frame [m]), settle, hover; return the record and the stream.
@@ -221,26 +307,39 @@ class Flight:
         window: list[tuple[float, np.ndarray]] = []
         settled_at = math.nan
 
-        state = {"moving": True}
+        state = {"moving": True, "length_cmd": math.nan}
         target_reel = np.asarray(target_reel, float)
+        length_mode = self.reel_mode == "length"
 
         def control(record: bool) -> tuple[Reading, np.ndarray, str, bool]:
             r = sim.reading()
             est_map, word = self._estimate_map(r, reel_p, reel_R)
             ctl = self.corrector if self.nav == "position" else self.limiter
             if not ctl.has_setpoint:
-                ctl.start_from(est_map if np.all(np.isfinite(est_map)) else sim.uav_truth())
+                # a length-mode reel starts slack (the sim's initial length), where no estimate
+                # means much: the loop then starts from where the UAV was placed, hovering
+                start = est_map if np.all(np.isfinite(est_map)) and not length_mode else sim.uav_truth()
+                ctl.start_from(start + (self.setpoint_offset if self.nav == "tether" else 0.0))
+            measured_arc = self._measured_paper_arc(r) if length_mode and self.method == "paper" else None
             if self.nav == "position":
                 # TRUTH flies the same loop closed on ground truth (it also absorbs the offset
                 # between the UAV's centre of mass, which its controller flies, and the tether end)
                 cmd = self.corrector.update(r.stamp, target_map, est_map)
+                if length_mode:
+                    length = measured_arc if self.method == "paper" else model_arc_length(self.method, target_reel)
+                    if length is not None and math.isfinite(length):
+                        state["length_cmd"] = length
             else:
                 est_reel = reel_R.T @ (est_map - reel_p)
                 if state["moving"]:           # in transit: hold the loops (no wind-up)
                     est_reel = np.full(3, np.nan)
-                nav = self.tether_nav.update(r.stamp, target_reel, est_reel)
-                sp = reel_p + reel_R @ nav.setpoint_reel
+                nav = self.tether_nav.update(r.stamp, target_reel, est_reel, arc_length=measured_arc)
+                # the loops place the tether's attachment point; the UAV's controller flies its centre
+                sp = reel_p + reel_R @ nav.setpoint_reel + self.setpoint_offset
                 cmd = self.limiter.update(r.stamp, sp, sp)
+                state["length_cmd"] = nav.reel_length_cmd
+            if length_mode and math.isfinite(state["length_cmd"]):
+                sim.command_reel_length(state["length_cmd"])
             state["moving"] = cmd.moving
             sim.command_uav(cmd.setpoint, cmd.velocity)
             sim.step()
@@ -270,7 +369,9 @@ class Flight:
 
         # hover
         stream: dict[str, list] = {k: [] for k in ("stamp", "length", "elevation", "azimuth", "quat",
-                                                    "tension", "truth", "estimate", "clamped")}
+                                                    "tension", "truth", "estimate", "clamped", "length_cmd",
+                                                    "lowest", "on_floor")}
+        floor_state = getattr(sim, "tether_floor_state", None)
         words: dict[str, int] = {}
         t1 = sim.time
         while sim.time - t1 < st.hover_s - 1e-9:
@@ -284,6 +385,10 @@ class Flight:
             stream["truth"].append(sim.uav_truth())
             stream["estimate"].append(est_map)
             stream["clamped"].append(clamped)
+            stream["length_cmd"].append(state["length_cmd"])
+            lowest, on_floor = floor_state() if floor_state is not None else (math.nan, math.nan)
+            stream["lowest"].append(lowest)
+            stream["on_floor"].append(on_floor)
             words[word] = words.get(word, 0) + 1
         arrays = {k: np.asarray(v, dtype=float) for k, v in stream.items()}
         arrays["reel_p"], arrays["reel_R"] = reel_p, reel_R
@@ -305,9 +410,15 @@ class Flight:
         rec.clamped_fraction = float(s["clamped"].mean())
         rec.tether_length_m = float(np.nanmean(s["length"]))
         rec.reel_tension_n = float(np.nanmean(s["tension"])) if np.any(np.isfinite(s["tension"])) else math.nan
+        if np.any(np.isfinite(s["length_cmd"])):
+            rec.reel_length_cmd_m = float(np.nanmean(s["length_cmd"]))
+        if np.any(np.isfinite(s["lowest"])):
+            rec.tether_lowest_m = float(np.nanmin(s["lowest"]))
+            rec.floor_contact_fraction = float(np.mean(s["on_floor"][np.isfinite(s["on_floor"])] > 0))
         truth_mean = truth.mean(axis=0)
         rec.truth_mean = truth_mean.tolist()
         rec.hover_err_m = float(np.linalg.norm(truth_mean - s["target_map"]))
+        rec.tracking_err_m = rec.hover_err_m        # the paper's Table I metric: true hover vs target
         rec.hover_std_m = float(np.sqrt(np.mean(np.sum((truth - truth_mean) ** 2, axis=1))))
         if valid.any():
             est_mean = est[valid].mean(axis=0)
@@ -329,7 +440,8 @@ class Flight:
 
 
 def offline_errors(stream: dict[str, np.ndarray], estimate_fn: EstimateFn, methods: tuple[str, ...],
-                   localizer_params: Any = None, localizer_noise: Any = None) -> tuple[dict[str, float], dict[str, str]]:
+                   localizer_params: Any = None, localizer_noise: Any = None,
+                   floor_z: float | None = None) -> tuple[dict[str, float], dict[str, str]]:
     """Run every estimator on one trial's recorded hover stream (vectorized).
 
     Returns ``({method: localization error [m]}, {method: most common status word})``; the error is
@@ -344,9 +456,9 @@ def offline_errors(stream: dict[str, np.ndarray], estimate_fn: EstimateFn, metho
     for m in methods:
         try:
             real = "catenary" if m == CATENARY_LEAN else m
-            est = estimate_fn(real, stream["length"], stream["elevation"], stream["azimuth"], stream["quat"],
-                              tension=None if m == CATENARY_LEAN else tension_arg,
-                              params=localizer_params, noise=localizer_noise)
+            est = estimate_with_floor(estimate_fn, real, stream["length"], stream["elevation"], stream["azimuth"],
+                                      stream["quat"], tension=None if m == CATENARY_LEAN else tension_arg,
+                                      params=localizer_params, noise=localizer_noise, floor_z=floor_z)
             pos = np.asarray(est.position, float).reshape(-1, 3)
             words = _status_words(est)
         except Exception as exc:
@@ -370,7 +482,7 @@ def fly_grid(make_sim: SimFactory, method: str, targets_reel: np.ndarray, indice
              estimate_fn: EstimateFn, *, tension: float, seed: int, corrector: SetpointCorrectorParams,
              settings: TrialSettings, localizer_params: Any = None, localizer_noise: Any = None,
              offline_methods: tuple[str, ...] = METHODS, nav: str = "position",
-             tether_nav: TetherNavParams | None = None,
+             tether_nav: TetherNavParams | None = None, reel_mode: str = "tension", floor_z: float | None = None,
              progress: Callable[[str], None] | None = None) -> list[TrialRecord]:
     """Fly the selected grid targets in order with one method; never raises for one bad trial.
 
@@ -393,7 +505,7 @@ def fly_grid(make_sim: SimFactory, method: str, targets_reel: np.ndarray, indice
         restarts += 1
         return Flight(sim, method, estimate_fn, tension=tension, corrector=corrector,
                       localizer_params=localizer_params, localizer_noise=localizer_noise, settings=settings,
-                      nav=nav, tether_nav=tether_nav)
+                      nav=nav, tether_nav=tether_nav, reel_mode=reel_mode, floor_z=floor_z)
 
     try:
         for idx in indices:
@@ -403,7 +515,7 @@ def fly_grid(make_sim: SimFactory, method: str, targets_reel: np.ndarray, indice
                     flight = fresh()
                 rec, stream = flight.fly(int(idx), target)
                 rec.offline_loc_err_m, rec.offline_status = offline_errors(
-                    stream, estimate_fn, offline_methods, localizer_params, localizer_noise)
+                    stream, estimate_fn, offline_methods, localizer_params, localizer_noise, floor_z)
                 far = np.linalg.norm(np.asarray(rec.truth_mean) - np.asarray(rec.target_map))
                 if rec.failed and not (far < settings.restart_distance_m):
                     log.info("trial %s/%d failed far from target (%.2f m): restarting the sim", method, idx, far)
@@ -417,7 +529,7 @@ def fly_grid(make_sim: SimFactory, method: str, targets_reel: np.ndarray, indice
             if progress is not None:
                 progress(f"{method} T={tension:g} N target {idx}: "
                          + (f"FAILED ({rec.reason})" if rec.failed else
-                            f"loc {rec.loc_err_m:.3f} m, hover {rec.hover_err_m:.3f} m"))
+                            f"loc {rec.loc_err_m:.3f} m, tracking {rec.tracking_err_m:.3f} m"))
     finally:
         if sim is not None:
             try:

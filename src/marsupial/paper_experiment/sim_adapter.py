@@ -1,7 +1,16 @@
 """The PyBullet simulator (``marsupial_sim``) behind the experiment's ``SimHandle`` interface.
 
-The studio world is loaded with the UGV parked so that the grid fits (see ``grid.py``); the reel
-runs in constant-tension mode; the UAV starts near the first target. "UAV position" means the
+Two setups (``ExperimentConfig.setup``):
+
+* ``ground_station`` (default, the paper's): ``SimConfig.ground_station`` on, the reel fixed on
+  the studio floor (exit at the tether's radius, 2 mm) 5 cm inside the (-x, +y) corner, no UGV; the
+  reel in LENGTH mode driven to each method's model arc length; the tether lies on the floor
+  wherever it is not held up (PyBullet contact with friction); targets 0.5-2 m above the reel;
+  ``floor_z = 0``.
+* ``ugv``: the UGV parked so that the grid fits (see ``grid.py``), the reel 0.45 m above the floor
+  in constant-tension mode; targets 0.5-2 m above the floor; ``floor_z = -0.45``.
+
+The UAV starts near the first target. "UAV position" means the
 tether attachment point (what the tether measures; 5 cm under the centre of mass by default),
 for the estimate, the ground truth and the target alike.
 """
@@ -48,6 +57,8 @@ class PyBulletHandle:
             self._client.disconnect()
             raise
         w = self.sim.world
+        #: UAV centre of mass minus tether attachment point in ``map`` for a level UAV [m]
+        self.attach_offset_map = -np.asarray(sim_config.uav.tether_attach_body_m, float)
         self.bounds_min = np.asarray(w.bounds_min, float)
         self.bounds_max = np.asarray(w.bounds_max, float)
 
@@ -78,14 +89,46 @@ class PyBulletHandle:
     def command_reel_tension(self, tension: float) -> None:
         self.sim.set_reel_tension_cmd(tension)
 
+    def command_reel_length(self, length: float) -> None:
+        self.sim.set_reel_length_cmd(length)
+
+    def tether_floor_state(self) -> tuple[float, int]:
+        """(lowest tether node above the floor [m], tether segments touching the floor now)."""
+        pts = self.sim.tether_points()
+        return float(pts[:, 2].min()), len({c[0] for c in self.sim.tether_floor_contacts()})
+
     def close(self) -> None:
         self.sim.close()
 
 
-def _base_sim_config(world: str):
-    from marsupial_sim.config import SimConfig
+def _base_sim_config(world: str, ground_station: bool = False):
+    from marsupial_sim.config import GroundStationConfig, SimConfig
 
-    return SimConfig(world=world)
+    cfg = SimConfig(world=world)
+    if ground_station:
+        cfg.ground_station = GroundStationConfig(enabled=True)
+    return cfg
+
+
+def paper_exact_tensions(targets_reel: np.ndarray, rho: float, g: float) -> np.ndarray:
+    """Horizontal tension [N] (= the reel tension, the reel being the vertex) that makes the
+    published model exact for each target: the vertex-at-reel catenary through the target,
+    ``Z = a (cosh(X / a) - 1)``, ``H = a rho g``. NaN for targets at or below the reel."""
+    out = []
+    for p in np.asarray(targets_reel, float):
+        span, rise = math.hypot(p[0], p[1]), float(p[2])
+        if rise <= 1e-9 or span < 1e-9:
+            out.append(math.nan)
+            continue
+        lo, hi = span / 700.0, span * 1e6
+        for _ in range(200):
+            mid = math.sqrt(lo * hi)
+            if mid * (math.cosh(span / mid) - 1.0) > rise:
+                lo = mid
+            else:
+                hi = mid
+        out.append(math.sqrt(lo * hi) * rho * g)
+    return np.asarray(out)
 
 
 def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[Callable, np.ndarray, dict, object]:
@@ -99,11 +142,18 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
     """
     from marsupial_sim.world_file import load_world
 
-    base_cfg = _base_sim_config(world)
+    station = config.setup == "ground_station"
+    base_cfg = _base_sim_config(world, ground_station=station)
     w = load_world(world)
-    mount = np.asarray(base_cfg.reel.mount_xyz_m, float)
-    reel_height = float(mount[2])          # the UGV's base frame is on the ground
-    targets = grid_targets(config.grid, reel_height=reel_height)
+    if station:
+        # the reel exit on the floor (its height is the tether's radius); heights above the reel
+        reel_height = float(base_cfg.reel_exit_height_m)
+        mount = np.array([0.0, 0.0, reel_height])
+        targets = grid_targets(config.grid, reel_height=0.0)
+    else:
+        mount = np.asarray(base_cfg.reel.mount_xyz_m, float)
+        reel_height = float(mount[2])          # the UGV's base frame is on the ground
+        targets = grid_targets(config.grid, reel_height=reel_height)
     top = reel_height + targets[:, 2].max()
     if top > w.bounds_max[2] - config.park_margin_m or targets[:, 2].min() + reel_height < w.bounds_min[2] + 0.2:
         raise ValueError(f"grid heights {config.grid.heights} m do not fit the world's height "
@@ -124,16 +174,17 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
 
         data = yaml.safe_load((resources.files("marsupial_sim") / "worlds" / f"{world}.yaml").read_text())
     data["ugv_start"] = {"x": x, "y": y, "yaw": yaw}
-    data["description"] = (data.get("description", "") + " UGV parked for the paper-grid experiment.").strip()
+    data["description"] = (data.get("description", "") + (" Ground station placed" if station else " UGV parked")
+                           + " for the paper-grid experiment.").strip()
     folder.mkdir(parents=True, exist_ok=True)
     parked = folder / f"{w.name}_parked.yaml"
     parked.write_text(yaml.safe_dump(data, sort_keys=False))
     first = targets[0]
 
     def sim_config(tension: float, seed: int):
-        cfg = _base_sim_config(str(parked))
+        cfg = _base_sim_config(str(parked), ground_station=station)
         cfg.seed = seed
-        cfg.reel = replace(cfg.reel, mode="tension")
+        cfg.reel = replace(cfg.reel, mode="tension")      # length-mode flights switch it on their first command
         cfg.uav = replace(cfg.uav, start_offset_reel_m=tuple(float(v) for v in first))
         return cfg
 
@@ -143,9 +194,17 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
         return handle
 
     reel_map = [x + mount[0], y + mount[1], reel_height]
+    exact = paper_exact_tensions(targets, base_cfg.tether.linear_density_kg_m, base_cfg.gravity_m_s2)
+    fin = exact[np.isfinite(exact)]
     setup = {
         "world": w.name,
-        "ugv_park_pose": [round(x, 4), round(y, 4), yaw],
+        "base": "ground station (reel fixed on the floor, no UGV)" if station else "UGV parked",
+        "floor_z_m": -reel_height if not station else 0.0,
+        "targets_heights_above": "reel" if station else "floor",
+        "paper_exact_tension_n": {"min": float(fin.min()), "median": float(np.median(fin)),
+                                  "max": float(fin.max()), "n": int(fin.size),
+                                  "targets_at_or_below_reel": int(exact.size - fin.size)} if fin.size else None,
+        ("station_pose" if station else "ugv_park_pose"): [round(x, 4), round(y, 4), yaw],
         "reel_map": [round(v, 4) for v in reel_map],
         "reel_height_m": reel_height,
         "control_hz": base_cfg.control_hz,
@@ -153,6 +212,8 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
         "tether_segment_length_m": getattr(base_cfg.tether, "segment_length_m", None),
         "tether_density_kg_m": base_cfg.tether.linear_density_kg_m,
         "uav_mass_kg": base_cfg.uav.mass_kg,
+        "uav_weight_n": base_cfg.uav.mass_kg * base_cfg.gravity_m_s2,
+        "tether_floor_friction": base_cfg.tether.lateral_friction,
         "uav_position_means": "tether attachment point",
     }
     return make_sim, targets, setup, base_cfg
@@ -181,4 +242,4 @@ def run_paper_grid(config: ExperimentConfig, progress: Callable[[str], None] | N
         make_sim, targets, setup, sim_cfg = prepare_setup(config, world, Path(tmp))
         params, noise = localizer_models(sim_cfg)
         return run_experiment(config, make_sim, estimate, targets, localizer_params=params,
-                              localizer_noise=noise, setup=setup, progress=progress)
+                              localizer_noise=noise, setup=setup, floor_z=setup["floor_z_m"], progress=progress)

@@ -7,13 +7,19 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-#: Table I of the paper (average localization error, Fotokite Pro in a motion-capture studio).
+#: Table I of the paper ("average tracking error", its row says "average localization error": the
+#: motion-capture hover position against the target, Fotokite Pro in a motion-capture studio).
 PAPER_TABLE_I = {"straight_m": 0.5335, "proposed_m": 0.3675, "improvement_pct": 31.12}
 
 
 def _finite(values: Iterable[float]) -> np.ndarray:
     arr = np.asarray([v for v in values], dtype=float)
     return arr[np.isfinite(arr)]
+
+
+def _min(values: Iterable[float | None]) -> float:
+    arr = _finite(math.nan if v is None else v for v in values)
+    return float(arr.min()) if arr.size else math.nan
 
 
 def median(values: Iterable[float]) -> float:
@@ -59,6 +65,9 @@ def improvement_pct(baseline: float, value: float) -> float:
 def summarize_closed_loop(records: Sequence[dict]) -> dict[str, float | int | list]:
     """Table I figures for the trials flown with one method (records as dicts).
 
+    ``tracking_err_*`` is the paper's Table I metric (true hover position against the target,
+    the mean over the hover); ``loc_err_*`` is the localization error (estimate against truth).
+
     Means and maxima are over every trial that produced a number, failed ones included (a
     failure is reported, not hidden by leaving it out); ``n_failed`` and ``failures`` say which.
     """
@@ -68,6 +77,9 @@ def summarize_closed_loop(records: Sequence[dict]) -> dict[str, float | int | li
     loc_ok = mean_max(r["loc_err_m"] for r in ok)
     hov_ok = mean_max(r["hover_err_m"] for r in ok)
     fit = linear_fit([r["tether_length_m"] for r in records], [r["loc_err_m"] for r in records])
+    tr = mean_max(r.get("tracking_err_m", r["hover_err_m"]) for r in records)
+    tr_fit = linear_fit([r["tether_length_m"] for r in records],
+                        [r.get("tracking_err_m", r["hover_err_m"]) for r in records])
     return {
         "n_trials": len(records),
         "n_failed": len(records) - len(ok),
@@ -75,10 +87,15 @@ def summarize_closed_loop(records: Sequence[dict]) -> dict[str, float | int | li
         "loc_err_median_m": median(r["loc_err_m"] for r in records),
         "hover_err_mean_m": hov[0], "hover_err_max_m": hov[1],
         "hover_err_median_m": median(r["hover_err_m"] for r in records),
+        "tracking_err_mean_m": tr[0], "tracking_err_max_m": tr[1],
+        "tracking_err_median_m": median(r.get("tracking_err_m", r["hover_err_m"]) for r in records),
         "loc_err_mean_ok_m": loc_ok[0], "hover_err_mean_ok_m": hov_ok[0],
         "hover_std_mean_m": mean_max(r["hover_std_m"] for r in records)[0],
         "settle_time_mean_s": mean_max(r["settle_time_s"] for r in records)[0],
         "loc_err_vs_length_fit": fit,
+        "tracking_err_vs_length_fit": tr_fit,
+        "tether_lowest_min_m": _min(r.get("tether_lowest_m") for r in records),
+        "floor_contact_trials": sum(1 for r in records if (r.get("floor_contact_fraction") or 0) > 0),
         "failures": [{"index": r["index"], "reason": r["reason"]} for r in records if r["failed"]],
     }
 
