@@ -66,7 +66,7 @@ def test_standin_catenary_is_consistent():
 def _run(tmp_path, **kw):
     from tether_localizer import LocalizerParams, SensorNoise, estimate
 
-    cfg = ExperimentConfig(points=3, sweep_points=2, sweep_tensions_n=(0.3, 3.0),
+    cfg = ExperimentConfig(setup="ugv", points=3, sweep_points=2, sweep_tensions_n=(0.3, 3.0),
                            trial=TrialSettings(hover_s=1.0, settle_min_s=1.0, settle_max_s=6.0), **kw)
     targets = grid_targets(GridSpec(), reel_height=0.45)
     made = []
@@ -130,7 +130,7 @@ def test_a_crashing_sim_and_a_diverging_estimator_do_not_end_the_run():
             return est._replace(position=np.asarray(est.position) + np.array([0.0, 0.0, -40.0]))
         return est
 
-    cfg = ExperimentConfig(points=2, sweep_tensions_n=(), methods=("straight", "paper"),
+    cfg = ExperimentConfig(setup="ugv", points=2, sweep_tensions_n=(), methods=("straight", "paper"),
                            trial=TrialSettings(hover_s=0.5, settle_min_s=0.5, settle_max_s=3.0))
     targets = grid_targets(GridSpec(), reel_height=0.45)
     _BrokenSim.count = 0
@@ -151,7 +151,7 @@ def test_tether_navigation_mode_flies_the_grid_on_standin():
     """--nav tether: the paper's Eq. 21 loops close on the estimate as well as position mode does."""
     from tether_localizer import LocalizerParams, estimate
 
-    cfg = ExperimentConfig(points=2, sweep_tensions_n=(), methods=("catenary",), nav="tether",
+    cfg = ExperimentConfig(setup="ugv", points=2, sweep_tensions_n=(), methods=("catenary",), nav="tether",
                            trial=TrialSettings(hover_s=1.0, settle_min_s=1.0, settle_max_s=8.0))
     targets = grid_targets(GridSpec(), reel_height=0.45)
     result = run_experiment(cfg, lambda T, s: StandInSim(T, s), estimate, targets,
@@ -161,6 +161,10 @@ def test_tether_navigation_mode_flies_the_grid_on_standin():
     assert cat["hover_err_max_m"] < 0.05
     with pytest.raises(ValueError, match="nav"):
         ExperimentConfig(nav="bogus")
+    with pytest.raises(ValueError, match="setup"):
+        ExperimentConfig(setup="rooftop")
+    assert ExperimentConfig().nav == "tether" and ExperimentConfig().reel_mode == "length"
+    assert ExperimentConfig(setup="ugv").nav == "position" and ExperimentConfig(setup="ugv").reel_mode == "tension"
 
 
 def test_obstacles_in_the_way_of_the_grid_are_named():

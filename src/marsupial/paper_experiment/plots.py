@@ -29,7 +29,11 @@ Y_CAP_M = 1.5
 
 
 def plot_error_vs_length(result: dict, path: Path) -> Path:
-    """Fig. 7 style: localization error against tether length, with a linear fit per method.
+    """Fig. 7 style: error against tether length, with a linear fit per method.
+
+    Three panels: the closed-loop tracking error (true hover vs target: the paper's Table I /
+    Fig. 7 metric), the closed-loop localization error (estimate vs truth) and the offline
+    localization error (every estimator on the same recorded streams).
 
     The y axis stops at ``Y_CAP_M`` (or just above the largest error when all are smaller); larger
     errors (a diverging estimate) are drawn as triangles on the top edge and counted in the legend.
@@ -39,16 +43,22 @@ def plot_error_vs_length(result: dict, path: Path) -> Path:
     main_t = result["config"]["tension_n"]
     trials = [t for t in result["trials"] if t["method"] in methods]
     every = [_nan(t["loc_err_m"]) for t in trials] + [_nan(v) for t in trials
-                                                      for v in t["offline_loc_err_m"].values()]
+                                                      for v in t["offline_loc_err_m"].values()] \
+        + [_nan(t.get("tracking_err_m", t["hover_err_m"])) for t in trials]
     finite = [v for v in every if math.isfinite(v)]
     top = min(Y_CAP_M, 1.15 * max(finite)) if finite else Y_CAP_M
     top = max(top, 0.05)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
-    panels = (("closed loop: each method flies on its own estimate", None),
-              ("offline: every estimator on the same recorded streams", "offline"))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), sharey=True)
+    panels = (("tracking error (true hover vs target), closed loop", "tracking"),
+              ("localization error, closed loop (each flies on its own estimate)", None),
+              ("localization error, offline (same recorded streams)", "offline"))
     for ax, (title, mode) in zip(axes, panels):
-        for m in (methods if mode is None else list(result["offline"])):
-            if mode is None:
+        for m in (methods if mode != "offline" else list(result["offline"])):
+            if mode == "tracking":
+                rows = [t for t in trials if t["method"] == m]
+                ys = [_nan(t.get("tracking_err_m", t["hover_err_m"])) for t in rows]
+                fit = result["methods"][m].get("tracking_err_vs_length_fit") or {}
+            elif mode is None:
                 rows = [t for t in trials if t["method"] == m]
                 ys = [_nan(t["loc_err_m"]) for t in rows]
                 fit = result["methods"][m]["loc_err_vs_length_fit"]
@@ -75,8 +85,11 @@ def plot_error_vs_length(result: dict, path: Path) -> Path:
         ax.set_xlabel("tether length [m]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    axes[0].set_ylabel("localization error [m]")
-    fig.suptitle(f"Localization error vs tether length (reel tension {main_t:g} N)")
+    axes[0].set_ylabel("error [m]")
+    setup = result.get("setup", {})
+    reel = "length-mode reel (each method's model arc length)" if setup.get("reel_mode") == "length" \
+        else f"reel tension {main_t:g} N"
+    fig.suptitle(f"Error vs tether length, setup {setup.get('name', 'ugv')} ({reel})")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -96,12 +109,14 @@ def plot_tension_sweep(result: dict, path: Path) -> Path | None:
         mx = [_nan(e["offline"][m]["loc_err_max_m"]) for e in sweep]
         ax.plot(tensions, mean, "o-", color=COLORS.get(m), label=f"{m} mean")
         ax.plot(tensions, mx, ":", color=COLORS.get(m), alpha=0.7, label=f"{m} max")
-    ax.axvline(result["config"]["tension_n"], color="k", lw=0.8, ls="--", label="default tension")
+    if result.get("setup", {}).get("reel_mode", "tension") == "tension":
+        ax.axvline(result["config"]["tension_n"], color="k", lw=0.8, ls="--", label="main run's tension")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("reel tension [N] (constant-tension reel)")
     ax.set_ylabel("localization error [m]")
-    ax.set_title("Estimators on identical recorded data, over reel tension", fontsize=10)
+    ax.set_title(f"Estimators on identical recorded data, over reel tension "
+                 f"(setup {result.get('setup', {}).get('name', 'ugv')})", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()

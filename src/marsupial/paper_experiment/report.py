@@ -28,14 +28,25 @@ def render_markdown(result: dict, command: str = "") -> str:
     if command:
         lines += [f"Command: `{command}`", ""]
     setup = result.get("setup", {})
+    station = setup.get("name") == "ground_station"
     lines += [
         "In-process run: the PyBullet sim and the controller stepped directly in Python (no ROS), "
-        "deterministic for a seed. Each target is flown once per localizer with the UAV's set point "
-        "corrected until the localizer's estimate (mapped to `map`) sits on the target; after "
-        f"settling, {cfg['trial']['hover_s']:g} s of hover are recorded. Errors use the hover means: "
-        "localization = |mean estimate − mean truth|, hover = |mean truth − target|.",
+        "deterministic for a seed. Each target is flown once per localizer closed in the loop on that "
+        f"localizer's estimate; after settling, {cfg['trial']['hover_s']:g} s of hover are recorded. Errors "
+        "use the hover means: **tracking = |mean truth − target|** (the paper's Table I metric: its "
+        "motion capture against the target), localization = |mean estimate − mean truth|.",
         "",
-        f"- reel tension (constant-tension reel): **{cfg['tension_n']:g} N**; seed {cfg['seed']}",
+        f"- setup: **{setup.get('name', 'ugv')}** ("
+        + ("the paper's: the reel fixed on the floor, no UGV; LENGTH-mode reel driven to each method's "
+           "model arc length: straight = the chord |p|, paper = Eq. 18's S = a tan(θs) from its own "
+           "readings (low-passed 1 s), catenary = the arc of the vertex-at-reel catenary through the "
+           "target; targets 0.5-2 m above the reel" if station else
+           f"the reel on the parked UGV {setup.get('reel_height_m', 0.45):g} m above the floor, "
+           f"constant-tension reel at **{cfg['tension_n']:g} N**; targets 0.5-2 m above the floor")
+        + f"); seed {cfg['seed']}",
+        f"- floor in the reel frame passed to the estimator: floor_z = {setup.get('floor_z_m')} m "
+        + ("(accepted)" if setup.get("floor_z_passed_to_estimator") else
+           "(**not accepted**: this estimator has no `floor_z` keyword yet, it ran without it)"),
         f"- navigation: `{cfg.get('nav', 'position')}` "
         + ("(the paper's Eq. 21: PID loops on chord length, elevation and azimuth of the estimate)"
            if cfg.get("nav") == "tether" else "(set point corrected until the estimate sits on the target)"),
@@ -43,21 +54,33 @@ def render_markdown(result: dict, command: str = "") -> str:
         "(−45° azimuth plane, 0.5 m grid)",
     ]
     for k, v in setup.items():
-        lines.append(f"- {k}: {v}")
+        if k not in ("name", "reel_mode", "nav", "floor_z_m", "floor_z_passed_to_estimator", "paper_exact_tension_n"):
+            lines.append(f"- {k}: {v}")
+    exact = setup.get("paper_exact_tension_n")
+    if exact:
+        lines += ["", f"Reel tension that makes the published model exact on this grid (the vertex-at-reel "
+                  f"catenary through each target, H = a ρ g): {_f(exact['min'])}-{_f(exact['max'])} N, median "
+                  f"{_f(exact['median'])} N."]
     lines += ["", "## Table I: closed loop (each method flies on its own estimate)", "",
-              "| method | loc. err mean [m] | loc. err max [m] | loc. err median [m] | hover err mean [m] "
-              "| hover err max [m] | failed | paper (Table I) [m] |",
+              "The paper's Table I is a TRACKING error (motion-capture hover position against the target); "
+              "the localization error (estimate against truth) is a different metric, shown beside it.", "",
+              "| method | **tracking err mean [m]** | paper, Table I [m] | tracking err max [m] | loc. err mean [m] "
+              "| loc. err max [m] | loc. err median [m] | failed |",
               "|---|---|---|---|---|---|---|---|"]
     paper_ref = {"straight": paper["straight_m"], "paper": paper["proposed_m"]}
     for m, s in result["methods"].items():
-        lines.append(f"| {m} | {_f(s['loc_err_mean_m'])} | {_f(s['loc_err_max_m'])} | "
-                     f"{_f(s.get('loc_err_median_m'))} | "
-                     f"{_f(s['hover_err_mean_m'])} | {_f(s['hover_err_max_m'])} | {s['n_failed']}/{s['n_trials']} | "
-                     f"{_f(paper_ref.get(m), 4)} |")
+        lines.append(f"| {m} | **{_f(s.get('tracking_err_mean_m', s['hover_err_mean_m']))}** | "
+                     f"{_f(paper_ref.get(m), 4)} | {_f(s.get('tracking_err_max_m', s['hover_err_max_m']))} | "
+                     f"{_f(s['loc_err_mean_m'])} | {_f(s['loc_err_max_m'])} | {_f(s.get('loc_err_median_m'))} | "
+                     f"{s['n_failed']}/{s['n_trials']} |")
     imp = result["improvement"]
-    lines += ["", "Improvement on `straight` (mean localization error): "
-              + ", ".join(f"{k.replace('_vs_straight_pct', '')} {_pct(v)}" for k, v in imp.items())
-              + f" (paper: proposed {paper['improvement_pct']} %).", ""]
+    tr = {k.replace("_tracking_vs_straight_pct", ""): v for k, v in imp.items() if "_tracking_vs_" in k}
+    lo = {k.replace("_vs_straight_pct", ""): v for k, v in imp.items()
+          if "_tracking_vs_" not in k and not k.startswith("offline_")}
+    lines += ["", "Change against `straight` (negative = smaller error), as it comes out: tracking "
+              + ", ".join(f"{m} {_pct(-v if v is not None else None)}" for m, v in tr.items())
+              + "; localization " + ", ".join(f"{m} {_pct(-v if v is not None else None)}" for m, v in lo.items())
+              + f". The paper: proposed −{paper['improvement_pct']} % (0.5335 → 0.3675 m tracking).", ""]
     lines += ["## The same recorded data through every estimator", "",
               "All trials above (every method's flights), each estimator run on the identical sensor "
               "stream. `catenary_lean` is the general catenary denied the reel's tension reading (tension "
@@ -81,8 +104,11 @@ def render_markdown(result: dict, command: str = "") -> str:
     if result["sweep"]:
         ms = list(result["offline"])
         lines += ["## Reel tension sweep (UAV flown on ground truth, estimators offline on the same data)", "",
-                  "| tension [N] | mean tether [m] | " + " | ".join(f"{m} mean / max [m]" for m in ms)
-                  + " | best |", "|---|---|" + "---|" * len(ms) + "---|"]
+                  "Constant-tension reel in this setup's geometry; lowest tether point = the lowest chain node "
+                  "over all hovers, height above the floor; on floor = trials with tether on the floor.", "",
+                  "| tension [N] | mean tether [m] | lowest tether point [m] | on floor | "
+                  + " | ".join(f"{m} mean / max [m]" for m in ms)
+                  + " | best |", "|---|---|---|---|" + "---|" * len(ms) + "---|"]
         for e in result["sweep"]:
             cells = []
             best, best_v = "", math.inf
@@ -92,9 +118,11 @@ def render_markdown(result: dict, command: str = "") -> str:
                 v = o["loc_err_mean_m"]
                 if v is not None and v < best_v:
                     best, best_v = m, v
-            lines.append(f"| {e['tension_n']:g} | {_f(e['tether_length_mean_m'], 2)} | " + " | ".join(cells)
-                         + f" | {best} |")
+            lines.append(f"| {e['tension_n']:g} | {_f(e['tether_length_mean_m'], 2)} | "
+                         f"{_f(e.get('tether_lowest_min_m'))} | {e.get('floor_contact_trials', 'n/a')}/{e['n_trials']} | "
+                         + " | ".join(cells) + f" | {best} |")
         lines += ["", "![tension sweep](tension_sweep.png)", ""]
+        lines += regime_lines(result)
     checks = result.get("checks", {})
     if checks:
         lines += ["## Checks against the issue's targets", ""]
@@ -114,6 +142,26 @@ def render_markdown(result: dict, command: str = "") -> str:
     return "\n".join(lines)
 
 
+#: a method "holds" at a tension when its mean offline localization error there is at most this [m]
+HOLDS_M = 0.05
+
+
+def regime_lines(result: dict) -> list[str]:
+    """Where each estimator holds (mean localization error <= ``HOLDS_M``) over the sweep, from
+    the measured numbers."""
+    sweep = result.get("sweep") or []
+    if not sweep:
+        return []
+    out = ["## Where each method holds (from the sweep)", "",
+           f"Tensions at which the mean localization error is at most {HOLDS_M * 100:g} cm:", ""]
+    for m in result["offline"]:
+        ok = [e["tension_n"] for e in sweep if e["offline"][m]["loc_err_mean_m"] is not None
+              and e["offline"][m]["loc_err_mean_m"] <= HOLDS_M]
+        out.append(f"- {m}: " + (", ".join(f"{t:g}" for t in ok) + " N" if ok else "none of the tested tensions"))
+    out.append("")
+    return out
+
+
 def write_outputs(result: dict, out_dir: Path, command: str = "") -> dict[str, Path]:
     """Write results.json, trials.csv, report.md and the figures into ``out_dir``; return the paths."""
     out_dir = Path(out_dir)
@@ -123,13 +171,14 @@ def write_outputs(result: dict, out_dir: Path, command: str = "") -> dict[str, P
     paths["results"].write_text(json.dumps(result, indent=1, allow_nan=False))
     paths["trials"] = out_dir / "trials.csv"
     cols = ["method", "tension_n", "index", "failed", "reason", "settled", "settle_time_s", "tether_length_m",
-            "reel_tension_n", "loc_err_m", "hover_err_m", "hover_std_m", "valid_fraction", "clamped_fraction"]
+            "reel_length_cmd_m", "reel_tension_n", "loc_err_m", "tracking_err_m", "hover_err_m", "hover_std_m",
+            "tether_lowest_m", "floor_contact_fraction", "valid_fraction", "clamped_fraction"]
     methods = list(result["offline"])
     with paths["trials"].open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols + [f"offline_{m}_m" for m in methods])
         for t in result["trials"]:
-            w.writerow([t[c] for c in cols] + [t["offline_loc_err_m"].get(m) for m in methods])
+            w.writerow([t.get(c) for c in cols] + [t["offline_loc_err_m"].get(m) for m in methods])
     paths["fig7"] = plot_error_vs_length(result, out_dir / "fig7_error_vs_length.png")
     paths["grid"] = plot_grid_plane(result, out_dir / "grid_plane.png")
     sweep = plot_tension_sweep(result, out_dir / "tension_sweep.png")

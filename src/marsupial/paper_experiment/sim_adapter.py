@@ -28,7 +28,7 @@ import numpy as np
 import yaml
 
 from marsupial.paper_experiment.experiment import ExperimentConfig, run_experiment
-from marsupial.paper_experiment.grid import grid_targets, obstacles_in_the_way, park_pose_for_grid
+from marsupial.paper_experiment.grid import grid_targets, obstacles_in_the_way, park_pose_for_grid, select_points
 from marsupial.paper_experiment.runner import Reading
 
 log = logging.getLogger(__name__)
@@ -179,7 +179,8 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
     folder.mkdir(parents=True, exist_ok=True)
     parked = folder / f"{w.name}_parked.yaml"
     parked.write_text(yaml.safe_dump(data, sort_keys=False))
-    first = targets[0]
+    # the UAV starts at the first target flown (short runs with --points do not begin with a transit)
+    first = targets[int(select_points(targets, config.points)[0])]
 
     def sim_config(tension: float, seed: int):
         cfg = _base_sim_config(str(parked), ground_station=station)
