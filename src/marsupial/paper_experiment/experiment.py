@@ -170,6 +170,10 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
                  if dicts else math.nan,
                  "tether_lowest_min_m": _nanmin([d.get("tether_lowest_m", math.nan) for d in dicts]),
                  "floor_contact_trials": sum(1 for d in dicts if (d.get("floor_contact_fraction") or 0) > 0),
+                 "tether_on_floor_mean_m": float(np.nanmean([d.get("tether_on_floor_m") if d.get("tether_on_floor_m")
+                                                             is not None else math.nan for d in dicts]))
+                 if dicts and any(d.get("tether_on_floor_m") is not None and math.isfinite(d["tether_on_floor_m"])
+                                  for d in dicts) else math.nan,
                  "offline": summarize_offline(dicts, offline_methods)}
         sweep.append(entry)
 

@@ -105,8 +105,9 @@ def render_markdown(result: dict, command: str = "") -> str:
         ms = list(result["offline"])
         lines += ["## Reel tension sweep (UAV flown on ground truth, estimators offline on the same data)", "",
                   "Constant-tension reel in this setup's geometry; lowest tether point = the lowest chain node "
-                  "over all hovers, height above the floor; on floor = trials with tether on the floor.", "",
-                  "| tension [N] | mean tether [m] | lowest tether point [m] | on floor | "
+                  "over all hovers, height above the floor; on floor = trials with tether lying on the floor "
+                  "(segments in contact beyond the reel's exit) and the mean length lying there.", "",
+                  "| tension [N] | mean tether [m] | lowest tether point [m] | on floor: trials, mean length [m] | "
                   + " | ".join(f"{m} mean / max [m]" for m in ms)
                   + " | best |", "|---|---|---|---|" + "---|" * len(ms) + "---|"]
         for e in result["sweep"]:
@@ -119,7 +120,8 @@ def render_markdown(result: dict, command: str = "") -> str:
                 if v is not None and v < best_v:
                     best, best_v = m, v
             lines.append(f"| {e['tension_n']:g} | {_f(e['tether_length_mean_m'], 2)} | "
-                         f"{_f(e.get('tether_lowest_min_m'))} | {e.get('floor_contact_trials', 'n/a')}/{e['n_trials']} | "
+                         f"{_f(e.get('tether_lowest_min_m'))} | {e.get('floor_contact_trials', 'n/a')}/{e['n_trials']}, "
+                         f"{_f(e.get('tether_on_floor_mean_m'), 2)} | "
                          + " | ".join(cells) + f" | {best} |")
         lines += ["", "![tension sweep](tension_sweep.png)", ""]
         lines += regime_lines(result)
@@ -172,7 +174,7 @@ def write_outputs(result: dict, out_dir: Path, command: str = "") -> dict[str, P
     paths["trials"] = out_dir / "trials.csv"
     cols = ["method", "tension_n", "index", "failed", "reason", "settled", "settle_time_s", "tether_length_m",
             "reel_length_cmd_m", "reel_tension_n", "loc_err_m", "tracking_err_m", "hover_err_m", "hover_std_m",
-            "tether_lowest_m", "floor_contact_fraction", "valid_fraction", "clamped_fraction"]
+            "tether_lowest_m", "floor_contact_fraction", "tether_on_floor_m", "valid_fraction", "clamped_fraction"]
     methods = list(result["offline"])
     with paths["trials"].open("w", newline="") as fh:
         w = csv.writer(fh)

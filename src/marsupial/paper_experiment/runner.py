@@ -94,7 +94,7 @@ class SimHandle(Protocol):
     """What the experiment needs from a simulator (one control period per ``step``).
 
     Optional: ``command_reel_length(length)`` (the ground-station setup's length-mode reel) and
-    ``tether_floor_state() -> (lowest tether height above the floor [m], segments on the floor)``
+    ``tether_floor_state() -> (lowest tether height above the floor [m], tether lying on the floor [m])``
     (recorded when present).
     """
 
@@ -186,6 +186,7 @@ class TrialRecord:
     reel_tension_n: float = math.nan
     tether_lowest_m: float = math.nan
     floor_contact_fraction: float = math.nan
+    tether_on_floor_m: float = math.nan
     truth_mean: list[float] = field(default_factory=lambda: [math.nan] * 3)
     estimate_mean: list[float] = field(default_factory=lambda: [math.nan] * 3)
     loc_err_m: float = math.nan
@@ -414,7 +415,9 @@ class Flight:
             rec.reel_length_cmd_m = float(np.nanmean(s["length_cmd"]))
         if np.any(np.isfinite(s["lowest"])):
             rec.tether_lowest_m = float(np.nanmin(s["lowest"]))
-            rec.floor_contact_fraction = float(np.mean(s["on_floor"][np.isfinite(s["on_floor"])] > 0))
+            on = s["on_floor"][np.isfinite(s["on_floor"])]
+            rec.floor_contact_fraction = float(np.mean(on > 0)) if on.size else math.nan
+            rec.tether_on_floor_m = float(np.mean(on)) if on.size else math.nan
         truth_mean = truth.mean(axis=0)
         rec.truth_mean = truth_mean.tolist()
         rec.hover_err_m = float(np.linalg.norm(truth_mean - s["target_map"]))

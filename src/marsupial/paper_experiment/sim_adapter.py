@@ -92,10 +92,16 @@ class PyBulletHandle:
     def command_reel_length(self, length: float) -> None:
         self.sim.set_reel_length_cmd(length)
 
-    def tether_floor_state(self) -> tuple[float, int]:
-        """(lowest tether node above the floor [m], tether segments touching the floor now)."""
+    def tether_floor_state(self) -> tuple[float, float]:
+        """(lowest tether node above the floor [m], length of tether lying on the floor now [m]).
+
+        The lying length counts the segments in contact with the floor times the segment length,
+        leaving out the first segment: on the ground station it starts on the floor (the reel exit
+        is at floor height), so its contact there says nothing."""
         pts = self.sim.tether_points()
-        return float(pts[:, 2].min()), len({c[0] for c in self.sim.tether_floor_contacts()})
+        segs = {c[0] for c in self.sim.tether_floor_contacts()} - {0}
+        ds = float(np.linalg.norm(pts[1] - pts[0])) if len(pts) > 1 else 0.0
+        return float(pts[:, 2].min()), len(segs) * ds
 
     def close(self) -> None:
         self.sim.close()

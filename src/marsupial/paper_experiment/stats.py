@@ -96,6 +96,8 @@ def summarize_closed_loop(records: Sequence[dict]) -> dict[str, float | int | li
         "tracking_err_vs_length_fit": tr_fit,
         "tether_lowest_min_m": _min(r.get("tether_lowest_m") for r in records),
         "floor_contact_trials": sum(1 for r in records if (r.get("floor_contact_fraction") or 0) > 0),
+        "tether_on_floor_mean_m": mean_max(r.get("tether_on_floor_m", math.nan) if r.get("tether_on_floor_m")
+                                           is not None else math.nan for r in records)[0],
         "failures": [{"index": r["index"], "reason": r["reason"]} for r in records if r["failed"]],
     }
 
