@@ -1,5 +1,7 @@
 """The paper-grid experiment end to end: closed-loop flights per method, offline comparison on
-identical data, and the reel-tension sweep. Returns one JSON-able result dictionary.
+identical data, and the reel-tension sweep, in the ``ground_station`` (default) or ``ugv`` setup.
+Returns one JSON-able result dictionary (``setup.name``; per method ``tracking_err_mean_m``, the
+paper's Table I metric, beside ``loc_err_mean_m``).
 
 See ``runner.py`` for the trial loop and ``report.py`` for the files written from the result.
 """

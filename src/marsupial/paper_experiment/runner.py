@@ -2,9 +2,13 @@
 
 In-process and deterministic: the simulator and the controller are stepped directly in Python (no
 ROS, no DDS), one control period per ``step()``. The UAV's own position controller (inside the sim)
-flies to a set point; the set point comes from :class:`~marsupial.navigation.SetpointCorrector`
-closed on the *localizer's estimate* mapped into ``map``, so a biased localizer leaves the UAV
-off its target by about its own bias, exactly what Table I of the paper measures.
+flies to a set point; the set point comes from the *localizer's estimate* mapped into ``map``:
+:class:`~marsupial.navigation.SetpointCorrector` (``nav="position"``) or the paper's Eq. 21 loops,
+:class:`~marsupial.navigation.tether_nav.TetherNavigator` (``nav="tether"``). The reel holds a
+constant tension (``reel_mode="tension"``, the UGV setup) or pays out the arc length of the
+flying method's own model (``reel_mode="length"``, the ground station: see ``reel_length.py``).
+A biased localizer leaves the UAV off its target by about its own bias: the tracking error
+(true hover against the target), exactly what Table I of the paper measures.
 
 The simulator is reached through :class:`SimHandle` (see ``sim_adapter.py`` for the PyBullet one);
 anything with that interface works, which is how the tests drive the loop with a stand-in.
