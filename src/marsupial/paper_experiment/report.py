@@ -77,9 +77,12 @@ def render_markdown(result: dict, command: str = "") -> str:
     tr = {k.replace("_tracking_vs_straight_pct", ""): v for k, v in imp.items() if "_tracking_vs_" in k}
     lo = {k.replace("_vs_straight_pct", ""): v for k, v in imp.items()
           if "_tracking_vs_" not in k and not k.startswith("offline_")}
+    def signed(v) -> str:
+        return "n/a" if v is None else f"{-v:+.1f} %"
+
     lines += ["", "Change against `straight` (negative = smaller error), as it comes out: tracking "
-              + ", ".join(f"{m} {_pct(-v if v is not None else None)}" for m, v in tr.items())
-              + "; localization " + ", ".join(f"{m} {_pct(-v if v is not None else None)}" for m, v in lo.items())
+              + ", ".join(f"{m} {signed(v)}" for m, v in tr.items())
+              + "; localization " + ", ".join(f"{m} {signed(v)}" for m, v in lo.items())
               + f". The paper: proposed −{paper['improvement_pct']} % (0.5335 → 0.3675 m tracking).", ""]
     lines += ["## The same recorded data through every estimator", "",
               "All trials above (every method's flights), each estimator run on the identical sensor "
