@@ -25,6 +25,9 @@ def add_commands(subparsers) -> None:
     run.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     run.add_argument("--drive", action="store_true", help="drive the UGV in a circle (0.3 m/s, 0.2 rad/s)")
     run.add_argument("--gusts", action="store_true", help="enable wind gusts")
+    run.add_argument("--ground-station", action="store_true",
+                     help="no UGV: the reel fixed on the floor at the world's ugv_start (the paper's setup); "
+                          "the tether lies on the floor where it is not held up")
     run.set_defaults(func=_run)
 
 
@@ -61,6 +64,13 @@ def _run(args: argparse.Namespace) -> int:
         return 2
     cfg = SimConfig(world=args.world, seed=args.seed)
     cfg.gusts.enabled = args.gusts
+    if args.ground_station:
+        from marsupial_sim.config import GroundStationConfig
+
+        if args.drive:
+            print("marsupial sim run: --drive needs a UGV; --ground-station has none")
+            return 2
+        cfg.ground_station = GroundStationConfig(enabled=True)
     try:
         with native_stdout_silenced():
             client = connect(args.gui)

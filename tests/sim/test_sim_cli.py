@@ -30,3 +30,12 @@ def test_sim_run_headless_and_bad_world():
     bad = _marsupial("sim", "run", "--world", "/no/such/world.yaml")
     assert bad.returncode == 2
     assert "cannot read" in bad.stdout
+
+
+def test_sim_run_ground_station_and_its_refusal_to_drive():
+    out = _marsupial("sim", "run", "--ground-station", "--duration", "1")
+    assert out.returncode == 0, out.stderr
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("t=")]
+    assert len(lines) == 1 and "ugv=(+0.00,+0.00)" in lines[0]
+    bad = _marsupial("sim", "run", "--ground-station", "--drive")
+    assert bad.returncode == 2 and "needs a UGV" in bad.stdout
