@@ -17,7 +17,6 @@ from marsupial.paper_experiment.experiment import ExperimentConfig
 from marsupial.paper_experiment.grid import GridSpec, grid_targets
 from marsupial.paper_experiment.reel_length import (lean_angle, model_arc_length,
                                                     paper_arc_length_from_reading)
-from marsupial.paper_experiment.runner import estimate_with_floor, floor_z_accepted
 
 
 def test_ground_station_grid_is_in_the_reel_frame(tmp_path):
@@ -90,29 +89,6 @@ def test_navigator_pays_out_each_models_arc_for_the_target():
         TetherNavParams(length_from="moon")
 
 
-def test_floor_z_guard_passes_the_keyword_or_falls_back():
-    seen = []
-
-    def old_estimate(method, length, tension=None):       # no floor_z keyword (today's estimator)
-        seen.append(("old", {"tension": tension}))
-        return method
-
-    def new_estimate(method, length, floor_z=None, **kw):
-        seen.append(("new", floor_z))
-        return method
-
-    assert estimate_with_floor(new_estimate, "catenary", 1.0, floor_z=0.0) == "catenary"
-    assert seen[-1] == ("new", 0.0) and floor_z_accepted(new_estimate) is True
-    assert estimate_with_floor(old_estimate, "catenary", 1.0, floor_z=-0.45, tension=0.5) == "catenary"
-    assert seen[-1] == ("old", {"tension": 0.5}) and floor_z_accepted(old_estimate) is False
-
-    def broken(method, length, floor_z=None):
-        raise TypeError("unsupported operand")           # a real bug is not swallowed
-
-    with pytest.raises(TypeError, match="unsupported"):
-        estimate_with_floor(broken, "catenary", 1.0, floor_z=0.0)
-
-
 def _cli(tmp_path, *args: str) -> dict:
     out = tmp_path / "pg"
     cmd = [sys.executable, "-m", "marsupial.cli", "experiment", "paper-grid", *args, "--out", str(out),
@@ -129,7 +105,6 @@ def test_short_ground_station_run_has_the_json_layout(tmp_path):
                 "--tensions", "0.1", "--sweep-points", "1")
     assert data["setup"]["name"] == "ground_station"
     assert data["setup"]["reel_mode"] == "length" and data["setup"]["floor_z_m"] == 0.0
-    assert data["setup"]["floor_z_passed_to_estimator"] in (True, False)
     for m in ("straight", "paper", "catenary"):
         s = data["methods"][m]
         assert s["n_trials"] == 1

@@ -7,8 +7,8 @@ above the floor, constant tension). Table I's metric is the TRACKING error (true
 against the target), reported beside the localization error (estimate against truth).
 
 The pipeline: ``grid`` (targets), ``runner`` (trial loop on any
-:class:`~marsupial.paper_experiment.runner.SimHandle`; ``estimate_with_floor`` is a temporary
-guard for the estimator's ``floor_z`` keyword), ``experiment`` (closed loop per method, offline
+:class:`~marsupial.paper_experiment.runner.SimHandle`; the estimator is given the floor,
+``floor_z``), ``experiment`` (closed loop per method, offline
 comparison, tension sweep), ``stats``, ``plots``, ``report``; ``sim_adapter`` connects the
 PyBullet simulator.
 

@@ -24,7 +24,7 @@ from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_
                                                  DEFAULT_SWEEP_N, DEFAULT_TENSION_N, SETUPS)
 from marsupial.paper_experiment.grid import GridSpec, select_points
 from marsupial.paper_experiment.runner import (CATENARY_LEAN, METHODS, NAV_MODES, TRUTH, EstimateFn,
-                                               SimFactory, TrialSettings, floor_z_accepted, fly_grid)
+                                               SimFactory, TrialSettings, fly_grid)
 from marsupial.paper_experiment.stats import (PAPER_TABLE_I, improvement_pct, summarize_closed_loop,
                                               summarize_offline)
 
@@ -210,8 +210,7 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         checks["catenary_never_worse_than_straight_by_1cm"] = bool(math.isfinite(worst) and worst <= 0.01) \
             if sweep else None
 
-    setup_out = {"name": config.setup, "reel_mode": config.reel_mode, "nav": config.nav, "floor_z_m": floor_z,
-                 "floor_z_passed_to_estimator": floor_z_accepted(estimate_fn)}
+    setup_out = {"name": config.setup, "reel_mode": config.reel_mode, "nav": config.nav, "floor_z_m": floor_z}
     setup_out.update({k: v for k, v in (setup or {}).items() if k != "name"})
     cfg_out = asdict(config)
     cfg_out["nav"] = config.nav

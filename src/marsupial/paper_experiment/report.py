@@ -44,9 +44,7 @@ def render_markdown(result: dict, command: str = "") -> str:
            f"the reel on the parked UGV {setup.get('reel_height_m', 0.45):g} m above the floor, "
            f"constant-tension reel at **{cfg['tension_n']:g} N**; targets 0.5-2 m above the floor")
         + f"); seed {cfg['seed']}",
-        f"- floor in the reel frame passed to the estimator: floor_z = {setup.get('floor_z_m')} m "
-        + ("(accepted)" if setup.get("floor_z_passed_to_estimator") else
-           "(**not accepted**: this estimator has no `floor_z` keyword yet, it ran without it)"),
+        f"- floor in the reel frame passed to the estimator: floor_z = {setup.get('floor_z_m')} m",
         f"- navigation: `{cfg.get('nav', 'position')}` "
         + ("(the paper's Eq. 21: PID loops on chord length, elevation and azimuth of the estimate)"
            if cfg.get("nav") == "tether" else "(set point corrected until the estimate sits on the target)"),
@@ -54,7 +52,7 @@ def render_markdown(result: dict, command: str = "") -> str:
         "(−45° azimuth plane, 0.5 m grid)",
     ]
     for k, v in setup.items():
-        if k not in ("name", "reel_mode", "nav", "floor_z_m", "floor_z_passed_to_estimator", "paper_exact_tension_n"):
+        if k not in ("name", "reel_mode", "nav", "floor_z_m", "paper_exact_tension_n"):
             lines.append(f"- {k}: {v}")
     exact = setup.get("paper_exact_tension_n")
     if exact:

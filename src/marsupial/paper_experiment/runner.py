@@ -58,42 +58,6 @@ class Reading:
     tension: float
 
 
-# ---------------------------------------------------------------------------------------------
-# TEMPORARY GUARD (issue 9): remove ``estimate_with_floor`` and call ``estimate(..., floor_z=...)``
-# directly once ``tether_localizer.estimate`` has the ``floor_z`` keyword (being added in
-# packages/tether_localizer at the same time as this experiment).
-# ---------------------------------------------------------------------------------------------
-#: set to False the first time the estimator refuses ``floor_z`` (then it is no longer offered)
-FLOOR_Z_ACCEPTED: dict[int, bool] = {}
-
-
-def estimate_with_floor(estimate_fn: Callable[..., Any], *args: Any, floor_z: float | None, **kwargs: Any) -> Any:
-    """``estimate_fn(*args, floor_z=floor_z, **kwargs)``; while the estimator has no ``floor_z``
-    keyword yet (``TypeError`` naming it), the same call without it.
-
-    ``floor_z`` is the floor's height in the reel frame [m] (0.0 for a reel on the floor, negative
-    for a reel above it, None = no floor). Whether it was accepted is kept in
-    :data:`FLOOR_Z_ACCEPTED` (by estimator id) so the result can say so. TEMPORARY: see above.
-    """
-    key = id(estimate_fn)
-    if FLOOR_Z_ACCEPTED.get(key, True):
-        try:
-            out = estimate_fn(*args, floor_z=floor_z, **kwargs)
-            FLOOR_Z_ACCEPTED[key] = True
-            return out
-        except TypeError as exc:
-            if "floor_z" not in str(exc):
-                raise
-            log.warning("the estimator has no floor_z keyword yet: estimating without the floor")
-            FLOOR_Z_ACCEPTED[key] = False
-    return estimate_fn(*args, **kwargs)
-
-
-def floor_z_accepted(estimate_fn: Callable[..., Any]) -> bool | None:
-    """Whether ``estimate_fn`` took ``floor_z`` (None: not called yet). TEMPORARY: see above."""
-    return FLOOR_Z_ACCEPTED.get(id(estimate_fn))
-
-
 class SimHandle(Protocol):
     """What the experiment needs from a simulator (one control period per ``step``).
 
@@ -267,11 +231,11 @@ class Flight:
         if self.method == TRUTH:
             return self.sim.uav_truth(), "ok"
         try:
-            est = estimate_with_floor(self.estimate_fn, self.method, r.length, r.elevation, r.azimuth,
-                                      np.asarray(r.quat_xyzw, float),
-                                      tension=None if not math.isfinite(r.tension) else r.tension,
-                                      params=self.localizer_params, noise=self.localizer_noise,
-                                      floor_z=self.floor_z)
+            est = self.estimate_fn(self.method, r.length, r.elevation, r.azimuth,
+                                 np.asarray(r.quat_xyzw, float),
+                                 tension=None if not math.isfinite(r.tension) else r.tension,
+                                 params=self.localizer_params, noise=self.localizer_noise,
+                                 floor_z=self.floor_z)
             pos = np.asarray(est.position, float).reshape(3)
             word = _status_words(est)[0]
         except Exception as exc:  # a localizer bug must not end the experiment
@@ -463,9 +427,9 @@ def offline_errors(stream: dict[str, np.ndarray], estimate_fn: EstimateFn, metho
     for m in methods:
         try:
             real = "catenary" if m == CATENARY_LEAN else m
-            est = estimate_with_floor(estimate_fn, real, stream["length"], stream["elevation"], stream["azimuth"],
-                                      stream["quat"], tension=None if m == CATENARY_LEAN else tension_arg,
-                                      params=localizer_params, noise=localizer_noise, floor_z=floor_z)
+            est = estimate_fn(real, stream["length"], stream["elevation"], stream["azimuth"],
+                              stream["quat"], tension=None if m == CATENARY_LEAN else tension_arg,
+                              params=localizer_params, noise=localizer_noise, floor_z=floor_z)
             pos = np.asarray(est.position, float).reshape(-1, 3)
             words = _status_words(est)
         except Exception as exc:
