@@ -106,7 +106,7 @@ class MissionExecutorNode(Node):
         self.core.on_reel_mount(xyz_of(msg.pose.position), xyzw_of(msg.pose.orientation))
 
     def on_pose(self, msg) -> None:
-        self.core.on_uav_pose(xyz_of(msg.pose.pose.position))
+        self.core.on_uav_pose(xyz_of(msg.pose.pose.position), list(msg.pose.covariance))
 
     def on_diagnostics(self, msg) -> None:
         for st in msg.status:

@@ -43,6 +43,8 @@ EXIT_PLAN_FAILED = 3
 HOLD_TOPIC = "/navigation/hold"
 #: after a planned goal the route waits at most this long [s] for the UAV to be back on target
 RETURN_WAIT_S = 30.0
+#: an estimate whose position standard deviation is above this is not used [m]
+MAX_ESTIMATE_SIGMA_M = 0.3
 #: ... and is released when the UAV is this close [m] to its target
 RETURN_TOLERANCE_M = 0.3
 
@@ -199,8 +201,16 @@ class MissionExecutor:
         mission file's mount, so the executor places the reel where the carrier says it is."""
         self.mount = (np.asarray(translation, dtype=float), np.asarray(quaternion, dtype=float))
 
-    def on_uav_pose(self, attachment_odom) -> None:
-        """The localizer's ``/uav/pose`` (the tether attachment point in ``odom`` [m])."""
+    def on_uav_pose(self, attachment_odom, covariance=None) -> None:
+        """The localizer's ``/uav/pose`` (the tether attachment point in ``odom`` [m]); with its
+        ``covariance`` (the message's 6x6 list or 3x3 [m^2]) an estimate whose position standard
+        deviation exceeds :data:`MAX_ESTIMATE_SIGMA_M` is left out (the localizer says it does not
+        know where the UAV is; set points are not started from it)."""
+        if covariance is not None:
+            c = np.asarray(covariance, dtype=float).reshape(-1)
+            cov = c.reshape(6, 6)[:3, :3] if c.size == 36 else c.reshape(3, 3)
+            if not (np.all(np.isfinite(cov)) and float(np.trace(cov)) <= MAX_ESTIMATE_SIGMA_M ** 2):
+                return
         self.estimate = frames.centre_from_attachment(attachment_odom)
 
     def on_planner_status(self, t: float, ok: bool, message: str) -> str | None:

@@ -226,6 +226,32 @@ def test_navigation_controller_position_mode_with_paths():
     assert x == pytest.approx(1.0, abs=0.2)
 
 
+def test_navigation_controller_leaves_out_an_estimate_that_does_not_know():
+    """An estimate whose position sd exceeds max_estimate_sigma (a slack tether, a UAV that is not
+    hovering) is not followed: the loop holds as if it had not come, and counts it."""
+    from marsupial.navigation.controller import NavControllerParams, NavigationController
+
+    ctl = NavigationController(NavControllerParams(mode="position", max_estimate_sigma=0.3))
+    ctl.on_odom(0.0, 0.0, 0.0, 0.0)
+    ctl.on_goal([1.0, 0.0, 1.2], "odom")
+    good = np.diag([0.01, 0.01, 0.01])           # sd 0.17 m
+    vague = np.zeros((6, 6))
+    vague[:3, :3] = np.diag([0.3, 0.01, 0.3])    # sd 0.78 m, as the message carries it
+    ctl.on_uav_pose(0.0, [1.0, 0.0, 1.2], good)
+    first = ctl.step(0.0)
+    assert "held" not in first.status["uav"]
+    for k in range(1, 40):                       # 2 s of a confidently wrong-looking, vague fix
+        ctl.on_uav_pose(0.05 * k, [1.0, 0.0, -0.3], vague.reshape(-1))
+        out = ctl.step(0.05 * k)
+    assert "held" in out.status["uav"] and out.status["untrusted_estimates"] == "39"
+    np.testing.assert_allclose(out.uav_setpoint, first.uav_setpoint, atol=1e-9)
+    # NaN covariance counts as not knowing; no covariance at all is trusted as before
+    ctl.on_uav_pose(2.0, [1.0, 0.0, 1.2], np.full((3, 3), np.nan))
+    assert ctl.untrusted_estimates == 40
+    ctl.on_uav_pose(2.0, [1.0, 0.0, 1.2])
+    assert "held" not in ctl.step(2.0).status["uav"]
+
+
 def test_navigation_controller_tether_mode_and_reel_goal():
     from marsupial.navigation.controller import NavControllerParams, NavigationController
 

@@ -47,6 +47,10 @@ class NavControllerParams:
             is given [-].
         horizontal_tension: assumed horizontal tether tension for the desired arc length [N].
         stale_timeout: an input older than this is not used [s].
+        max_estimate_sigma: an estimate whose position standard deviation ``sqrt(trace C)``
+            exceeds this is not used, as if it had not come [m] (a slack or grounded tether, a UAV
+            that is not hovering: the localizer says it does not know; the loop holds rather than
+            follow it). ``math.inf`` uses every estimate.
     """
 
     mode: str = "position"
@@ -59,12 +63,15 @@ class NavControllerParams:
     length_slack: float = 0.05
     horizontal_tension: float = 1.0
     stale_timeout: float = 0.5
+    max_estimate_sigma: float = 0.3
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"NavControllerParams.mode must be one of {MODES}, got {self.mode!r}")
         if not (self.length_slack >= 0 and self.stale_timeout > 0):
             raise ValueError("NavControllerParams: length_slack must be >= 0 and stale_timeout > 0")
+        if not self.max_estimate_sigma > 0:
+            raise ValueError("NavControllerParams: max_estimate_sigma must be > 0 [m]")
 
 
 @dataclass(frozen=True)
@@ -106,15 +113,33 @@ class NavigationController:
         self._following_uav_path = False
         self._ugv_active = False
         self._last_target: np.ndarray | None = None
+        #: estimates left out for a standard deviation above ``max_estimate_sigma``
+        self.untrusted_estimates = 0
 
     # ------------------------------------------------------------------ inputs
-    def on_uav_pose(self, stamp: float, position_odom) -> None:
-        """Localizer estimate in ``odom`` [m] at ``stamp`` [s]."""
-        self._pose = (stamp, np.asarray(position_odom, float).reshape(3))
+    def _trusted(self, covariance) -> bool:
+        if covariance is None:
+            return True
+        c = np.asarray(covariance, float).reshape(-1)
+        cov = c.reshape(6, 6)[:3, :3] if c.size == 36 else c.reshape(3, 3)
+        sigma = math.sqrt(max(float(np.trace(cov)), 0.0)) if np.all(np.isfinite(cov)) else math.inf
+        if sigma > self.params.max_estimate_sigma:
+            self.untrusted_estimates += 1
+            return False
+        return True
 
-    def on_uav_pose_reel(self, stamp: float, position_reel) -> None:
-        """Localizer estimate in the ``reel`` frame [m] (tether mode)."""
-        self._pose_reel = (stamp, np.asarray(position_reel, float).reshape(3))
+    def on_uav_pose(self, stamp: float, position_odom, covariance=None) -> None:
+        """Localizer estimate in ``odom`` [m] at ``stamp`` [s]; ``covariance`` (3x3 [m^2], or the
+        message's 6x6 row-major list) optional: an estimate less certain than
+        ``max_estimate_sigma`` is counted and left out."""
+        if self._trusted(covariance):
+            self._pose = (stamp, np.asarray(position_odom, float).reshape(3))
+
+    def on_uav_pose_reel(self, stamp: float, position_reel, covariance=None) -> None:
+        """Localizer estimate in the ``reel`` frame [m] (tether mode); ``covariance`` as for
+        :meth:`on_uav_pose`."""
+        if self._trusted(covariance):
+            self._pose_reel = (stamp, np.asarray(position_reel, float).reshape(3))
 
     def on_odom(self, stamp: float, x: float, y: float, yaw: float) -> None:
         """UGV odometry ``odom -> base_link`` [m, m, rad]."""
@@ -185,6 +210,8 @@ class NavigationController:
         """Commands at time ``stamp`` [s]."""
         p = self.params
         status: dict[str, str] = {}
+        if self.untrusted_estimates:
+            status["untrusted_estimates"] = str(self.untrusted_estimates)
         level = 0
         ugv_cmd = None
         if self._ugv_active and self._odom is not None:

@@ -21,7 +21,8 @@ Parameters
     ``margin`` [m] (0.1), ``reel_mount`` ([x, y, z] in ``base_link``, [0, 0, 0.45]; the carrier's
     latched ``/ugv/reel_mount`` overrides it once received),
     ``command_reel`` (true), ``length_slack`` (0.05), ``horizontal_tension`` [N] (1.0),
-    ``stale_timeout`` [s] (0.5), ``ki_length`` / ``ki_elevation`` / ``ki_azimuth`` (0.6, tether
+    ``stale_timeout`` [s] (0.5), ``max_estimate_sigma`` [m] (0.3: an estimate whose position
+    standard deviation is larger is not followed), ``ki_length`` / ``ki_elevation`` / ``ki_azimuth`` (0.6, tether
     mode), ``lookahead`` [m] (0.5), ``max_linear`` [m/s] (0.3), ``max_angular`` [rad/s] (0.8),
     ``cruise_speed`` [m/s] (0.4), ``max_rate`` [m/s] (0 = none: the set point may jump; otherwise
     it moves toward a new target at most this fast), ``estimate_offset`` ([x, y, z] [m] added to
@@ -105,7 +106,8 @@ class NavigationNode(Node):
             reel_mount_xyz=tuple(float(v) for v in g("reel_mount", list(frames.DEFAULT_REEL_MOUNT_XYZ)).value),
             command_reel=bool(g("command_reel", True).value),
             length_slack=float(g("length_slack", 0.05).value), horizontal_tension=tension,
-            stale_timeout=float(g("stale_timeout", 0.5).value))
+            stale_timeout=float(g("stale_timeout", 0.5).value),
+            max_estimate_sigma=float(g("max_estimate_sigma", 0.3).value))
         self.ctl = NavigationController(params)
         rate = float(g("control_rate", 20.0).value)
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -137,11 +139,12 @@ class NavigationNode(Node):
         return t if t > 0 else self._now()
 
     def _on_pose(self, msg) -> None:
-        self.ctl.on_uav_pose(self._stamp(msg.header), xyz_of(msg.pose.pose.position) + self.estimate_offset)
+        self.ctl.on_uav_pose(self._stamp(msg.header), xyz_of(msg.pose.pose.position) + self.estimate_offset,
+                             list(msg.pose.covariance))
 
     def _on_pose_reel(self, msg) -> None:
         p = msg.pose.pose.position
-        self.ctl.on_uav_pose_reel(self._stamp(msg.header), (p.x, p.y, p.z))
+        self.ctl.on_uav_pose_reel(self._stamp(msg.header), (p.x, p.y, p.z), list(msg.pose.covariance))
 
     def _on_odom(self, msg) -> None:
         p = msg.pose.pose.position
