@@ -68,6 +68,8 @@ MIN_SHAPED_LENGTH_M = 1e-6
 MIN_SHAPED_K = 1e-200
 #: a weak reading goes to the local grid (rather than the full search) up to this sigma_H / H [-]
 LOCAL_REL_MAX = 0.5
+#: a lean more than this many sigmas beyond level or below the tether angle is no hover balance
+LEAN_SIGMAS = 3.0
 #: lean and reel tensions disagreeing by more than this chi-square go to the posterior [-]
 DISAGREE_CHI2 = 16.0
 
@@ -269,7 +271,11 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
     hard |= post & ~(rel <= LOCAL_REL_MAX)
     if post.any() or hard.any():
         x_h, z, axx, axz, azz = (v.copy() for v in (x_h, z, axx, axz, azz))
-        lean_on = qok & ~vertical
+        # the lean speaks for H only where a hovering UAV can lean so: between the tether angle
+        # and level, give or take LEAN_SIGMAS of noise; beyond (leaning toward the reel, or below
+        # the tether) the UAV is not in the hover balance (it accelerates, or wind pushes it)
+        slack_lean = LEAN_SIGMAS * noise.lean_rad
+        lean_on = qok & ~vertical & (beta <= cm.HALF_PI + slack_lean) & (beta >= th - slack_lean)
         T_all = np.full(n, np.nan) if tension is None else np.where(np.isfinite(tension),
                                                                      tension, np.nan)
         h_all = np.full(n, np.inf) if floor_depth is None else hf
