@@ -57,31 +57,32 @@ def physical_params():
                            gravity_m_s2=cfg.gravity_m_s2)
 
 
-def localizer_noise(noise_settings=None):
-    """:class:`tether_localizer.SensorNoise` for a mission's ``noise`` section (the sim's 1-sigmas,
-    floored so that the covariance stays positive definite); None = the defaults."""
+def localizer_noise(settings=None):
+    """:class:`tether_localizer.SensorNoise` of a mission's ``localizer`` section (its noise model:
+    ``noise_length`` [m], ``noise_angle`` [rad], ``noise_lean`` [rad], ``noise_tension`` [N]);
+    None = the defaults."""
     from tether_localizer import SensorNoise
 
-    if noise_settings is None:
+    if settings is None:
         return None
-    n = noise_settings
-    return SensorNoise(length_m=max(n.length, 1e-4), elevation_rad=max(n.angle, 1e-4),
-                       azimuth_rad=max(n.angle, 1e-4), lean_rad=max(n.attitude, 1e-4),
-                       tension_n=max(n.tension, 1e-3))
+    return SensorNoise(length_m=settings.noise_length, elevation_rad=settings.noise_angle,
+                       azimuth_rad=settings.noise_angle, lean_rad=settings.noise_lean,
+                       tension_n=settings.noise_tension)
 
 
 def recorded_mission_noise(mission: dict | None):
-    """:func:`localizer_noise` for the ``noise`` section of a mission file as the launcher saved it
-    (``OUT/mission.yaml``, parsed; missing or bad fields take the defaults)."""
-    from marsupial.mission import NoiseSettings
+    """:func:`localizer_noise` for the ``localizer`` section of a mission file as the launcher saved
+    it (``OUT/mission.yaml``, parsed; missing or bad fields take the defaults)."""
+    from marsupial.mission import LocalizerSettings
 
-    raw = mission.get("noise") if isinstance(mission, dict) else None
+    raw = mission.get("localizer") if isinstance(mission, dict) else None
     raw = raw if isinstance(raw, dict) else {}
+    keys = ("noise_length", "noise_angle", "noise_lean", "noise_tension")
     try:
-        ns = NoiseSettings(**{k: float(v) for k, v in raw.items() if k in NoiseSettings.__dataclass_fields__})
+        ls = LocalizerSettings(**{k: float(raw[k]) for k in keys if k in raw})
     except (TypeError, ValueError):
-        ns = NoiseSettings()
-    return localizer_noise(ns)
+        ls = LocalizerSettings()
+    return localizer_noise(ls)
 
 
 def mission_of_bag(bag: Path | str) -> dict:

@@ -153,9 +153,10 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
         "use_sim_time": True, "uav_weight": phys.uav_weight_n, "tether_density": phys.tether_density_kg_m,
         "gravity": phys.gravity_m_s2, "method": mission.localizer.method, "max_skew": mission.localizer.max_skew,
         "stale_timeout": mission.localizer.stale_timeout, "imu_reference": "reel",
-        "noise_length": max(n.length, 1e-4), "noise_elevation": max(n.angle, 1e-4),
-        "noise_azimuth": max(n.angle, 1e-4), "noise_lean": max(n.attitude, 1e-4),
-        "noise_tension": max(n.tension, 1e-3), "reel_mount": mount6,
+        # the localizer's own noise model (not the sim's sensor noise: see LocalizerSettings)
+        "noise_length": mission.localizer.noise_length, "noise_elevation": mission.localizer.noise_angle,
+        "noise_azimuth": mission.localizer.noise_angle, "noise_lean": mission.localizer.noise_lean,
+        "noise_tension": mission.localizer.noise_tension, "reel_mount": mount6,
     }
     from marsupial_sim.config import SimConfig
 
@@ -480,7 +481,7 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
     try:
         from marsupial.evaluation import evaluate, localizer_noise
 
-        result = evaluate(bag, physical_params(), localizer_noise(mission.noise), in_loop_method=mission.localizer.method,
+        result = evaluate(bag, physical_params(), localizer_noise(mission.localizer), in_loop_method=mission.localizer.method,
                           settle_time=mission.settle_time)
         summary.update(result)
         summary["durations"]["sim_s"] = result.get("sim_time_s")

@@ -67,7 +67,7 @@ class SimSettings:
 
 @dataclass(frozen=True)
 class NoiseSettings:
-    """1-sigma sensor noise of the sim; the localizer is given the same figures as its model."""
+    """1-sigma sensor noise of the sim (the localizer's own model is in ``localizer``)."""
 
     length: float = spec(0.001, unit="m", check="nonneg", doc="reel encoder")
     angle: float = spec(0.005, unit="rad", check="nonneg", doc="tether elevation and azimuth")
@@ -89,11 +89,19 @@ class WindSettings:
 
 @dataclass(frozen=True)
 class LocalizerSettings:
-    """The localizer node."""
+    """The localizer node. Its noise model is its own, not the sim's sensor noise: besides the
+    sensors, the static-catenary and hover model meets a UAV that manoeuvres and a chain that
+    swings, and the raw sensor figures leave that out (measured on the demo: mean NEES 170 with the
+    sim's figures, about 5 with these, the library's defaults)."""
 
     method: str = spec("catenary", choices=METHODS, doc="estimator in the loop")
     max_skew: float = spec(0.05, unit="s", check="positive", doc="max stamp difference when pairing tether and IMU")
     stale_timeout: float = spec(0.5, unit="s", check="positive", doc="input older than this: diagnostic, no pose")
+    noise_length: float = spec(0.02, unit="m", check="positive", doc="1-sigma of the localizer's model: length")
+    noise_angle: float = spec(0.02, unit="rad", check="positive",
+                              doc="1-sigma of the localizer's model: tether elevation and azimuth")
+    noise_lean: float = spec(0.01, unit="rad", check="positive", doc="1-sigma of the localizer's model: lean angle")
+    noise_tension: float = spec(0.1, unit="N", check="positive", doc="1-sigma of the localizer's model: reel tension")
 
 
 @dataclass(frozen=True)
