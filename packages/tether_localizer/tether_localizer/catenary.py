@@ -69,7 +69,7 @@ MIN_SHAPED_K = 1e-200
 #: a weak reading goes to the local grid (rather than the full search) up to this sigma_H / H [-]
 LOCAL_REL_MAX = 0.5
 #: a lean more than this many sigmas beyond level or below the tether angle is no hover balance
-LEAN_SIGMAS = 3.0
+LEAN_SIGMAS = 1.0
 #: lean and reel tensions disagreeing by more than this chi-square go to the posterior [-]
 DISAGREE_CHI2 = 16.0
 
