@@ -100,6 +100,24 @@ def check_scalar(length: float, elevation: float, azimuth: float) -> int:
 # lean angle (Eqs. 19-20) and tension from the force balance (Eqs. 2-3)
 # --------------------------------------------------------------------------------------------
 
+def thrust_axis_vec(quat: np.ndarray):
+    """Body z axis ``n = R(q) [0, 0, 1]`` of (N, 4) quaternions (x, y, z, w): ``(nx, ny, nz, ok)``,
+    ``ok`` where the quaternion is finite and of unit norm (within ``QUAT_NORM2_TOL``)."""
+    x, y, z, w = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    n2 = x * x + y * y + z * z + w * w
+    with np.errstate(invalid="ignore"):
+        ok = np.abs(n2 - 1.0) <= QUAT_NORM2_TOL  # False for NaN
+    return 2.0 * (x * z + w * y), 2.0 * (y * z - w * x), w * w - x * x - y * y + z * z, ok
+
+
+def thrust_axis_scalar(qx: float, qy: float, qz: float, qw: float):
+    """Scalar :func:`thrust_axis_vec`."""
+    n2 = qx * qx + qy * qy + qz * qz + qw * qw
+    ok = abs(n2 - 1.0) <= QUAT_NORM2_TOL
+    return (2.0 * (qx * qz + qw * qy), 2.0 * (qy * qz - qw * qx), qw * qw - qx * qx - qy * qy + qz * qz,
+            ok)
+
+
 def lean_vec(quat: np.ndarray, cph: np.ndarray, sph: np.ndarray):
     """Signed lean angle beta [rad] and a validity mask from (N, 4) quaternions (x, y, z, w).
 
@@ -107,13 +125,7 @@ def lean_vec(quat: np.ndarray, cph: np.ndarray, sph: np.ndarray):
     along the tether azimuth: equal to the paper's ``asin(n_z / |n|)`` when the UAV leans away
     from the reel (the only case the force balance allows), ``> 90 deg`` when it leans toward it.
     """
-    x, y, z, w = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
-    n2 = x * x + y * y + z * z + w * w
-    with np.errstate(invalid="ignore"):
-        ok = np.abs(n2 - 1.0) <= QUAT_NORM2_TOL  # False for NaN
-    nx = 2.0 * (x * z + w * y)
-    ny = 2.0 * (y * z - w * x)
-    nz = w * w - x * x - y * y + z * z
+    nx, ny, nz, ok = thrust_axis_vec(quat)
     along = nx * cph + ny * sph
     with np.errstate(invalid="ignore"):
         beta = np.arctan2(nz, np.copysign(np.hypot(nx, ny), along))
@@ -122,12 +134,9 @@ def lean_vec(quat: np.ndarray, cph: np.ndarray, sph: np.ndarray):
 
 def lean_scalar(qx: float, qy: float, qz: float, qw: float, cph: float, sph: float):
     """Scalar :func:`lean_vec`: ``(beta, ok)``."""
-    n2 = qx * qx + qy * qy + qz * qz + qw * qw
-    if not abs(n2 - 1.0) <= QUAT_NORM2_TOL:
+    nx, ny, nz, ok = thrust_axis_scalar(qx, qy, qz, qw)
+    if not ok:
         return math.nan, False
-    nx = 2.0 * (qx * qz + qw * qy)
-    ny = 2.0 * (qy * qz - qw * qx)
-    nz = qw * qw - qx * qx - qy * qy + qz * qz
     return math.atan2(nz, math.copysign(math.hypot(nx, ny), nx * cph + ny * sph)), True
 
 
@@ -140,13 +149,7 @@ def lean_plane_vec(quat: np.ndarray, cph: np.ndarray, sph: np.ndarray):
     :func:`lean_vec` when the UAV leans in the tether plane. Used by ``catenary``; ``paper`` keeps
     Eq. 20's total tilt.
     """
-    x, y, z, w = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
-    n2 = x * x + y * y + z * z + w * w
-    with np.errstate(invalid="ignore"):
-        ok = np.abs(n2 - 1.0) <= QUAT_NORM2_TOL  # False for NaN
-    nx = 2.0 * (x * z + w * y)
-    ny = 2.0 * (y * z - w * x)
-    nz = w * w - x * x - y * y + z * z
+    nx, ny, nz, ok = thrust_axis_vec(quat)
     with np.errstate(invalid="ignore"):
         beta = np.arctan2(nz, nx * cph + ny * sph)
     return beta, ok
@@ -154,12 +157,9 @@ def lean_plane_vec(quat: np.ndarray, cph: np.ndarray, sph: np.ndarray):
 
 def lean_plane_scalar(qx: float, qy: float, qz: float, qw: float, cph: float, sph: float):
     """Scalar :func:`lean_plane_vec`: ``(beta, ok)``."""
-    n2 = qx * qx + qy * qy + qz * qz + qw * qw
-    if not abs(n2 - 1.0) <= QUAT_NORM2_TOL:
+    nx, ny, nz, ok = thrust_axis_scalar(qx, qy, qz, qw)
+    if not ok:
         return math.nan, False
-    nx = 2.0 * (qx * qz + qw * qy)
-    ny = 2.0 * (qy * qz - qw * qx)
-    nz = qw * qw - qx * qx - qy * qy + qz * qz
     return math.atan2(nz, nx * cph + ny * sph), True
 
 

@@ -89,19 +89,24 @@ class HPosterior(NamedTuple):
     weak: np.ndarray
 
 
-def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT, mu):
-    """Log-likelihood parts (chi-square halves, negated) of ``H`` (broadcast (M, K)): returns
-    ``(lean_ll, reel_ll, grounded, d)`` with 0 where a measurement is off."""
+def _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt):
+    """What a hovering UAV's lean says for ``H`` [N]: the grounded mask of the shape, the
+    predicted lean ``atan2(G + H tan theta, H)`` [rad], ``r2 = H^2 + (G + H tan theta)^2`` [N^2]
+    and the lean's variance widened by the elevation noise [rad^2]."""
     k = L * rg / H
     w = s - k * c
     q = np.sqrt(c * c + w * w)
     grounded = (s > 0.0) & (dip_vec(L, c, s, k, w, q) > h)
-    # lean
     gy = G + H * t
     r2 = H * H + gy * gy
-    bpred = np.arctan2(gy, H)
     db_dt = H * H / (c * c * r2)
-    vbe = vb + db_dt * db_dt * vt
+    return grounded, np.arctan2(gy, H), r2, vb + db_dt * db_dt * vt
+
+
+def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT, mu):
+    """Log-likelihood parts (chi-square halves, negated) of ``H`` (broadcast (M, K)): returns
+    ``(lean_ll, reel_ll, grounded, d)`` with 0 where a measurement is off."""
+    grounded, bpred, _, vbe = _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt)
     lean_ll = np.where(lean_on, -0.5 * (beta - bpred) ** 2 / vbe, 0.0)
     # reel
     Tp, _ = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
@@ -383,15 +388,9 @@ def _gn_step_vec(u, L, c, s, t, beta, lean_ok, T, T_on, h, rg, G, vb, vt, vl, vT
     """Gauss-Newton step in u = log H on the lean and reel residuals, and the cost (sum of
     squared residuals) at ``u``."""
     H = np.exp(u)
-    k = L * rg / H
-    w = s - k * c
-    q = np.sqrt(c * c + w * w)
-    grounded = (s > 0.0) & (dip_vec(L, c, s, k, w, q) > h)
-    gy = G + H * t
-    r2 = H * H + gy * gy
-    db_dt = H * H / (c * c * r2)
-    sb = np.sqrt(vb + db_dt * db_dt * vt)
-    r_b = np.where(lean_ok, (beta - np.arctan2(gy, H)) / sb, 0.0)
+    grounded, bpred, r2, vbe = _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt)
+    sb = np.sqrt(vbe)
+    r_b = np.where(lean_ok, (beta - bpred) / sb, 0.0)
     j_b = np.where(lean_ok, (G * H / r2) / sb, 0.0)  # d r_b/du; d beta/dH = -G / r2
     Tp, dTdH = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
     sT = math.sqrt(vT) if vT > 0.0 else 1e-12
