@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tether_planner.model import TeamChecker, TeamModel
+from tether_planner.checker import TeamChecker, TeamModel
 from tether_planner.ompl_setup import DEFAULT_PLANNERS, build_setup, make_planner, path_length_objective, path_states
 from tether_planner.planning import MODES
 from tether_planner.problems import Problem

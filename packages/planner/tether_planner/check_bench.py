@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tether_planner.model import TeamChecker, TeamModel
+from tether_planner.checker import TeamChecker, TeamModel
 from tether_planner.problems import random_world
 
 

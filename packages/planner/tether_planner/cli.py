@@ -33,7 +33,7 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
 
 
 def _model_from_args(args):
-    from tether_planner.model import TeamModel, TetherOptions, UavModel, UgvModel
+    from tether_planner.checker import TeamModel, TetherOptions, UavModel, UgvModel
 
     return TeamModel(ugv=UgvModel(reel_offset=tuple(args.reel_offset), clearance=args.clearance),
                      uav=UavModel(clearance=args.clearance),
@@ -75,8 +75,8 @@ def add_commands(subparsers) -> None:
 def _plan(args) -> int:
     import numpy as np
 
-    from marsupial_sim.world_file import WorldFileError, load_world
-    from tether_planner.model import TeamChecker
+    from tether_planner.world import WorldFileError, load_world
+    from tether_planner.checker import TeamChecker
     from tether_planner.planning import PlanRequest, densify, plan
     from tether_planner.revalidate import revalidate_path
 
@@ -181,7 +181,7 @@ def _bench_checks(args) -> int:
 def _bench(args) -> int:
     from pathlib import Path
 
-    from marsupial_sim.world_file import WorldFileError, load_world
+    from tether_planner.world import WorldFileError, load_world
     from tether_planner.benchmark import BenchmarkConfig, run_benchmark
     from tether_planner.problems import make_problems
 

@@ -1,6 +1,6 @@
 """Pure geometric collision checks against the boxes of a world file (no PyBullet).
 
-Obstacles are boxes with a yaw about z (:class:`marsupial_sim.world_file.Box`). All tests are
+Obstacles are boxes with a yaw about z (:class:`tether_planner.world.Box`, the sim's world-file format). All tests are
 numpy-vectorized over many query points or footprints and all boxes at once. Units: metres,
 radians, ``map`` frame, z up.
 
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from marsupial_sim.world_file import Box, World
+from tether_planner.world import Box, World
 
 
 @dataclass(frozen=True)

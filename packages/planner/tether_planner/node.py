@@ -37,8 +37,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from marsupial_sim.world_file import WorldFileError, load_world
-from tether_planner.model import TeamChecker, TeamModel, TetherOptions, UavModel, UgvModel
+from tether_planner.world import WorldFileError, load_world
+from tether_planner.checker import TeamChecker, TeamModel, TetherOptions, UavModel, UgvModel
 from tether_planner.planning import PlanRequest, densify, plan
 
 

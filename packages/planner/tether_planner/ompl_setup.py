@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from tether_planner.model import TeamChecker
+from tether_planner.checker import TeamChecker
 
 LOG = logging.getLogger(__name__)
 

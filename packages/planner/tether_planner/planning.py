@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from marsupial_sim.world_file import World
+from tether_planner.world import World
 
-from tether_planner.model import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
+from tether_planner.checker import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
 from tether_planner.ompl_setup import (PLANNER_NAMES, PROBLEM_KINDS, build_setup, path_length_objective,
                                        make_planner, path_states)
 

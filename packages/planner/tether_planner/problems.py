@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from marsupial_sim.world_file import Box, World
+from tether_planner.world import Box, World
 
-from tether_planner.model import TeamChecker, TeamModel
+from tether_planner.checker import TeamChecker, TeamModel
 from tether_planner.planning import choose_ugv_goal
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from tether_planner.geometry import footprint_corners
-from tether_planner.model import TeamChecker, interpolate_states, wrap_angle
+from tether_planner.checker import TeamChecker, interpolate_states, wrap_angle
 from tether_planner.tether_shape import catenary_shapes, polyline_length, straight_shapes
 
 
