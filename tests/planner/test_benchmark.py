@@ -86,3 +86,11 @@ def test_plan_cli(capsys) -> None:
     text = capsys.readouterr().out
     assert rc == 1 and "goal_out_of_reach" in text
     assert marsupial_main(["plan", "--world", "nowhere", "--start", "0", "0", "1", "--goal", "1", "1", "1"]) == 2
+
+
+def test_cli_short_vertical_tether_recheck_ok(capsys) -> None:
+    # issue 15: this query used to print "dense re-check: FAILED" and exit 1 with every state valid
+    rc = marsupial_main(["plan", "--world", "cluttered", "--kind", "uav", "--ugv-start", "-2.5", "0", "0",
+               "--start", "-2.5", "0", "0.75", "--goal", "-2.5", "0", "0.85"])
+    text = capsys.readouterr().out
+    assert rc == 0 and "dense re-check: ok" in text

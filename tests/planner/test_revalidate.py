@@ -8,8 +8,9 @@ import numpy as np
 
 from marsupial_sim.world_file import Box, load_world
 from tether_planner.geometry import BoxSet
-from tether_planner.model import TeamChecker, TeamModel, TetherOptions
-from tether_planner.revalidate import footprints_touch, revalidate_path
+from tether_planner.checker import Reason, TeamChecker, TeamModel, TetherOptions
+from tether_planner.revalidate import MIN_TETHER_POINTS, _points_inside_boxes, footprints_touch, revalidate_path
+from tether_planner.tether_shape import catenary_polylines, catenary_shapes, polyline_length
 
 from planner_worlds import room
 
@@ -62,3 +63,85 @@ def test_polygon_footprint_test_agrees_with_sat_at_zero_clearance() -> None:
     sat_clear = BoxSet.from_world(world).footprints_clear(poses, 1.0, 0.7, 0.4, clearance=0.0)
     assert (touch == ~sat_clear).all()  # two exact tests written differently must agree
     assert touch.any() and (~touch).any()
+
+
+def test_short_vertical_slack_tether_passes_the_length_test() -> None:
+    # issue 15: a UAV 0.3-0.4 m straight above the reel; the slack tether hangs in a sharp U whose
+    # fold uniform samples cut off (polyline 0.300 m for a 0.315 m tether); every state is valid
+    world = load_world("cluttered")
+    c = TeamChecker(world, TeamModel(), check_ugv=False)
+    g = np.array([[-2.5, 0.0, 0.0], [-2.5, 0.0, 0.0]])
+    u = np.array([[-2.5, 0.0, 0.75], [-2.5, 0.0, 0.85]])
+    assert c.valid(g, u).all()
+    r = revalidate_path(c, g, u)
+    assert r.ok, r.reason
+    # nearly vertical and short, in several directions, with the default and a large slack
+    for slack in (0.05, 0.5):
+        cs = TeamChecker(world, TeamModel(tether=TetherOptions(slack=slack)), check_ugv=False)
+        for dx in (0.0, 1e-5, 1e-3, 0.02):
+            r = revalidate_path(cs, g, np.array([[-2.5 + dx, 0.0, 0.8], [-2.5, dx, 1.0]]))
+            assert r.ok, (slack, dx, r.reason)
+
+
+def test_vertex_sampling_keeps_polyline_length() -> None:
+    rng = np.random.default_rng(3)
+    k = 4000
+    p0 = rng.uniform(-1, 1, (k, 3))
+    d = rng.normal(size=(k, 3))
+    d[: k // 2, :2] *= rng.uniform(0, 1e-3, (k // 2, 1))      # half nearly vertical
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    chord = np.exp(rng.uniform(np.log(0.01), np.log(50), k))
+    length = np.maximum(chord * (1 + np.exp(rng.uniform(np.log(1e-5), np.log(5), k))), 0.3)
+    order = np.argsort(length)
+    worst_uniform = worst_vertex = 0.0
+    for s0 in range(0, k, 40):
+        sl = order[s0:s0 + 40]
+        n = int(min(max(MIN_TETHER_POINTS, np.ceil(length[sl].max() / 0.02) + 1), 1600))
+        p1 = p0[sl] + d[sl] * chord[sl, None]
+        with_vertex = catenary_polylines(p0[sl], p1, length[sl], n)
+        uniform = catenary_shapes(p0[sl], p1, length[sl], n)
+        assert with_vertex.valid.all()
+        assert (np.abs(with_vertex.lowest_z - with_vertex.points[..., 2].min(axis=1)) < 1e-9).all()
+        for shapes, name in ((with_vertex, "v"), (uniform, "u")):
+            err = np.abs(polyline_length(shapes.points) / length[sl] - 1).max()
+            if name == "v":
+                worst_vertex = max(worst_vertex, err)
+            else:
+                worst_uniform = max(worst_uniform, err)
+    assert worst_vertex < 0.005            # well inside the re-check's 2 % tolerance
+    assert worst_uniform > 0.01            # the cause: without the vertex a fold is cut
+
+
+def test_grid_culled_point_test_matches_all_pairs() -> None:
+    rng = np.random.default_rng(8)
+    boxes = [Box(name=f"b{i}", center=(float(x), float(y), float(z)), size=(float(a), float(b), float(h)),
+                 yaw=float(t))
+             for i, (x, y, z, a, b, h, t) in enumerate(zip(
+                 rng.uniform(-3, 3, 30), rng.uniform(-3, 3, 30), rng.uniform(0.2, 2.5, 30),
+                 rng.uniform(0.05, 2.0, 30), rng.uniform(0.05, 2.0, 30), rng.uniform(0.05, 1.5, 30),
+                 rng.uniform(-math.pi, math.pi, 30)))]
+    c = TeamChecker(room(*boxes), TeamModel())
+    pts = np.column_stack([rng.uniform(-4, 4, 20000), rng.uniform(-4, 4, 20000), rng.uniform(0, 3, 20000)])
+    for margin in (0.0, 0.2, 0.7):
+        got = _points_inside_boxes(c, pts, margin)
+        b = c.boxes
+        rel = pts[:, None, :] - b.centers[None]
+        px = np.abs(rel[..., 0] * b.cos_yaw + rel[..., 1] * b.sin_yaw) - b.half[:, 0]
+        py = np.abs(-rel[..., 0] * b.sin_yaw + rel[..., 1] * b.cos_yaw) - b.half[:, 1]
+        pz = np.abs(rel[..., 2]) - b.half[:, 2]
+        want = np.sqrt(np.maximum(px, 0) ** 2 + np.maximum(py, 0) ** 2 + np.maximum(pz, 0) ** 2) <= margin
+        assert (got == want).all() and want.any()
+
+
+def test_reach_is_the_full_maximum_length() -> None:
+    # the slack rule is capped at the maximum: a UAV 9.9 m from the reel is reachable with a 10 m tether
+    world = room(name="big", half=12.0, height=8.0)
+    c = TeamChecker(world, TeamModel(tether=TetherOptions(max_length=10.0)), check_ugv=False)
+    reel = c.reel_positions(np.zeros(3))[0]
+    near_max = reel + [9.9 * math.cos(0.6), 0.0, 9.9 * math.sin(0.6)]
+    assert c.tether_lengths(reel[None], near_max[None])[0] == 10.0
+    assert c.valid(np.zeros(3), near_max)[0]
+    beyond = reel + [10.1 * math.cos(0.6), 0.0, 10.1 * math.sin(0.6)]
+    assert c.reasons(np.zeros(3), beyond)[0] == Reason.TETHER_TOO_LONG
+    r = revalidate_path(c, np.zeros((2, 3)), np.array([reel + [0, 0, 1.0], near_max]))
+    assert r.ok and r.max_tether_length == 10.0

@@ -10,6 +10,7 @@ process, so they are less sensitive to other load, not insensitive.
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 
@@ -17,6 +18,8 @@ import numpy as np
 
 from tether_planner.checker import TeamChecker, TeamModel
 from tether_planner.problems import random_world
+
+LOG = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -100,3 +103,98 @@ def time_checks(worlds: int = 10, motions_per_world: int = 60, seed: int = 0,
                             motion_valid_fraction=valid / n_mot, motion_disagreements=int(bad_m), states=n_st,
                             state_fast_ms=1e3 * s_fast / n_st, state_dense_ms=1e3 * s_dense / n_st,
                             state_disagreements=int(bad_s))
+
+
+@dataclass(frozen=True)
+class RecheckBenchResult:
+    """Outcome of :func:`time_recheck`: one planned path with a long tether and its re-check time."""
+
+    world: str
+    boxes: int
+    waypoints: int
+    ugv_path_length_m: float
+    uav_path_length_m: float
+    max_tether_length_m: float
+    checked_states: int
+    recheck_ok: bool
+    recheck_s: float
+    recheck_runs: list
+
+    def to_dict(self) -> dict:
+        """JSON-friendly dictionary."""
+        return dict(self.__dict__)
+
+
+def long_tether_path(seed: int = 0, size: float = 120.0, max_length: float = 50.0, reel_height: float = 2.0,
+                     min_tether: float = 0.9, kind: str = "columns", attempts: int = 40):
+    """Plan a marsupial path whose tether reaches at least ``min_tether * max_length`` [m] in a large
+    generated world (:func:`~tether_planner.large_worlds.large_world`), reproducibly from ``seed``.
+
+    The UGV drives 10-20 m between two random valid poses; the UAV starts 1 m above the reel and its
+    goal is a random valid position whose chord from the reel at the UGV goal is within
+    ``[min_tether, 0.95] * max_length / (1 + slack)``. Returns ``(checker, ugv, uav, world)`` or None.
+    """
+    import math
+
+    from tether_planner.large_worlds import large_world
+    from tether_planner.options import TetherOptions, UgvModel
+    from tether_planner.planning import PlanRequest, plan
+
+    model = TeamModel(ugv=UgvModel(reel_offset=(0.0, 0.0, reel_height)), tether=TetherOptions(max_length=max_length))
+    world = large_world(kind, seed, size=size)
+    checker = TeamChecker(world, model)
+    rng = np.random.default_rng(seed)
+    half = size / 2 - 2.0
+    reach = max_length / (1.0 + model.tether.slack)
+    for _ in range(attempts):
+        g0 = np.array([*rng.uniform(-half, half, 2), rng.uniform(-math.pi, math.pi)])
+        u0 = checker.reel_positions(g0)[0] + [0.0, 0.0, 1.0]
+        if not checker.valid(g0, u0)[0]:
+            continue
+        ang = rng.uniform(-math.pi, math.pi)
+        dist = rng.uniform(10.0, 20.0)
+        g1 = g0 + [dist * math.cos(ang), dist * math.sin(ang), 0.0]
+        g1[2] = ang
+        r1 = checker.reel_positions(g1)[0]
+        ok = False
+        for _ in range(200):
+            d = rng.normal(size=3)
+            d[2] = abs(d[2]) * 0.2
+            d /= np.linalg.norm(d)
+            u1 = r1 + d * rng.uniform(min_tether, 0.95) * reach
+            if checker.valid(g1, u1)[0]:
+                ok = True
+                break
+        if not ok:
+            continue
+        res = plan(world, PlanRequest(uav_start=tuple(u0), uav_goal=tuple(u1), ugv_start=tuple(g0),
+                                      ugv_goal=tuple(g1), time_budget=10.0, seed=seed), model)
+        LOG.debug("long_tether_path: %s %s max tether %.1f", res.status, res.reason, res.max_tether_length)
+        if res.ok and res.max_tether_length >= min_tether * max_length:
+            g = np.array([w.ugv for w in res.waypoints])
+            u = np.array([w.uav for w in res.waypoints])
+            return checker, g, u, world
+    return None
+
+
+def time_recheck(seed: int = 0, repeats: int = 3, **kwargs) -> RecheckBenchResult | None:
+    """Wall time of :func:`~tether_planner.revalidate.revalidate_path` on :func:`long_tether_path`
+    (best of ``repeats``; all runs are listed). None when no such path was planned."""
+    from tether_planner.revalidate import revalidate_path
+
+    found = long_tether_path(seed, **kwargs)
+    if found is None:
+        return None
+    checker, g, u, world = found
+    runs = []
+    rv = None
+    for _ in range(max(1, repeats)):
+        fresh = TeamChecker(world, checker.model)   # no cached grids: each run builds its own
+        t0 = time.perf_counter()
+        rv = revalidate_path(fresh, g, u)
+        runs.append(round(time.perf_counter() - t0, 3))
+    return RecheckBenchResult(world=world.name, boxes=len(world.obstacles), waypoints=len(g),
+                              ugv_path_length_m=float(np.hypot(*np.diff(g[:, :2], axis=0).T).sum()),
+                              uav_path_length_m=float(np.linalg.norm(np.diff(u, axis=0), axis=1).sum()),
+                              max_tether_length_m=rv.max_tether_length, checked_states=rv.checked_states,
+                              recheck_ok=rv.ok, recheck_s=min(runs), recheck_runs=runs)

@@ -13,8 +13,8 @@ Validity rules of a state (tether-aware):
   2. UAV sphere of radius ``UavModel.radius + UavModel.clearance`` inside the bounds, off the
      floor, clear of every box and of the UGV body.
   3. Tether from the reel (UGV pose composed with ``UgvModel.reel_offset``) to the UAV, of length
-     ``tether_length(chord)`` (the slack rule ``max(min_length, chord * (1 + slack))``), with
-     ``length <= max_length``; its curve (catenary, or straight with ``model="straight"``),
+     ``tether_length(chord)`` (the slack rule ``max(min_length, chord * (1 + slack))`` capped at
+     ``max_length``: :meth:`TeamChecker.tether_lengths`), with ``chord <= max_length``; its curve (catenary, or straight with ``model="straight"``),
      sampled every ``TetherOptions.resolution`` metres, clear of every box by
      ``TetherOptions.clearance`` and not below ``TetherOptions.ground_margin`` above the floor.
 Tether-unaware (baseline) checking applies only rules 1 and 2.
@@ -153,12 +153,16 @@ class TeamChecker:
         return out
 
     def tether_lengths(self, reel: ArrayLike, uav: ArrayLike) -> NDArray[np.float64]:
-        """Planned paid-out length [m] by the slack rule ``max(min_length, chord * (1 + slack))``."""
+        """Planned paid-out length [m] by the slack rule ``max(min_length, chord * (1 + slack))``,
+        capped at ``max_length`` while the chord is within it (the tether gets tauter near full reach,
+        so the reach is the whole ``max_length``, not ``max_length / (1 + slack)``); beyond, the rule's
+        length, which exceeds the maximum (out of reach)."""
         t = self.model.tether
         chord = np.linalg.norm(np.atleast_2d(uav) - np.atleast_2d(reel), axis=1)
         if t.model == "straight":
             return np.maximum(chord, t.min_length)
-        return np.maximum(chord * (1.0 + t.slack), t.min_length)
+        rule = np.maximum(chord * (1.0 + t.slack), t.min_length)
+        return np.where(chord <= t.max_length, np.minimum(rule, t.max_length), rule)
 
     def tether_shapes(self, reel: ArrayLike, uav: ArrayLike, resolution: float | None = None,
                       lengths: ArrayLike | None = None) -> TetherShapes:

@@ -49,7 +49,8 @@ class TetherOptions:
 
     Attributes:
         model: ``"catenary"`` (hanging curve of the planned length) or ``"straight"`` (taut chord).
-        slack: planned length is ``chord * (1 + slack)`` (dimensionless, >= 0).
+        slack: planned length is ``chord * (1 + slack)`` (dimensionless, >= 0), capped at ``max_length``
+            while the chord is within it.
         min_length: shortest paid-out length [m] (the reel never pays out less).
         max_length: longest paid-out length [m]; farther UAV positions are out of reach.
         clearance: margin between the tether curve and any box [m].

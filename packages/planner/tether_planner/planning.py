@@ -145,8 +145,7 @@ def choose_ugv_goal(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayL
     rng = np.random.default_rng(seed)
     reach = checker.model.tether.max_length
     height = max(goal[2] - checker.model.ugv.reel_offset[2], 0.0)
-    r_max = math.sqrt(max(reach / (1.0 + checker.model.tether.slack), 0.0) ** 2 - height ** 2) \
-        if reach / (1.0 + checker.model.tether.slack) > height else 0.0
+    r_max = math.sqrt(reach ** 2 - height ** 2) if reach > height else 0.0
     r = r_max * np.sqrt(rng.uniform(0.0, 1.0, samples))
     phi = rng.uniform(-math.pi, math.pi, samples)
     cand = np.empty((samples + 1, 3))

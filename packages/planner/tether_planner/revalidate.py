@@ -8,9 +8,17 @@ written differently on purpose:
 - UGV: rectangle-vs-rectangle overlap by corner containment and edge intersection (not the
   planner's separating-axis test), plus z-interval overlap, with no clearance;
 - UAV: its sphere (radius only, no clearance) against boxes, bounds and the UGV body;
-- tether: the curve recomputed at ``tether_step`` [m], its points tested against each box by
-  projection onto the box's axes, its polyline length compared with the planned length (the shape
-  must be what was planned), its length against the maximum, and its lowest point against the floor.
+- tether: the curve recomputed at ``tether_step`` [m] (at least ``MIN_TETHER_POINTS`` points, and
+  its lowest point, the vertex, as one more: :func:`~tether_planner.tether_shape.catenary_polylines`),
+  its points tested against each box by projection onto the box's axes, its polyline length compared
+  with the planned length (the shape must be what was planned), its length against the maximum, and
+  its points against the floor.
+
+Every state and every tether point is tested; only the (point, box) pairs are culled, by a plan-view
+grid over the boxes' bounds written for this module (:class:`_BoxGrid`), not by the planner's
+enclosures. The length test holds for short and near-vertical slack tethers because the vertex is a
+sample: without it, uniform samples cut the fold of a U-shaped tether and the polyline comes out up
+to two sample spacings short (0.300 m for a 0.315 m tether hanging from a reel 0.3 m below the UAV).
 
 A failure is a real contact (zero clearance), so a tether-aware planner's paths, planned with
 margins, should never fail; a baseline path whose tether runs through a wall does.
@@ -26,7 +34,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from tether_planner.geometry import footprint_corners
 from tether_planner.checker import TeamChecker, interpolate_states, wrap_angle
-from tether_planner.tether_shape import catenary_shapes, polyline_length, straight_shapes
+from tether_planner.tether_shape import catenary_polylines, polyline_length, straight_shapes
+
+#: Least uniform points per tether in the re-check (plus the vertex, see :func:`catenary_polylines`).
+MIN_TETHER_POINTS = 65
+#: Tether points per vectorized batch of states (bounds memory for long tethers).
+POINTS_PER_BATCH = 400_000
 
 
 @dataclass(frozen=True)
@@ -46,19 +59,100 @@ class Revalidation:
     max_tether_length: float
 
 
+class _BoxGrid:
+    """Which boxes a point can touch: a uniform plan-view grid over the boxes' world-frame bounds
+    grown by ``margin`` [m] (written for the re-check, independent of the planner's culling).
+
+    :meth:`pairs` returns every (point, box) pair whose grown bounds hold the point in plan view: a
+    superset of the pairs within ``margin`` of each other, which the caller then tests exactly.
+    """
+
+    def __init__(self, checker: TeamChecker, margin: float, cell: float = 0.5) -> None:
+        b = checker.boxes
+        self.n = len(b)
+        ex = np.abs(b.cos_yaw) * b.half[:, 0] + np.abs(b.sin_yaw) * b.half[:, 1]
+        ey = np.abs(b.sin_yaw) * b.half[:, 0] + np.abs(b.cos_yaw) * b.half[:, 1]
+        grow = margin + 1e-9
+        self.lo = np.stack([b.centers[:, 0] - ex, b.centers[:, 1] - ey, b.centers[:, 2] - b.half[:, 2]], 1) - grow
+        self.hi = np.stack([b.centers[:, 0] + ex, b.centers[:, 1] + ey, b.centers[:, 2] + b.half[:, 2]], 1) + grow
+        self.cell = float(cell)
+        if self.n == 0:
+            return
+        self.origin = self.lo[:, :2].min(axis=0)
+        span = self.hi[:, :2].max(axis=0) - self.origin
+        self.nx, self.ny = (int(v) + 1 for v in np.floor(span / self.cell))
+        i0 = np.floor((self.lo[:, :2] - self.origin) / self.cell).astype(np.int64)
+        i1 = np.floor((self.hi[:, :2] - self.origin) / self.cell).astype(np.int64)
+        cells, owners = [], []
+        for j in range(self.n):
+            gx, gy = np.meshgrid(np.arange(i0[j, 0], i1[j, 0] + 1), np.arange(i0[j, 1], i1[j, 1] + 1), indexing="ij")
+            cells.append((gx * self.ny + gy).ravel())
+            owners.append(np.full(gx.size, j, dtype=np.int64))
+        cell_of = np.concatenate(cells)
+        order = np.argsort(cell_of, kind="stable")
+        self.box_of = np.concatenate(owners)[order]
+        self.count = np.bincount(cell_of, minlength=self.nx * self.ny).astype(np.int64)
+        self.start = np.concatenate([[0], np.cumsum(self.count)[:-1]])
+
+    def pairs(self, xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """``(point index, box index)`` arrays for ``(M, 2+)`` points (plan-view bounds test)."""
+        if self.n == 0 or xy.shape[0] == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        ij = np.floor((xy[:, :2] - self.origin) / self.cell)
+        inside = (ij[:, 0] >= 0) & (ij[:, 0] < self.nx) & (ij[:, 1] >= 0) & (ij[:, 1] < self.ny)
+        pts = np.flatnonzero(inside)
+        cid = ij[pts, 0].astype(np.int64) * self.ny + ij[pts, 1].astype(np.int64)
+        cnt = self.count[cid]
+        has = cnt > 0
+        pts, cid, cnt = pts[has], cid[has], cnt[has]
+        total = int(cnt.sum())
+        if total == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        first = np.cumsum(cnt) - cnt
+        pi = np.repeat(pts, cnt)
+        bi = self.box_of[np.repeat(self.start[cid] - first, cnt) + np.arange(total)]
+        p = xy[pi]
+        keep = ((p[:, 0] >= self.lo[bi, 0]) & (p[:, 0] <= self.hi[bi, 0])
+                & (p[:, 1] >= self.lo[bi, 1]) & (p[:, 1] <= self.hi[bi, 1]))
+        return pi[keep], bi[keep]
+
+
+def _grid(checker: TeamChecker, margin: float) -> _BoxGrid:
+    """The re-check's grid for ``checker``'s boxes and ``margin``, built once per checker."""
+    cache = checker.__dict__.setdefault("_recheck_grids", {})
+    grid = cache.get(margin)
+    if grid is None:
+        grid = cache[margin] = _BoxGrid(checker, margin)
+    return grid
+
+
+def _points_touch(checker: TeamChecker, pts: NDArray[np.float64], margin: float
+                  ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``(point, box)`` pairs with the point within ``margin`` [m] of the box (closed), by projection on
+    the box axes, for ``(M, 3)`` points; candidates from :class:`_BoxGrid`."""
+    grid = _grid(checker, margin)
+    pi, bi = grid.pairs(pts)
+    if pi.size == 0:
+        return pi, bi
+    p = pts[pi]
+    zin = (p[:, 2] >= grid.lo[bi, 2]) & (p[:, 2] <= grid.hi[bi, 2])
+    pi, bi, p = pi[zin], bi[zin], p[zin]
+    b = checker.boxes
+    rel = p - b.centers[bi]
+    c, s = b.cos_yaw[bi], b.sin_yaw[bi]
+    px = np.maximum(np.abs(c * rel[:, 0] + s * rel[:, 1]) - b.half[bi, 0], 0.0)
+    py = np.maximum(np.abs(-s * rel[:, 0] + c * rel[:, 1]) - b.half[bi, 1], 0.0)
+    pz = np.maximum(np.abs(rel[:, 2]) - b.half[bi, 2], 0.0)
+    touch = px * px + py * py + pz * pz <= margin * margin
+    return pi[touch], bi[touch]
+
+
 def _points_inside_boxes(checker: TeamChecker, pts: NDArray[np.float64], margin: float) -> NDArray[np.bool_]:
     """``(M, N)``: point ``m`` within ``margin`` [m] of box ``n``, by projection on the box axes."""
-    b = checker.boxes
-    if len(b) == 0:
-        return np.zeros((pts.shape[0], 0), dtype=bool)
-    axes_x = np.stack([b.cos_yaw, b.sin_yaw, np.zeros_like(b.cos_yaw)], 1)
-    axes_y = np.stack([-b.sin_yaw, b.cos_yaw, np.zeros_like(b.cos_yaw)], 1)
-    rel = pts[:, None, :] - b.centers[None]
-    px = np.abs(np.einsum("mnk,nk->mn", rel, axes_x)) - b.half[None, :, 0]
-    py = np.abs(np.einsum("mnk,nk->mn", rel, axes_y)) - b.half[None, :, 1]
-    pz = np.abs(rel[..., 2]) - b.half[None, :, 2]
-    out = np.sqrt(np.maximum(px, 0) ** 2 + np.maximum(py, 0) ** 2 + np.maximum(pz, 0) ** 2)
-    return out <= margin
+    out = np.zeros((pts.shape[0], len(checker.boxes)), dtype=bool)
+    pi, bi = _points_touch(checker, pts, margin)
+    out[pi, bi] = True
+    return out
 
 
 def _segments_intersect(p1, p2, q1, q2) -> NDArray[np.bool_]:
@@ -80,33 +174,42 @@ def _inside_convex(poly: NDArray[np.float64], pts: NDArray[np.float64]) -> NDArr
 
 
 def footprints_touch(checker: TeamChecker, poses: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """``(K,)`` True where the UGV body (no clearance) overlaps a box (exact polygon test)."""
+    """``(K,)`` True where the UGV body (no clearance) overlaps a box (exact polygon test: corner
+    containment and edge intersection, plus z-interval overlap), for the (pose, box) pairs close
+    enough in plan view to touch at all."""
     b = checker.boxes
     u = checker.model.ugv
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
     k = poses.shape[0]
-    if len(b) == 0:
-        return np.zeros(k, dtype=bool)
-    robot = footprint_corners(poses, u.length, u.width)                                # (K, 4, 2)
+    out = np.zeros(k, dtype=bool)
+    if len(b) == 0 or k == 0:
+        return out
+    reach = math.hypot(u.length / 2, u.width / 2)
+    pi, bi = _grid(checker, reach).pairs(poses[:, :2])
+    zlo = b.centers[:, 2] - b.half[:, 2]
+    zhi = b.centers[:, 2] + b.half[:, 2]
+    z_overlap = (zhi >= 0.0) & (zlo <= u.height)
+    sel = z_overlap[bi]
+    pi, bi = pi[sel], bi[sel]
+    if pi.size == 0:
+        return out
+    R = footprint_corners(poses[pi], u.length, u.width)                                   # (P, 4, 2)
     loc = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]], dtype=float)
-    bx = b.half[:, None, 0] * loc[None, :, 0]
-    by = b.half[:, None, 1] * loc[None, :, 1]
-    boxes = np.stack([b.centers[:, None, 0] + b.cos_yaw[:, None] * bx - b.sin_yaw[:, None] * by,
-                      b.centers[:, None, 1] + b.sin_yaw[:, None] * bx + b.cos_yaw[:, None] * by], -1)  # (N, 4, 2)
-    R = np.broadcast_to(robot[:, None], (k, len(b), 4, 2))
-    B = np.broadcast_to(boxes[None], (k, len(b), 4, 2))
+    bx = b.half[bi, None, 0] * loc[None, :, 0]
+    by = b.half[bi, None, 1] * loc[None, :, 1]
+    B = np.stack([b.centers[bi, None, 0] + b.cos_yaw[bi, None] * bx - b.sin_yaw[bi, None] * by,
+                  b.centers[bi, None, 1] + b.sin_yaw[bi, None] * bx + b.cos_yaw[bi, None] * by], -1)  # (P, 4, 2)
     overlap = _inside_convex(R, B).any(-1) | _inside_convex(B, R).any(-1)
     r1, r2 = R[..., :, None, :], np.roll(R, -1, axis=-2)[..., :, None, :]
     b1, b2 = B[..., None, :, :], np.roll(B, -1, axis=-2)[..., None, :, :]
     overlap |= _segments_intersect(r1, r2, b1, b2).any(axis=(-1, -2))
-    zlo = b.centers[:, 2] - b.half[:, 2]
-    zhi = b.centers[:, 2] + b.half[:, 2]
-    z_overlap = (zhi >= 0.0) & (zlo <= u.height)
-    return (overlap & z_overlap[None, :]).any(axis=1)
+    out[pi[overlap]] = True
+    return out
 
 
 def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: float = 0.02,
                     tether_step: float = 0.02, length_tolerance: float = 0.02,
-                    check_ugv: bool | None = None, chunk: int = 256) -> Revalidation:
+                    check_ugv: bool | None = None, chunk: int = 2048) -> Revalidation:
     """Re-check a path densely (see the module docstring).
 
     Args:
@@ -118,7 +221,7 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
         length_tolerance: allowed relative mismatch between the recomputed curve's polyline length
             and the planned length (discretisation of sharp U shapes makes it slightly shorter).
         check_ugv: check the UGV body (default: the checker's ``check_ugv``).
-        chunk: states per vectorized batch.
+        chunk: most states per vectorized batch (fewer for long tethers, see ``POINTS_PER_BATCH``).
     """
     g = np.atleast_2d(np.asarray(ugv, dtype=float))
     u = np.atleast_2d(np.asarray(uav, dtype=float))
@@ -149,17 +252,25 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
     def where(j: int) -> str:
         return f"segment {int(seg[j])} at {float(frac[j]):.2f}, UAV at {np.round(U[j], 3).tolist()}"
 
-    for s0 in range(0, len(G), chunk):
-        gs, us = G[s0:s0 + chunk], U[s0:s0 + chunk]
+    # all states' lengths first: the spacing of the tether points is set per batch from its longest
+    reel_all = checker.reel_positions(G)
+    L_all = checker.tether_lengths(reel_all, U)
+    s0 = 0
+    while s0 < len(G):
+        # batches of about POINTS_PER_BATCH tether points, so memory stays bounded for long tethers
+        n_pts = _tether_points(float(L_all[s0]), tether_step, m.tether.max_points)
+        size = max(8, min(chunk, POINTS_PER_BATCH // n_pts))
+        gs, us = G[s0:s0 + size], U[s0:s0 + size]
         # UAV: sphere inside the bounds, touching no box and not the UGV body
         r = m.uav.radius
         out = ((us - r < lo) | (us + r > hi)).any(axis=1)
         if out.any():
             return Revalidation(False, f"UAV leaves the world bounds ({where(s0 + int(np.argmax(out)))})", len(G), max_len)
-        hit = _points_inside_boxes(checker, us, r)
-        if hit.any():
-            j, n = np.argwhere(hit)[0]
-            return Revalidation(False, f"UAV touches {checker.boxes.names[n]!r} ({where(s0 + int(j))})", len(G), max_len)
+        pi, bi = _points_touch(checker, us, r)
+        if pi.size:
+            j = int(pi.min())
+            n = int(bi[pi == j][0])
+            return Revalidation(False, f"UAV touches {checker.boxes.names[n]!r} ({where(s0 + j)})", len(G), max_len)
         c, s = np.cos(gs[:, 2]), np.sin(gs[:, 2])
         dx, dy = us[:, 0] - gs[:, 0], us[:, 1] - gs[:, 1]
         lx, ly = c * dx + s * dy, -s * dx + c * dy
@@ -182,19 +293,19 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
             if touch.any():
                 return Revalidation(False, f"UGV touches an obstacle ({where(s0 + int(np.argmax(touch)))})", len(G), max_len)
         # tether
-        reel = checker.reel_positions(gs)
-        L = checker.tether_lengths(reel, us)
+        reel = reel_all[s0:s0 + size]
+        L = L_all[s0:s0 + size]
         max_len = max(max_len, float(L.max()))
         long_ = L > m.tether.max_length + 1e-9
         if long_.any():
             j = int(np.argmax(long_))
             return Revalidation(False, f"tether needs {L[j]:.2f} m > max {m.tether.max_length:.2f} m ({where(s0 + j)})",
                                 len(G), max_len)
-        n_pts = int(min(max(2, math.ceil(float(L.max()) / tether_step) + 1), 4 * m.tether.max_points))
+        n_pts = _tether_points(float(L.max()), tether_step, m.tether.max_points)
         if m.tether.model == "straight":
             shapes = straight_shapes(reel, us, n_pts)
         else:
-            shapes = catenary_shapes(reel, us, L, n_pts)
+            shapes = catenary_polylines(reel, us, L, n_pts)
         if not shapes.valid.all():
             j = int(np.argmin(shapes.valid))
             return Revalidation(False, f"tether shape not computable ({where(s0 + j)})", len(G), max_len)
@@ -209,9 +320,19 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
             j = int(np.argmax((shapes.points[..., 2] < 0.0).any(axis=1)))
             return Revalidation(False, f"tether goes below the floor ({where(s0 + j)})", len(G), max_len)
         flat = shapes.points.reshape(-1, 3)
-        hit = _points_inside_boxes(checker, flat, 0.0)
-        if hit.any():
-            p, n = np.argwhere(hit)[0]
-            j = int(p) // shapes.points.shape[1]
+        pi, bi = _points_touch(checker, flat, 0.0)
+        if pi.size:
+            p = int(pi.min())
+            n = int(bi[pi == p][0])
+            j = p // shapes.points.shape[1]
             return Revalidation(False, f"tether touches {checker.boxes.names[n]!r} ({where(s0 + j)})", len(G), max_len)
+        s0 += size
     return Revalidation(True, "ok", len(G), max_len)
+
+
+def _tether_points(longest: float, step: float, max_points: int) -> int:
+    """Uniform points per tether for the re-check: spacing ``step`` [m] for the batch's longest tether,
+    at least ``MIN_TETHER_POINTS`` (short tethers bend sharply at their scale), at most ``4 * max_points``."""
+    if not math.isfinite(longest):
+        return MIN_TETHER_POINTS
+    return int(min(max(MIN_TETHER_POINTS, math.ceil(longest / step) + 1), 4 * max_points))

@@ -344,3 +344,71 @@ def arc_bounds(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArray
     b3 = pts[:, 1:].reshape(-1, 3)
     return ArcBounds(a_xy=a3[:, :2], b_xy=b3[:, :2], a3=a3, b3=b3, z_lo=z_lo.reshape(-1), z_hi=z_hi.reshape(-1), lowest_z=shapes.lowest_z,
                      ok=shapes.valid & np.isfinite(shapes.lowest_z))
+
+
+def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> TetherShapes:
+    """Catenaries like :func:`catenary_shapes` (``n`` points uniform in arc length), with the lowest
+    point (the vertex) inserted in order as one more point: ``(K, n + 1, 3)`` points.
+
+    A slack tether between nearly vertically aligned ends hangs in a U whose bottom is a fold far
+    sharper than any sampling step; uniform samples cut that fold off, so their polyline is shorter
+    than the curve by up to twice the sample spacing. With the vertex a sample, every sub-arc between
+    consecutive points is monotone in height and in plan position, and the polyline falls short of the
+    arc length only by curvature terms (a fraction of a millimetre on the fold, whose radius of
+    curvature is the catenary parameter). Used by the dense re-check for the length test and the
+    floor and box tests. Where the vertex is not inside the curve (monotone tethers) or the tether is
+    taut, the extra point duplicates the start.
+
+    Args:
+        p0, p1: ``(K, 3)`` or ``(3,)`` end points [m].
+        length: ``(K,)`` or scalar arc lengths [m].
+        n: uniform points per tether (>= 2), before the vertex is added.
+    """
+    p0a, p1a = _pair(p0, p1)
+    k = p0a.shape[0]
+    n = max(int(n), 2)
+    lengths = np.broadcast_to(np.asarray(length, dtype=float), (k,))
+    d = p1a - p0a
+    chord = np.sqrt((d * d).sum(axis=1))
+    finite = np.isfinite(chord) & np.isfinite(lengths)
+    taut = ~(lengths > chord * (1.0 + TAUT_SLACK))
+    t = _unit_grid(n)
+    old = np.seterr(all="ignore")
+    try:
+        h_true = np.hypot(d[:, 0], d[:, 1])
+        h = np.maximum(h_true, MIN_SPAN)
+        v = d[:, 2]
+        L = np.where(taut, chord * (1.0 + 1e-6) + 1e-9, lengths)
+        A = np.maximum(solve_catenary_parameter(np.sqrt(np.maximum(L * L - v * v, 0.0)) / h), 1e-12)
+        a = h / (2.0 * A)
+        s_m = h / 2.0 - a * np.arctanh(np.clip(v / L, -1.0 + 1e-15, 1.0 - 1e-15))
+        cm = np.cosh(s_m / a)
+        sigma0 = a * np.sinh(-s_m / a)                      # arc position of p0 from the vertex
+        inside = (s_m > 0) & (s_m < h) & ~taut
+        f_v = np.where(inside, -sigma0 / L, 0.0)            # arc fraction of the vertex
+        frac = np.concatenate([np.broadcast_to(t, (k, n)), f_v[:, None]], axis=1)
+        frac.sort(axis=1)
+        ac = a[:, None]
+        sa = (sigma0[:, None] + L[:, None] * frac) / ac
+        s = (s_m[:, None] + ac * np.arcsinh(sa)) * (h_true / h)[:, None]
+        z = ac * (np.sqrt(1.0 + sa * sa) - cm[:, None])
+        safe_h = np.where(h_true > 0, h_true, 1.0)
+        ux = np.where(h_true > 0, d[:, 0] / safe_h, 1.0)
+        uy = np.where(h_true > 0, d[:, 1] / safe_h, 0.0)
+        pts = np.empty((k, n + 1, 3))
+        pts[:, :, 0] = p0a[:, None, 0] + ux[:, None] * s
+        pts[:, :, 1] = p0a[:, None, 1] + uy[:, None] * s
+        pts[:, :, 2] = p0a[:, None, 2] + z
+        lowest = np.where(inside, p0a[:, 2] + a * (1.0 - cm), np.minimum(p0a[:, 2], p1a[:, 2]))
+        if taut.any():
+            st = p0a[:, None, :] + d[:, None, :] * frac[:, :, None]
+            pts = np.where(taut[:, None, None], st, pts)
+        pts[:, -1, :] = p1a
+        pts[:, 0, :] = p0a
+    finally:
+        np.seterr(**old)
+    out_len = np.where(taut, chord, lengths)
+    valid = finite & np.isfinite(pts).all(axis=(1, 2)) & np.isfinite(lowest)
+    if not valid.all():
+        pts = np.where(valid[:, None, None], pts, np.nan)
+    return TetherShapes(points=pts, length=out_len, taut=taut, valid=valid, lowest_z=lowest)
