@@ -126,13 +126,14 @@ class RecheckBenchResult:
 
 
 def long_tether_path(seed: int = 0, size: float = 120.0, max_length: float = 50.0, reel_height: float = 2.0,
-                     min_tether: float = 0.9, kind: str = "columns", attempts: int = 40):
+                     min_tether: float = 0.9, kind: str = "columns", attempts: int = 40, slack: float = 0.02):
     """Plan a marsupial path whose tether reaches at least ``min_tether * max_length`` [m] in a large
     generated world (:func:`~tether_planner.large_worlds.large_world`), reproducibly from ``seed``.
 
     The UGV drives 10-20 m between two random valid poses; the UAV starts 1 m above the reel and its
     goal is a random valid position whose chord from the reel at the UGV goal is within
-    ``[min_tether, 0.95] * max_length / (1 + slack)``. Returns ``(checker, ugv, uav, world)`` or None.
+    ``[min_tether, 0.95] * max_length / (1 + slack)`` (``slack`` 0.02 by default: with 5 % a 45 m
+    tether sags about 6 m and lies on the floor). Returns ``(checker, ugv, uav, world)`` or None.
     """
     import math
 
@@ -140,7 +141,7 @@ def long_tether_path(seed: int = 0, size: float = 120.0, max_length: float = 50.
     from tether_planner.options import TetherOptions, UgvModel
     from tether_planner.planning import PlanRequest, plan
 
-    model = TeamModel(ugv=UgvModel(reel_offset=(0.0, 0.0, reel_height)), tether=TetherOptions(max_length=max_length))
+    model = TeamModel(ugv=UgvModel(reel_offset=(0.0, 0.0, reel_height)), tether=TetherOptions(max_length=max_length, slack=slack))
     world = large_world(kind, seed, size=size)
     checker = TeamChecker(world, model)
     rng = np.random.default_rng(seed)
@@ -159,7 +160,7 @@ def long_tether_path(seed: int = 0, size: float = 120.0, max_length: float = 50.
         ok = False
         for _ in range(200):
             d = rng.normal(size=3)
-            d[2] = abs(d[2]) * 0.2
+            d[2] = abs(d[2]) * 0.3
             d /= np.linalg.norm(d)
             u1 = r1 + d * rng.uniform(min_tether, 0.95) * reach
             if checker.valid(g1, u1)[0]:
@@ -180,8 +181,11 @@ def long_tether_path(seed: int = 0, size: float = 120.0, max_length: float = 50.
 def time_recheck(seed: int = 0, repeats: int = 3, **kwargs) -> RecheckBenchResult | None:
     """Wall time of :func:`~tether_planner.revalidate.revalidate_path` on :func:`long_tether_path`
     (best of ``repeats``; all runs are listed). None when no such path was planned."""
+    import ompl.util as ou
+
     from tether_planner.revalidate import revalidate_path
 
+    ou.RNG.setSeed(seed + 1)   # OMPL's sampling too, so the planned path is the same on every run
     found = long_tether_path(seed, **kwargs)
     if found is None:
         return None

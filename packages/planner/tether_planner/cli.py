@@ -121,7 +121,7 @@ def _plan(args) -> int:
 
 
 def add_bench_commands(subparsers) -> None:
-    """Add ``marsupial bench planners`` and ``marsupial bench planner-checks``."""
+    """Add ``marsupial bench planners``, ``planner-checks`` and ``planner-recheck``."""
     from tether_planner.ompl_setup import DEFAULT_PLANNERS, PLANNER_NAMES
 
     p = subparsers.add_parser(
@@ -159,6 +159,38 @@ def add_bench_commands(subparsers) -> None:
     c.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.set_defaults(func=_bench_checks)
+
+    r = subparsers.add_parser(
+        "planner-recheck", help="time of the dense re-check on a planned path with a long (~50 m) tether",
+        description="Plan a marsupial path in a large generated world (columns, 120 m) whose tether reaches at "
+                    "least 90 %% of --max-length (reel --reel-height up, 2 %% slack), then time the dense "
+                    "independent re-check of that path (wall time, best of --repeats).")
+    r.add_argument("--seed", type=int, default=0, help="seed of the world and query (default 0)")
+    r.add_argument("--max-length", type=float, default=50.0, help="maximum tether length [m] (default 50)")
+    r.add_argument("--reel-height", type=float, default=2.0, help="reel height above the floor [m] (default 2)")
+    r.add_argument("--repeats", type=int, default=3, help="re-check runs (default 3)")
+    r.add_argument("--json", action="store_true", help="print one JSON object")
+    r.set_defaults(func=_bench_recheck)
+
+
+def _bench_recheck(args) -> int:
+    from tether_planner.check_bench import time_recheck
+
+    if not (args.max_length > 1 and args.reel_height >= 0 and args.repeats >= 1):
+        print("marsupial bench planner-recheck: --max-length > 1, --reel-height >= 0, --repeats >= 1", file=sys.stderr)
+        return 2
+    r = time_recheck(args.seed, args.repeats, max_length=args.max_length, reel_height=args.reel_height)
+    if r is None:
+        print("marsupial bench planner-recheck: no long-tether path was planned for this seed", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps(r.to_dict()))
+    else:
+        print(f"{r.world} ({r.boxes} boxes): {r.waypoints} waypoints, UGV {r.ugv_path_length_m:.1f} m, "
+              f"UAV {r.uav_path_length_m:.1f} m, max tether {r.max_tether_length_m:.1f} m")
+        print(f"dense re-check: {'ok' if r.recheck_ok else 'FAILED'}, {r.checked_states} states, "
+              f"{r.recheck_s:.3f} s (runs {r.recheck_runs})")
+    return 0 if r.recheck_ok else 1
 
 
 def _bench_checks(args) -> int:

@@ -37,7 +37,7 @@ def _wall(name: str, a: tuple[float, float], b: tuple[float, float], height: flo
                size=(length + WALL_THICKNESS, WALL_THICKNESS, height), yaw=math.atan2(dy, dx), kind="wall")
 
 
-def large_world(kind: str, seed: int, size: float = 120.0, height: float = 6.0, cell: float = 12.0,
+def large_world(kind: str, seed: int, size: float = 120.0, height: float = 12.0, cell: float = 12.0,
                 name: str | None = None) -> World:
     """A large world of ``kind`` (one of :data:`LARGE_KINDS`), reproducible from ``seed``.
 

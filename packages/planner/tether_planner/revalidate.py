@@ -89,25 +89,32 @@ class _BoxGrid:
             cells.append((gx * self.ny + gy).ravel())
             owners.append(np.full(gx.size, j, dtype=np.int64))
         cell_of = np.concatenate(cells)
-        order = np.argsort(cell_of, kind="stable")
+        # padded by one empty cell on every side: clipped indices of outside points land there
+        gx, gy = cell_of // self.ny + 1, cell_of % self.ny + 1
+        self.pny = self.ny + 2
+        padded = gx * self.pny + gy
+        order = np.argsort(padded, kind="stable")
         self.box_of = np.concatenate(owners)[order]
-        self.count = np.bincount(cell_of, minlength=self.nx * self.ny).astype(np.int64)
+        self.count = np.bincount(padded, minlength=(self.nx + 2) * self.pny).astype(np.int64)
         self.start = np.concatenate([[0], np.cumsum(self.count)[:-1]])
 
     def pairs(self, xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """``(point index, box index)`` arrays for ``(M, 2+)`` points (plan-view bounds test)."""
         if self.n == 0 or xy.shape[0] == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        ij = np.floor((xy[:, :2] - self.origin) / self.cell)
-        inside = (ij[:, 0] >= 0) & (ij[:, 0] < self.nx) & (ij[:, 1] >= 0) & (ij[:, 1] < self.ny)
-        pts = np.flatnonzero(inside)
-        cid = ij[pts, 0].astype(np.int64) * self.ny + ij[pts, 1].astype(np.int64)
-        cnt = self.count[cid]
-        has = cnt > 0
-        pts, cid, cnt = pts[has], cid[has], cnt[has]
-        total = int(cnt.sum())
-        if total == 0:
+        inv = 1.0 / self.cell
+        # truncation instead of floor only moves points of the first row/column's outer half-cell
+        # into it: more candidates, never fewer (the exact bounds test below decides)
+        ix = np.clip(((xy[:, 0] - self.origin[0]) * inv).astype(np.int64) + 1, 0, self.nx + 1)
+        iy = np.clip(((xy[:, 1] - self.origin[1]) * inv).astype(np.int64) + 1, 0, self.ny + 1)
+        ix *= self.pny
+        ix += iy
+        cnt = self.count[ix]
+        pts = np.flatnonzero(cnt)
+        if pts.size == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        cid, cnt = ix[pts], cnt[pts]
+        total = int(cnt.sum())
         first = np.cumsum(cnt) - cnt
         pi = np.repeat(pts, cnt)
         bi = self.box_of[np.repeat(self.start[cid] - first, cnt) + np.arange(total)]

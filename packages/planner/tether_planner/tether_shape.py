@@ -266,7 +266,8 @@ _TABLE_A = _newton_from_upper_bound(1.0 + np.exp(_TABLE_X))
 def polyline_length(points: ArrayLike) -> NDArray[np.float64]:
     """Length of each polyline in ``(K, n, 3)`` points [m] (for checks of a shape's arc length)."""
     p = np.asarray(points, dtype=float)
-    return np.linalg.norm(np.diff(p, axis=-2), axis=-1).sum(axis=-1)
+    d = np.diff(p, axis=-2)
+    return np.sqrt(np.einsum("...i,...i->...", d, d)).sum(axis=-1)
 
 
 def _pair(p0: ArrayLike, p1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -386,23 +387,38 @@ def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) 
         sigma0 = a * np.sinh(-s_m / a)                      # arc position of p0 from the vertex
         inside = (s_m > 0) & (s_m < h) & ~taut
         f_v = np.where(inside, -sigma0 / L, 0.0)            # arc fraction of the vertex
-        frac = np.concatenate([np.broadcast_to(t, (k, n)), f_v[:, None]], axis=1)
-        frac.sort(axis=1)
-        ac = a[:, None]
-        sa = (sigma0[:, None] + L[:, None] * frac) / ac
-        s = (s_m[:, None] + ac * np.arcsinh(sa)) * (h_true / h)[:, None]
-        z = ac * (np.sqrt(1.0 + sa * sa) - cm[:, None])
+        # the vertex goes after the j uniform fractions not above it (j >= 1: p0 stays first)
+        j = np.clip(np.floor(f_v * (n - 1)).astype(np.int64) + 1, 1, n)
+        col = np.arange(n + 1)
+        tt = np.concatenate([t, [1.0]])
+        frac = np.where(col[None, :] < j[:, None], tt[None, :], tt[np.maximum(col - 1, 0)][None, :])
+        frac[np.arange(k), j] = f_v
+        # sa = (sigma0 + L frac) / a, in place
+        sa = frac
+        sa *= (L / a)[:, None]
+        sa += (sigma0 / a)[:, None]
+        z = np.multiply(sa, sa)
+        z += 1.0
+        np.sqrt(z, out=z)
+        z -= cm[:, None]
+        z *= a[:, None]
+        s = np.arcsinh(sa, out=sa)
+        s *= a[:, None]
+        s += s_m[:, None]
+        s *= (h_true / h)[:, None]
         safe_h = np.where(h_true > 0, h_true, 1.0)
         ux = np.where(h_true > 0, d[:, 0] / safe_h, 1.0)
         uy = np.where(h_true > 0, d[:, 1] / safe_h, 0.0)
         pts = np.empty((k, n + 1, 3))
-        pts[:, :, 0] = p0a[:, None, 0] + ux[:, None] * s
-        pts[:, :, 1] = p0a[:, None, 1] + uy[:, None] * s
-        pts[:, :, 2] = p0a[:, None, 2] + z
+        np.multiply(ux[:, None], s, out=pts[:, :, 0])
+        pts[:, :, 0] += p0a[:, None, 0]
+        np.multiply(uy[:, None], s, out=pts[:, :, 1])
+        pts[:, :, 1] += p0a[:, None, 1]
+        np.add(z, p0a[:, None, 2], out=pts[:, :, 2])
         lowest = np.where(inside, p0a[:, 2] + a * (1.0 - cm), np.minimum(p0a[:, 2], p1a[:, 2]))
         if taut.any():
-            st = p0a[:, None, :] + d[:, None, :] * frac[:, :, None]
-            pts = np.where(taut[:, None, None], st, pts)
+            rows = np.flatnonzero(taut)
+            pts[rows] = p0a[rows, None, :] + d[rows, None, :] * tt[None, :, None]
         pts[:, -1, :] = p1a
         pts[:, 0, :] = p0a
     finally:
