@@ -10,6 +10,8 @@ properties plus, per run, the results of the dense independent re-check
 - ``revalidated BOOLEAN``: 1 when solved and the path passes the re-check, 0 otherwise;
 - ``revalidation failure BOOLEAN``: 1 when the planner reported an exact solution that fails it;
 - ``max tether length REAL`` [m] and ``uav path length REAL`` [m] of the returned path;
+- ``ugv path length REAL`` [m], ``ugv reference length REAL`` [m] (the UGV's shortest ground path,
+  with ``reference``) and ``recheck time REAL`` [s] (wall time of the dense re-check);
 - experiment properties ``mode``, ``kind`` and ``world``.
 
 Optimizing planners stop at their first solution (cost threshold infinity) unless ``optimize``,
@@ -33,7 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from tether_planner.checker import TeamChecker, TeamModel
-from tether_planner.ompl_setup import DEFAULT_PLANNERS, build_setup, make_planner, path_length_objective, path_states
+from tether_planner.ground_bound import shortest_ground_path
+from tether_planner.ompl_setup import DEFAULT_PLANNERS, TeamCostWeights, build_setup, make_objective, make_planner, path_states
 from tether_planner.planning import MODES
 from tether_planner.problems import Problem
 from tether_planner.revalidate import revalidate_path
@@ -64,6 +67,10 @@ class BenchmarkConfig:
         optimize: let optimizing planners use the whole budget instead of stopping at the first solution.
         model: robots and tether.
         plots: write PNG plots.
+        objective: ``"length"`` or ``"team"`` (see :data:`~tether_planner.ompl_setup.OBJECTIVES`).
+        weights: weights of the ``"team"`` objective (None: defaults).
+        reference: compute each marsupial query's shortest UGV ground path and report UGV path lengths
+            against it (:mod:`~tether_planner.ground_bound`).
     """
 
     planners: tuple[str, ...] = DEFAULT_PLANNERS
@@ -75,6 +82,9 @@ class BenchmarkConfig:
     optimize: bool = False
     model: TeamModel = field(default_factory=TeamModel)
     plots: bool = True
+    objective: str = "length"
+    weights: TeamCostWeights | None = None
+    reference: bool = False
 
 
 @dataclass
@@ -91,6 +101,10 @@ class RunRecord:
     reason: str
     path_length: float
     max_tether_length: float
+    ugv_path_length: float = float("nan")
+    ugv_reference_length: float = float("nan")
+    recheck_time: float = float("nan")
+    budget: float = float("nan")
 
 
 @dataclass
@@ -126,6 +140,18 @@ class BenchmarkResult:
                     "median_time_s": statistics.median(times) if times else None,
                     "median_path_length_m": _median([r.path_length for r in good]),
                     "median_max_tether_length_m": _median([r.max_tether_length for r in good]),
+                    # added for issue 15 (the fields above keep their names)
+                    "p95_time_s": _percentile([r.time if r.revalidated and math.isfinite(r.time) else r.budget
+                                               for r in recs], 95),
+                    "median_recheck_time_s": _median([r.recheck_time for r in solved]),
+                    "max_recheck_time_s": max((r.recheck_time for r in solved if math.isfinite(r.recheck_time)),
+                                              default=None),
+                    "median_ugv_path_length_m": _median([r.ugv_path_length for r in good]),
+                    "median_ugv_length_ratio": _median([r.ugv_path_length / r.ugv_reference_length for r in good
+                                                        if r.ugv_reference_length > 0]),
+                    "ugv_length_ratios": sorted(round(r.ugv_path_length / r.ugv_reference_length, 4) for r in good
+                                                if r.ugv_reference_length > 0
+                                                and math.isfinite(r.ugv_path_length / r.ugv_reference_length)),
                 }
         return summary
 
@@ -133,6 +159,14 @@ class BenchmarkResult:
 def _median(values: list[float]) -> float | None:
     v = [x for x in values if math.isfinite(x)]
     return statistics.median(v) if v else None
+
+
+def _percentile(values: list[float], q: float) -> float | None:
+    """``q``-th percentile (nearest rank) of the finite values, None without any."""
+    v = sorted(x for x in values if math.isfinite(x))
+    if not v:
+        return None
+    return v[min(len(v) - 1, max(0, math.ceil(q / 100.0 * len(v)) - 1))]
 
 
 def _fmt(v: float) -> str:
@@ -156,6 +190,7 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
     t_start = time.perf_counter()
     total = len(problems) * len(config.modes)
     done = 0
+    references: dict = {}
     for pi, prob in enumerate(problems):
         for mode in config.modes:
             aware = mode == "tether-aware"
@@ -166,36 +201,52 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
             ss = bundle.ss
             ss.setStartAndGoalStates(bundle.alloc(np.array(prob.ugv_start), np.array(prob.uav_start)),
                                      bundle.alloc(np.array(prob.ugv_goal), np.array(prob.uav_goal)))
-            ss.setOptimizationObjective(path_length_objective(bundle.si, prob.kind == "marsupial",
-                                                              first_solution=not config.optimize))
+            bundle.objective = make_objective(config.objective, bundle, first_solution=not config.optimize,
+                                              weights=config.weights)
+            ss.setOptimizationObjective(bundle.objective)
+            ref_len = float("nan")
+            if config.reference and prob.kind == "marsupial":
+                ref = references.get(prob.name)
+                if prob.name not in references:
+                    ref = references[prob.name] = shortest_ground_path(truth, prob.ugv_start, prob.ugv_goal)
+                ref_len = ref.length if ref is not None else float("nan")
             name = f"{prob.name}/{prob.kind}/{mode}"  # one token: OMPL's parser keeps the last word
             bench = ot.Benchmark(ss, name)
             for planner in config.planners:
                 bench.addPlannerAllocator(lambda si, p=planner: make_planner(p, si))
             extras: dict[str, list[dict[str, str]]] = {}
 
-            def post_run(planner, run, _bundle=bundle, _truth=truth, _prob=prob, _mode=mode, _extras=extras) -> None:
+            def post_run(planner, run, _bundle=bundle, _truth=truth, _prob=prob, _mode=mode, _extras=extras,
+                         _ref=ref_len) -> None:
                 pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
                 solved = bool(_bundle.ss.haveExactSolutionPath())
                 rec_extra = {"revalidated BOOLEAN": "0", "revalidation failure BOOLEAN": "0",
-                             "max tether length REAL": "", "uav path length REAL": ""}
+                             "max tether length REAL": "", "uav path length REAL": "",
+                             "ugv path length REAL": "", "ugv reference length REAL": _fmt(_ref),
+                             "recheck time REAL": ""}
                 reason = "not solved"
-                plen = tlen = float("nan")
+                plen = tlen = glen = rtime = float("nan")
                 ok = False
                 if solved:
                     g, u = path_states(_bundle, _bundle.ss.getSolutionPath())
+                    t_rv = time.perf_counter()
                     rv = revalidate_path(_truth, g, u)
+                    rtime = time.perf_counter() - t_rv
+                    glen = float(np.hypot(*np.diff(g[:, :2], axis=0).T).sum())
                     ok, reason = rv.ok, rv.reason
                     plen = float(np.linalg.norm(np.diff(u, axis=0), axis=1).sum())
                     tlen = rv.max_tether_length
                     rec_extra.update({"revalidated BOOLEAN": "1" if ok else "0",
                                       "revalidation failure BOOLEAN": "0" if ok else "1",
-                                      "max tether length REAL": _fmt(tlen), "uav path length REAL": _fmt(plen)})
+                                      "max tether length REAL": _fmt(tlen), "uav path length REAL": _fmt(plen),
+                                      "ugv path length REAL": _fmt(glen), "recheck time REAL": _fmt(rtime)})
                 _extras.setdefault(pname, []).append(rec_extra)
                 t = float(run["time REAL"]) if "time REAL" in run else float("nan")
                 records.append(RunRecord(problem=_prob.name, planner=pname, mode=_mode, solved=solved, time=t,
                                          revalidated=ok, revalidation_failure=solved and not ok, reason=reason,
-                                         path_length=plen, max_tether_length=tlen))
+                                         path_length=plen, max_tether_length=tlen, ugv_path_length=glen,
+                                         ugv_reference_length=_ref, recheck_time=rtime,
+                                         budget=float(config.time_budget)))
 
             bench.setPostRunEvent(post_run)
             req = ot.Request(float(config.time_budget), 4096.0, int(config.runs), 0.05, False, False,

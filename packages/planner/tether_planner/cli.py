@@ -30,12 +30,23 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
                    help="clearance of UAV, UGV and tether from obstacles [m] (default 0.05)")
     g.add_argument("--reel-offset", type=float, nargs=3, metavar=("X", "Y", "Z"), default=(0.0, 0.0, 0.45),
                    help="reel exit in base_link [m] (default 0 0 0.45)")
+    g.add_argument("--reel-height", type=float, default=None, metavar="Z",
+                   help="reel exit height above the floor [m] (overrides the Z of --reel-offset)")
+    o = p.add_argument_group("objective")
+    o.add_argument("--objective", choices=("length", "team"), default="length",
+                   help="length: OMPL path length in the state-space metric (default); team: UGV path length "
+                        "x1 + UGV turning x0.1 m/rad + UAV path length x0.5 + tether pay-out x0.2")
 
 
 def _model_from_args(args):
     from tether_planner.checker import TeamModel, TetherOptions, UavModel, UgvModel
 
-    return TeamModel(ugv=UgvModel(reel_offset=tuple(args.reel_offset), clearance=args.clearance),
+    offset = tuple(args.reel_offset)
+    if args.reel_height is not None:
+        if not (math.isfinite(args.reel_height) and args.reel_height >= 0):
+            raise ValueError(f"--reel-height: expected a height >= 0 m, got {args.reel_height}")
+        offset = (offset[0], offset[1], float(args.reel_height))
+    return TeamModel(ugv=UgvModel(reel_offset=offset, clearance=args.clearance),
                      uav=UavModel(clearance=args.clearance),
                      tether=TetherOptions(model=args.tether_model, slack=args.slack, max_length=args.max_length,
                                           clearance=args.clearance))
@@ -90,7 +101,7 @@ def _plan(args) -> int:
     req = PlanRequest(uav_start=tuple(args.start), uav_goal=tuple(args.goal), ugv_start=ugv_start,
                       ugv_goal=tuple(args.ugv_goal) if args.ugv_goal else None, kind=args.kind,
                       planner=args.planner, time_budget=args.time, mode=args.mode, optimize=args.optimize,
-                      seed=args.seed)
+                      seed=args.seed, objective=args.objective, reference=args.kind == "marsupial")
     result = plan(world, req, model)
     truth = TeamChecker(world, model, tether_aware=True, check_ugv=args.kind == "marsupial")
     recheck = None
@@ -116,6 +127,9 @@ def _plan(args) -> int:
                   f"{w.uav[2]:7.3f} {w.tether_length:8.3f}")
         print(f"UAV path length {result.path_length:.2f} m, max tether {result.max_tether_length:.2f} m, "
               f"solve time {result.solve_time:.3f} s")
+        if math.isfinite(result.ugv_reference_length) and result.ugv_reference_length > 0:
+            print(f"UGV path length {result.ugv_path_length:.2f} m, shortest ground path {result.ugv_reference_length:.2f} m "
+                  f"(ratio {result.ugv_path_length / result.ugv_reference_length:.3f})")
         print(f"dense re-check: {'ok' if recheck.ok else 'FAILED: ' + recheck.reason}")
     return 0 if ok else 1
 
@@ -135,6 +149,13 @@ def add_bench_commands(subparsers) -> None:
                    help="hand-made worlds (names or YAML paths); default: cluttered unless --random is given")
     p.add_argument("--queries", type=int, default=5, help="random queries per hand-made world (default 5)")
     p.add_argument("--random", type=int, default=0, metavar="N", help="N random worlds, one query each")
+    p.add_argument("--large", type=int, default=0, metavar="N",
+                   help="N large generated worlds (walls, maze, serpentine, columns in turn), one query each")
+    p.add_argument("--large-kinds", nargs="+", choices=("walls", "maze", "serpentine", "columns"), default=None,
+                   help="kinds of large world (default: all four)")
+    p.add_argument("--large-size", type=float, default=120.0, help="side of the large worlds [m] (default 120)")
+    p.add_argument("--reference", action="store_true",
+                   help="report UGV path lengths against the shortest ground path (marsupial)")
     p.add_argument("--seed", type=int, default=1, help="seed for worlds and queries (default 1)")
     p.add_argument("--kind", choices=("uav", "marsupial"), default="marsupial", help="problem kind (default marsupial)")
     p.add_argument("--planners", nargs="+", choices=PLANNER_NAMES, default=list(DEFAULT_PLANNERS),
@@ -210,17 +231,23 @@ def _bench_checks(args) -> int:
     return 0 if r.motion_disagreements == 0 and r.state_disagreements == 0 else 1
 
 
+def _opt(v, digits: int) -> str:
+    return "-" if v is None else f"{v:.{digits}f}"
+
+
 def _bench(args) -> int:
     from pathlib import Path
 
     from tether_planner.world import WorldFileError, load_world
     from tether_planner.benchmark import BenchmarkConfig, run_benchmark
-    from tether_planner.problems import make_problems
+    from tether_planner.problems import make_large_problems, make_problems
 
-    if args.runs < 1 or args.queries < 0 or args.random < 0 or not (args.time > 0):
-        print("marsupial bench planners: --runs >= 1, --queries >= 0, --random >= 0, --time > 0", file=sys.stderr)
+    if (args.runs < 1 or args.queries < 0 or args.random < 0 or args.large < 0 or not (args.time > 0)
+            or not (20 <= args.large_size <= 1000)):
+        print("marsupial bench planners: --runs >= 1, --queries >= 0, --random >= 0, --large >= 0, --time > 0, "
+              "20 <= --large-size <= 1000", file=sys.stderr)
         return 2
-    names = args.world if args.world is not None else ([] if args.random else ["cluttered"])
+    names = args.world if args.world is not None else ([] if args.random or args.large else ["cluttered"])
     try:
         worlds = [load_world(n) for n in names]
         model = _model_from_args(args)
@@ -228,12 +255,15 @@ def _bench(args) -> int:
         print(f"marsupial bench planners: {exc}", file=sys.stderr)
         return 2
     problems = make_problems(worlds, args.queries, args.random, args.seed, kind=args.kind, model=model)
+    if args.large:
+        problems += make_large_problems(args.large, args.seed, tuple(args.large_kinds or ()), args.large_size,
+                                        kind=args.kind, model=model)
     if not problems:
         print("marsupial bench planners: no valid query could be drawn", file=sys.stderr)
         return 2
     cfg = BenchmarkConfig(planners=tuple(args.planners), modes=tuple(args.modes), runs=args.runs,
                           time_budget=args.time, out_dir=Path(args.out), optimize=args.optimize, model=model,
-                          plots=not args.no_plots)
+                          plots=not args.no_plots, objective=args.objective, reference=args.reference)
 
     def progress(done: int, total: int, name: str) -> None:
         if not args.json:
@@ -249,16 +279,18 @@ def _bench(args) -> int:
         return 0
     print(f"{len(problems)} {args.kind} queries x {args.runs} run(s), {args.time:g} s budget; "
           f"wall time {result.wall_time:.1f} s")
-    print(f"{'planner':<16} {'mode':<13} {'success':>8} {'solved':>7} {'median_t_s':>10} {'reval_fail':>10} "
-          f"{'path_m':>7} {'tether_m':>8}")
+    print(f"{'planner':<16} {'mode':<13} {'success':>8} {'solved':>7} {'median_t_s':>10} {'p95_t_s':>8} "
+          f"{'reval_fail':>10} {'path_m':>7} {'tether_m':>8} {'ugv_ratio':>9} {'recheck_s':>9}")
     for planner, modes in summary.items():
         for mode, s in modes.items():
             mt = s["median_time_s"]
             pl = s["median_path_length_m"]
             tl = s["median_max_tether_length_m"]
             print(f"{planner:<16} {mode:<13} {s['success_rate'] * 100:7.1f}% {s['solved_rate'] * 100:6.1f}% "
-                  f"{'-' if mt is None else f'{mt:.4f}':>10} {s['revalidation_failures']:>10} "
-                  f"{'-' if pl is None else f'{pl:.2f}':>7} {'-' if tl is None else f'{tl:.2f}':>8}")
+                  f"{'-' if mt is None else f'{mt:.4f}':>10} {_opt(s['p95_time_s'], 3):>8} "
+                  f"{s['revalidation_failures']:>10} "
+                  f"{'-' if pl is None else f'{pl:.2f}':>7} {'-' if tl is None else f'{tl:.2f}':>8} "
+                  f"{_opt(s['median_ugv_length_ratio'], 3):>9} {_opt(s['max_recheck_time_s'], 3):>9}")
     print(f"database: {result.database}")
     for p in result.plots:
         print(f"plot: {p}")

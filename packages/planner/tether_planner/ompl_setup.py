@@ -29,6 +29,34 @@ LOG = logging.getLogger(__name__)
 PLANNER_NAMES: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar", "InformedRRTstar", "RRT", "PRM")
 DEFAULT_PLANNERS: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar")
 PROBLEM_KINDS: tuple[str, ...] = ("uav", "marsupial")
+#: Optimization objectives: ``"length"`` (OMPL's path length in the state space's metric) and
+#: ``"team"`` (:class:`TeamCostWeights`: UGV and UAV path length and tether pay-out).
+OBJECTIVES: tuple[str, ...] = ("length", "team")
+
+
+@dataclass(frozen=True)
+class TeamCostWeights:
+    """Weights of the ``"team"`` objective; the cost of a straight motion ``a -> b`` is
+
+    ``ugv * |xy_b - xy_a| + yaw * |yaw_b - yaw_a| + uav * |uav_b - uav_a| + tether * |L_b - L_a|``
+
+    in metres (``yaw`` in metres per radian): UGV plan path length, its turning, UAV path length and the
+    tether paid out or reeled in (``L`` the planned length of each state). A path's cost is the sum over
+    its motions. The straight motion's cost is a lower bound of any path's cost between the same states
+    (each term obeys the triangle inequality), so it is also the admissible heuristic informed planners
+    (BIT*, Informed RRT*) use.
+
+    Attributes:
+        ugv: per metre the UGV drives (default 1: the UGV's path is what a ground robot pays most for).
+        yaw: per radian the UGV turns [m/rad] (default 0.1).
+        uav: per metre the UAV flies (default 0.5).
+        tether: per metre of tether paid out or reeled in (default 0.2).
+    """
+
+    ugv: float = 1.0
+    yaw: float = 0.1
+    uav: float = 0.5
+    tether: float = 0.2
 
 
 def quiet_ompl() -> None:
@@ -60,6 +88,7 @@ class SetupBundle:
     parked_ugv: NDArray[np.float64]
     motion_validator: object
     validity: object
+    objective: object = None
 
     def release(self) -> None:
         """Drop the references that tie the Python callbacks and the OMPL objects into cycles.
@@ -68,7 +97,7 @@ class SetupBundle:
         garbage collector cannot see through C++; releasing frees them (and keeps nanobind from
         reporting leaks at exit). The bundle is unusable afterwards.
         """
-        self.ss = self.si = self.space = self.motion_validator = self.validity = None
+        self.ss = self.si = self.space = self.motion_validator = self.validity = self.objective = None
 
     def to_arrays(self, state) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """UGV pose ``(3,)`` and UAV position ``(3,)`` of an OMPL state."""
@@ -184,6 +213,65 @@ def path_length_objective(si, compound: bool, first_solution: bool = True):
     if first_solution:
         obj.setCostThreshold(ob.Cost(float("inf")))
     return obj
+
+
+def team_objective(bundle: "SetupBundle", weights: TeamCostWeights | None = None, first_solution: bool = True):
+    """The ``"team"`` objective (:class:`TeamCostWeights`) as an OMPL ``OptimizationObjective``.
+
+    Implemented in Python (an ``ompl.base.OptimizationObjective`` subclass): ``motionCost`` and
+    ``motionCostHeuristic`` are the weighted straight-motion cost, states cost nothing. With
+    ``first_solution`` any solution satisfies it; otherwise optimizing planners use the whole budget.
+    Keep the returned object (and ``bundle``) alive while OMPL uses it.
+    """
+    import math
+
+    import ompl.base as ob
+
+    w = weights or TeamCostWeights()
+    checker = bundle.checker
+    to_arrays = bundle.to_arrays
+
+    def cost(s1, s2) -> float:
+        g1, u1 = to_arrays(s1)
+        g2, u2 = to_arrays(s2)
+        c = w.uav * math.dist(u1, u2)
+        if bundle.kind == "marsupial":
+            dyaw = abs((float(g2[2] - g1[2]) + math.pi) % (2 * math.pi) - math.pi)
+            c += w.ugv * math.hypot(g2[0] - g1[0], g2[1] - g1[1]) + w.yaw * dyaw
+        if w.tether:
+            L = checker.tether_lengths(checker.reel_positions(np.array([g1, g2])), np.array([u1, u2]))
+            c += w.tether * abs(float(L[1] - L[0]))
+        return c
+
+    class TeamObjective(ob.OptimizationObjective):
+        def __init__(self, si) -> None:
+            super().__init__(si)
+            self.setCostThreshold(ob.Cost(float("inf") if first_solution else 0.0))
+
+        def stateCost(self, s):  # noqa: N802 (OMPL's name)
+            return ob.Cost(0.0)
+
+        def motionCost(self, s1, s2):  # noqa: N802
+            try:
+                return ob.Cost(cost(s1, s2))
+            except Exception:  # never raise into C++
+                LOG.exception("motion cost failed")
+                return ob.Cost(float("inf"))
+
+        def motionCostHeuristic(self, s1, s2):  # noqa: N802
+            return self.motionCost(s1, s2)
+
+    return TeamObjective(bundle.si)
+
+
+def make_objective(name: str, bundle: "SetupBundle", first_solution: bool = True,
+                   weights: TeamCostWeights | None = None):
+    """The objective ``name`` (one of :data:`OBJECTIVES`) for ``bundle``'s problem."""
+    if name == "length":
+        return path_length_objective(bundle.si, bundle.kind == "marsupial", first_solution=first_solution)
+    if name == "team":
+        return team_objective(bundle, weights, first_solution=first_solution)
+    raise ValueError(f"objective: expected one of {OBJECTIVES}, got {name!r}")
 
 
 def path_states(bundle: SetupBundle, path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -19,8 +19,9 @@ from numpy.typing import ArrayLike, NDArray
 from tether_planner.world import World
 
 from tether_planner.checker import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
-from tether_planner.ompl_setup import (PLANNER_NAMES, PROBLEM_KINDS, build_setup, path_length_objective,
-                                       make_planner, path_states)
+from tether_planner.ground_bound import shortest_ground_path
+from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS, TeamCostWeights, build_setup,
+                                       make_objective, make_planner, path_states)
 
 LOG = logging.getLogger(__name__)
 
@@ -45,6 +46,11 @@ class PlanRequest:
         optimize: False stops optimizing planners at their first solution (time to first solution);
             True lets them use the whole budget.
         seed: RNG seed for the UGV goal choice.
+        objective: ``"length"`` (OMPL path length in the state-space metric) or ``"team"``
+            (:class:`~tether_planner.ompl_setup.TeamCostWeights`: UGV and UAV path length, tether pay-out).
+        weights: weights of the ``"team"`` objective (None: the defaults).
+        reference: also compute the UGV's shortest ground path
+            (:func:`~tether_planner.ground_bound.shortest_ground_path`) to report the UGV path against.
     """
 
     uav_start: tuple[float, float, float]
@@ -59,6 +65,9 @@ class PlanRequest:
     simplify_time: float = 0.2
     optimize: bool = False
     seed: int = 0
+    objective: str = "length"
+    weights: TeamCostWeights | None = None
+    reference: bool = False
 
 
 @dataclass(frozen=True)
@@ -85,6 +94,10 @@ class PlanResult:
         path_length: UAV path length [m] (NaN without a path).
         max_tether_length: largest tether length along the path [m].
         ugv_goal: the UGV goal pose used.
+        ugv_path_length: UGV plan path length [m] (NaN without a path; 0 when parked).
+        ugv_reference_length: length of the UGV's shortest ground path between its start and goal
+            positions [m] (:mod:`~tether_planner.ground_bound`; NaN unless requested or not found).
+        cost: the path's cost in the request's objective (NaN without a path).
     """
 
     status: str
@@ -97,6 +110,9 @@ class PlanResult:
     path_length: float = float("nan")
     max_tether_length: float = float("nan")
     ugv_goal: tuple[float, float, float] | None = None
+    ugv_path_length: float = float("nan")
+    ugv_reference_length: float = float("nan")
+    cost: float = float("nan")
 
     @property
     def ok(self) -> bool:
@@ -111,6 +127,11 @@ class PlanResult:
             "path_length_m": _nan_none(self.path_length),
             "max_tether_length_m": _nan_none(self.max_tether_length),
             "ugv_goal": list(self.ugv_goal) if self.ugv_goal is not None else None,
+            "ugv_path_length_m": _nan_none(self.ugv_path_length),
+            "ugv_reference_length_m": _nan_none(self.ugv_reference_length),
+            "ugv_length_ratio": _nan_none(self.ugv_path_length / self.ugv_reference_length)
+            if self.ugv_reference_length > 0 else None,
+            "cost": _nan_none(self.cost),
             "waypoints": [{"ugv": list(w.ugv), "uav": list(w.uav), "tether_length": w.tether_length}
                           for w in self.waypoints],
         }
@@ -184,6 +205,8 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
             raise ValueError(f"kind: expected one of {PROBLEM_KINDS}, got {request.kind!r}")
         if request.mode not in MODES:
             raise ValueError(f"mode: expected one of {MODES}, got {request.mode!r}")
+        if request.objective not in OBJECTIVES:
+            raise ValueError(f"objective: expected one of {OBJECTIVES}, got {request.objective!r}")
         if not (math.isfinite(request.time_budget) and request.time_budget > 0):
             raise ValueError(f"time_budget: expected a positive number of seconds, got {request.time_budget!r}")
     except ValueError as exc:
@@ -232,9 +255,13 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
     bundle = build_setup(checker, request.kind, parked_ugv=ugv_start)
     ss, si = bundle.ss, bundle.si
     ss.setStartAndGoalStates(bundle.alloc(ugv_start, uav_start), bundle.alloc(ugv_goal, uav_goal))
-    ss.setOptimizationObjective(path_length_objective(si, request.kind == "marsupial",
-                                                      first_solution=not request.optimize))
+    bundle.objective = make_objective(request.objective, bundle, first_solution=not request.optimize,
+                                      weights=request.weights)
+    ss.setOptimizationObjective(bundle.objective)
     ss.setPlanner(make_planner(request.planner, si))
+    if request.reference and request.kind == "marsupial":
+        ref = shortest_ground_path(full, ugv_start, ugv_goal)
+        base.ugv_reference_length = ref.length if ref is not None else float("nan")
     try:
         return _solve(bundle, request, checker, full, base)
     finally:
@@ -266,6 +293,8 @@ def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker
         ugv_path, uav_path = raw_ugv, raw_uav
     base.waypoints = make_waypoints(full, ugv_path, uav_path)
     base.path_length = float(np.linalg.norm(np.diff(uav_path, axis=0), axis=1).sum())
+    base.ugv_path_length = float(np.hypot(*np.diff(ugv_path[:, :2], axis=0).T).sum())
+    base.cost = float(ss.getSolutionPath().cost(bundle.objective).value())
     base.max_tether_length = max((w.tether_length for w in base.waypoints), default=float("nan"))
     base.status = "solved"
     base.reason = f"solved by {request.planner} in {base.solve_time:.3f} s"

@@ -139,3 +139,31 @@ def make_problems(worlds: list[World], queries_per_world: int, random_worlds: in
             out.append(p)
             made += 1
     return out
+
+
+def make_large_problems(count: int, seed: int, kinds: tuple[str, ...] | None = None, size: float = 120.0,
+                        kind: str = "marsupial", model: TeamModel | None = None,
+                        min_distance_fraction: float = 0.25) -> list[Problem]:
+    """One query in each of ``count`` large generated worlds (:mod:`~tether_planner.large_worlds`),
+    cycling through ``kinds`` (default all), reproducible from ``seed``.
+
+    The UAV goal is at least ``min_distance_fraction * size`` [m] from its start; the rest is as
+    :func:`random_query` (UAV 1 m above the reel at the start, UGV goal by the tether-aware rule).
+    Worlds where no valid query is drawn are replaced by the next seed.
+    """
+    from tether_planner.large_worlds import LARGE_KINDS, large_world
+
+    kinds = tuple(kinds) if kinds else LARGE_KINDS
+    rng = np.random.default_rng(seed)
+    out: list[Problem] = []
+    tries = 0
+    while len(out) < count and tries < 5 * count + 10:
+        tries += 1
+        wkind = kinds[len(out) % len(kinds)]
+        wseed = int(rng.integers(1 << 31))
+        w = large_world(wkind, wseed, size=size, name=f"{wkind}{len(out)}")
+        p = random_query(w, wseed + 1, kind, model, min_distance=min_distance_fraction * size,
+                         name=f"{wkind}{len(out)}")
+        if p is not None:
+            out.append(p)
+    return out
