@@ -46,17 +46,23 @@ class GroundPath:
     cell: float
 
 
-def _blocked_grid(checker: TeamChecker, cell: float) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
-    """``(nx, ny)`` blocked cells and the grid origin (centre of cell 0, 0) [m]."""
+def _blocked_grid(checker: TeamChecker, cell: float, radius: float | None = None, conservative: bool = False
+                  ) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """``(nx, ny)`` blocked cells and the grid origin (centre of cell 0, 0) [m].
+
+    A cell is blocked when its centre is within ``radius - cell / sqrt(2)`` of a box or a bound (all
+    of the cell is then too close: free space over-approximated, for lower bounds), or with
+    ``conservative`` within ``radius + cell / sqrt(2)`` (all of a free cell is far enough: for guides).
+    """
     m = checker.model.ugv
-    r = m.width / 2.0 + m.clearance
+    r = m.width / 2.0 + m.clearance if radius is None else float(radius)
     lo = np.asarray(checker.world.bounds_min[:2], dtype=float)
     hi = np.asarray(checker.world.bounds_max[:2], dtype=float)
     nx, ny = (int(v) for v in np.ceil((hi - lo) / cell))
     origin = lo + cell / 2.0
     xs = origin[0] + cell * np.arange(nx)
     ys = origin[1] + cell * np.arange(ny)
-    shrink = max(r - cell / math.sqrt(2.0), 0.0)
+    shrink = r + cell / math.sqrt(2.0) if conservative else max(r - cell / math.sqrt(2.0), 0.0)
     blocked = np.zeros((nx, ny), dtype=bool)
     blocked[xs < lo[0] + shrink, :] = True
     blocked[xs > hi[0] - shrink, :] = True
@@ -91,8 +97,8 @@ def _line_free(blocked: NDArray[np.bool_], a: NDArray[np.float64], b: NDArray[np
     return not bool(blocked[ij[:, 0], ij[:, 1]].any())
 
 
-def shortest_ground_path(checker: TeamChecker, start: ArrayLike, goal: ArrayLike, cell: float | None = None
-                         ) -> GroundPath | None:
+def shortest_ground_path(checker: TeamChecker, start: ArrayLike, goal: ArrayLike, cell: float | None = None,
+                         radius: float | None = None, conservative: bool = False) -> GroundPath | None:
     """Shortest path of the UGV's centre from ``start`` to ``goal`` (plan positions [m]; a yaw is
     ignored) in the map inflated by its inscribed radius (see the module docstring).
 
@@ -100,6 +106,11 @@ def shortest_ground_path(checker: TeamChecker, start: ArrayLike, goal: ArrayLike
         checker: world and UGV model.
         cell: grid cell [m]; default 0.1 m for worlds up to 20 m across, else ``extent / 400`` (at most
             0.5 m).
+        radius: clearance of the centre from boxes and bounds [m] (default: the inscribed radius
+            ``width / 2 + clearance``, which makes the length a lower bound).
+        conservative: block every cell any of whose points is within ``radius`` (a guide path whose
+            cells are all far enough; the cells within ``radius`` of the start and goal that the
+            lower-bound grid leaves free are freed so the ends connect). Default False: the lower bound.
     """
     s = np.asarray(start, dtype=float).reshape(-1)[:2]
     g = np.asarray(goal, dtype=float).reshape(-1)[:2]
@@ -108,8 +119,16 @@ def shortest_ground_path(checker: TeamChecker, start: ArrayLike, goal: ArrayLike
     if cell is None:
         extent = float((hi - lo).max())
         cell = 0.1 if extent <= 20.0 else min(extent / 400.0, 0.5)
-    blocked, origin = _blocked_grid(checker, cell)
+    blocked, origin = _blocked_grid(checker, cell, radius, conservative)
     nx, ny = blocked.shape
+    if conservative:
+        loose, _ = _blocked_grid(checker, cell)
+        xs = origin[0] + cell * np.arange(nx)
+        ys = origin[1] + cell * np.arange(ny)
+        r_end = (radius or 0.0) + cell
+        for p in (s, g):
+            near = np.hypot(xs[:, None] - p[0], ys[None, :] - p[1]) <= r_end
+            blocked &= ~(near & ~loose)
 
     def to_cell(p: NDArray[np.float64]) -> tuple[int, int]:
         ij = np.clip(np.rint((p - origin) / cell).astype(int), 0, [nx - 1, ny - 1])

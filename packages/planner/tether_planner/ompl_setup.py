@@ -26,7 +26,10 @@ from tether_planner.checker import TeamChecker
 LOG = logging.getLogger(__name__)
 
 #: Planner names accepted everywhere (OMPL geometric planners).
-PLANNER_NAMES: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar", "InformedRRTstar", "RRT", "PRM")
+PLANNER_NAMES: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar", "InformedRRTstar", "RRT", "PRM",
+                                  "GroundGuided")
+#: Planners written in Python (not OMPL's own): the benchmark runs them outside ``ompl.tools.Benchmark``.
+PYTHON_PLANNERS: tuple[str, ...] = ("GroundGuided",)
 DEFAULT_PLANNERS: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar")
 PROBLEM_KINDS: tuple[str, ...] = ("uav", "marsupial")
 #: Optimization objectives: ``"length"`` (OMPL's path length in the state space's metric) and
@@ -66,12 +69,17 @@ def quiet_ompl() -> None:
     ou.setLogLevel(ou.LogLevel.LOG_ERROR)
 
 
-def make_planner(name: str, si):
-    """Allocate the OMPL geometric planner ``name`` (one of :data:`PLANNER_NAMES`) on ``si``."""
+def make_planner(name: str, si, bundle: "SetupBundle | None" = None):
+    """Allocate the OMPL planner ``name`` (one of :data:`PLANNER_NAMES`) on ``si`` (for the Python
+    planners of :data:`PYTHON_PLANNERS`, the OMPL planner the setup holds while they run)."""
     import ompl.geometric as og
 
     if name not in PLANNER_NAMES:
         raise ValueError(f"unknown planner {name!r}; known: {', '.join(PLANNER_NAMES)}")
+    if name in PYTHON_PLANNERS:
+        # GroundGuided runs outside OMPL's solve (tether_planner.guided); OMPL's RRTConnect is the
+        # setup's planner so SimpleSetup is configured and simplification works
+        return og.RRTConnect(si)
     # OMPL names its default (k-nearest) BIT* "kBITstar" and refuses "BITstar" for it.
     return getattr(og, name)(si)
 
@@ -89,6 +97,11 @@ class SetupBundle:
     motion_validator: object
     validity: object
     objective: object = None
+    planner: object = None
+    ugv_start: object = None
+    uav_start: object = None
+    ugv_goal: object = None
+    uav_goal: object = None
 
     def release(self) -> None:
         """Drop the references that tie the Python callbacks and the OMPL objects into cycles.
@@ -97,7 +110,7 @@ class SetupBundle:
         garbage collector cannot see through C++; releasing frees them (and keeps nanobind from
         reporting leaks at exit). The bundle is unusable afterwards.
         """
-        self.ss = self.si = self.space = self.motion_validator = self.validity = self.objective = None
+        self.ss = self.si = self.space = self.motion_validator = self.validity = self.objective = self.planner = None
 
     def to_arrays(self, state) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """UGV pose ``(3,)`` and UAV position ``(3,)`` of an OMPL state."""

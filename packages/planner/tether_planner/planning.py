@@ -20,8 +20,9 @@ from tether_planner.world import World
 
 from tether_planner.checker import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
 from tether_planner.ground_bound import shortest_ground_path
-from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS, TeamCostWeights, build_setup,
-                                       make_objective, make_planner, path_states)
+from tether_planner.guided import ground_guided_path
+from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS, PYTHON_PLANNERS, TeamCostWeights,
+                                       build_setup, make_objective, make_planner, path_states)
 
 LOG = logging.getLogger(__name__)
 
@@ -255,10 +256,12 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
     bundle = build_setup(checker, request.kind, parked_ugv=ugv_start)
     ss, si = bundle.ss, bundle.si
     ss.setStartAndGoalStates(bundle.alloc(ugv_start, uav_start), bundle.alloc(ugv_goal, uav_goal))
+    bundle.ugv_start, bundle.uav_start, bundle.ugv_goal, bundle.uav_goal = ugv_start, uav_start, ugv_goal, uav_goal
     bundle.objective = make_objective(request.objective, bundle, first_solution=not request.optimize,
                                       weights=request.weights)
     ss.setOptimizationObjective(bundle.objective)
-    ss.setPlanner(make_planner(request.planner, si))
+    bundle.planner = make_planner(request.planner, si, bundle)
+    ss.setPlanner(bundle.planner)
     if request.reference and request.kind == "marsupial":
         ref = shortest_ground_path(full, ugv_start, ugv_goal)
         base.ugv_reference_length = ref.length if ref is not None else float("nan")
@@ -270,31 +273,51 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
 
 
 def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker, base: PlanResult) -> PlanResult:
+    import ompl.geometric as og
+
     ss = bundle.ss
     t0 = time.perf_counter()
+    guided = None
     try:
-        ss.solve(float(request.time_budget))
+        if request.planner in PYTHON_PLANNERS:
+            # runs outside OMPL's solve and keeps its own path (handing a Python-made path to a
+            # ProblemDefinition crashes the nanobind wheels when both are freed)
+            ss.setup()
+            guided = ground_guided_path(bundle, bundle.ugv_start, bundle.uav_start, bundle.ugv_goal,
+                                        bundle.uav_goal, float(request.time_budget))
+        else:
+            ss.solve(float(request.time_budget))
     except RuntimeError as exc:  # OMPL reports setup problems as exceptions
         base.reason = f"OMPL error in {request.planner}: {exc}"
         return base
     wall = time.perf_counter() - t0
-    if not ss.haveExactSolutionPath():
+    solved = guided is not None if request.planner in PYTHON_PLANNERS else ss.haveExactSolutionPath()
+    if not solved:
         base.status = "no_solution"
         base.reason = f"no solution within the {request.time_budget:g} s budget ({request.planner}, {request.mode})"
         base.solve_time = float("nan")
         return base
-    base.solve_time = float(ss.getLastPlanComputationTime() or wall)
-    raw_ugv, raw_uav = path_states(bundle, ss.getSolutionPath())
-    if request.simplify:
-        ss.simplifySolution(float(request.simplify_time))
-    ugv_path, uav_path = path_states(bundle, ss.getSolutionPath())
+    if guided is not None:
+        base.solve_time = wall
+        path = guided
+        raw_ugv, raw_uav = path_states(bundle, path)
+        if request.simplify:
+            og.PathSimplifier(bundle.si, ss.getProblemDefinition().getGoal(), bundle.objective).simplify(
+                path, float(request.simplify_time))
+    else:
+        base.solve_time = float(ss.getLastPlanComputationTime() or wall)
+        raw_ugv, raw_uav = path_states(bundle, ss.getSolutionPath())
+        if request.simplify:
+            ss.simplifySolution(float(request.simplify_time))
+        path = ss.getSolutionPath()
+    ugv_path, uav_path = path_states(bundle, path)
     if request.simplify and not path_valid(checker, ugv_path, uav_path):
         LOG.warning("simplified path failed the motion check; keeping the raw path")
         ugv_path, uav_path = raw_ugv, raw_uav
     base.waypoints = make_waypoints(full, ugv_path, uav_path)
     base.path_length = float(np.linalg.norm(np.diff(uav_path, axis=0), axis=1).sum())
     base.ugv_path_length = float(np.hypot(*np.diff(ugv_path[:, :2], axis=0).T).sum())
-    base.cost = float(ss.getSolutionPath().cost(bundle.objective).value())
+    base.cost = float(path.cost(bundle.objective).value())
     base.max_tether_length = max((w.tether_length for w in base.waypoints), default=float("nan"))
     base.status = "solved"
     base.reason = f"solved by {request.planner} in {base.solve_time:.3f} s"
