@@ -36,7 +36,9 @@ import numpy as np
 
 from tether_planner.checker import TeamChecker, TeamModel
 from tether_planner.ground_bound import shortest_ground_path
-from tether_planner.ompl_setup import DEFAULT_PLANNERS, TeamCostWeights, build_setup, make_objective, make_planner, path_states
+from tether_planner.guided import ground_guided_path
+from tether_planner.ompl_setup import (DEFAULT_PLANNERS, PYTHON_PLANNERS, TeamCostWeights, build_setup, make_objective,
+                                     make_planner, path_states)
 from tether_planner.planning import MODES
 from tether_planner.problems import Problem
 from tether_planner.revalidate import revalidate_path
@@ -213,13 +215,12 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
             name = f"{prob.name}/{prob.kind}/{mode}"  # one token: OMPL's parser keeps the last word
             bench = ot.Benchmark(ss, name)
             for planner in config.planners:
-                bench.addPlannerAllocator(lambda si, p=planner: make_planner(p, si))
+                if planner not in PYTHON_PLANNERS:
+                    bench.addPlannerAllocator(lambda si, p=planner: make_planner(p, si))
             extras: dict[str, list[dict[str, str]]] = {}
 
-            def post_run(planner, run, _bundle=bundle, _truth=truth, _prob=prob, _mode=mode, _extras=extras,
-                         _ref=ref_len) -> None:
-                pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
-                solved = bool(_bundle.ss.haveExactSolutionPath())
+            def record(pname: str, solved: bool, t: float, path, _bundle=bundle, _truth=truth, _prob=prob,
+                       _mode=mode, _extras=extras, _ref=ref_len) -> None:
                 rec_extra = {"revalidated BOOLEAN": "0", "revalidation failure BOOLEAN": "0",
                              "max tether length REAL": "", "uav path length REAL": "",
                              "ugv path length REAL": "", "ugv reference length REAL": _fmt(_ref),
@@ -228,7 +229,7 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
                 plen = tlen = glen = rtime = float("nan")
                 ok = False
                 if solved:
-                    g, u = path_states(_bundle, _bundle.ss.getSolutionPath())
+                    g, u = path_states(_bundle, path)
                     t_rv = time.perf_counter()
                     rv = revalidate_path(_truth, g, u)
                     rtime = time.perf_counter() - t_rv
@@ -241,18 +242,30 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
                                       "max tether length REAL": _fmt(tlen), "uav path length REAL": _fmt(plen),
                                       "ugv path length REAL": _fmt(glen), "recheck time REAL": _fmt(rtime)})
                 _extras.setdefault(pname, []).append(rec_extra)
-                t = float(run["time REAL"]) if "time REAL" in run else float("nan")
                 records.append(RunRecord(problem=_prob.name, planner=pname, mode=_mode, solved=solved, time=t,
                                          revalidated=ok, revalidation_failure=solved and not ok, reason=reason,
                                          path_length=plen, max_tether_length=tlen, ugv_path_length=glen,
                                          ugv_reference_length=_ref, recheck_time=rtime,
                                          budget=float(config.time_budget)))
 
+            def post_run(planner, run, _bundle=bundle) -> None:
+                pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
+                solved = bool(_bundle.ss.haveExactSolutionPath())
+                t = float(run["time REAL"]) if "time REAL" in run else float("nan")
+                record(pname, solved, t, _bundle.ss.getSolutionPath() if solved else None)
+
             bench.setPostRunEvent(post_run)
             req = ot.Request(float(config.time_budget), 4096.0, int(config.runs), 0.05, False, False,
                              bool(config.simplify))
-            bench.benchmark(req)
-            data = bench.getRecordedExperimentData()
+            ompl_planners = [p for p in config.planners if p not in PYTHON_PLANNERS]
+            t_exp = time.perf_counter()
+            data = None
+            if ompl_planners:
+                bench.benchmark(req)
+                data = bench.getRecordedExperimentData()
+            manual = [_run_python_planner(p, bundle, prob, config, record) for p in config.planners
+                      if p in PYTHON_PLANNERS]
+            data = _ExperimentView(data, manual, name, config, time.perf_counter() - t_exp)
             path = out / "logs" / f"{pi:03d}-{prob.name}-{mode}.log"
             write_ompl_log(path, data, extras, {"mode": ("TEXT", mode), "kind": ("TEXT", prob.kind),
                                                 "world": ("TEXT", prob.world.name)})
@@ -270,6 +283,84 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
     if config.plots:
         result.plots = write_plots(result, out)
     return result
+
+
+class _Props:
+    """A run's or planner's properties as OMPL's bindings hand them (``to_dict()``)."""
+
+    def __init__(self, d: dict) -> None:
+        self._d = d
+
+    def to_dict(self) -> dict:
+        return dict(self._d)
+
+
+@dataclass
+class _ManualPlanner:
+    """A Python planner's results in the shape of ``CompleteExperiment.planners[i]``."""
+
+    name: str
+    common: _Props
+    runs: list
+    progressPropertyNames: list = field(default_factory=list)   # noqa: N815 (OMPL's name)
+    runsProgressData: list = field(default_factory=list)        # noqa: N815
+
+
+class _ExperimentView:
+    """OMPL's recorded experiment (or, with only Python planners, a stand-in) plus the Python planners."""
+
+    def __init__(self, data, manual: list, name: str, config: BenchmarkConfig, duration: float) -> None:
+        import datetime
+        import platform
+
+        self._data = data
+        self.planners = (list(data.planners) if data is not None else []) + manual
+        if data is None:
+            self.name, self.host, self.startTime = name, platform.node(), datetime.datetime.now()   # noqa: N815
+            self.setupInfo, self.cpuInfo, self.seed = "", "", 0                                   # noqa: N815
+            self.maxTime, self.maxMem = float(config.time_budget), 4096.0                          # noqa: N815
+            self.runCount, self.totalDuration = int(config.runs), duration                         # noqa: N815
+
+    def __getattr__(self, item: str):
+        return getattr(self._data, item)
+
+
+#: OMPL's ``status ENUM`` values (ompl::base::PlannerStatus::StatusType).
+_STATUS_TIMEOUT, _STATUS_EXACT = 4, 6
+
+
+def _run_python_planner(pname: str, bundle, prob: Problem, config: BenchmarkConfig, record) -> _ManualPlanner:
+    """Run a planner of :data:`~tether_planner.ompl_setup.PYTHON_PLANNERS` ``config.runs`` times on
+    ``bundle``'s problem, recording OMPL's standard run properties (time, status, solution and
+    simplified solution length and segments, simplification time) and calling ``record`` for the
+    re-check. Simplification: OMPL's ``PathSimplifier`` with the setup's objective, at most 1 s."""
+    import ompl.geometric as og
+
+    bundle.ss.setup()
+    goal = bundle.ss.getProblemDefinition().getGoal()
+    runs = []
+    for _ in range(int(config.runs)):
+        t0 = time.perf_counter()
+        path = ground_guided_path(bundle, np.array(prob.ugv_start), np.array(prob.uav_start),
+                                  np.array(prob.ugv_goal), np.array(prob.uav_goal), float(config.time_budget))
+        t = time.perf_counter() - t0
+        solved = path is not None
+        props = {"time REAL": repr(t), "solved BOOLEAN": int(solved),
+                 "status ENUM": _STATUS_EXACT if solved else _STATUS_TIMEOUT,
+                 "approximate solution BOOLEAN": 0, "correct solution BOOLEAN": int(solved and path.check())}
+        if solved:
+            props.update({"solution length REAL": repr(path.length()),
+                          "solution segments INTEGER": path.getStateCount() - 1})
+            if config.simplify:
+                t1 = time.perf_counter()
+                og.PathSimplifier(bundle.si, goal, bundle.objective).simplify(path, 1.0)
+                props.update({"simplification time REAL": repr(time.perf_counter() - t1),
+                              "simplified solution length REAL": repr(path.length()),
+                              "simplified solution segments INTEGER": path.getStateCount() - 1,
+                              "simplified correct solution BOOLEAN": int(path.check())})
+        runs.append(_Props(props))
+        record(pname, solved, t, path)
+    return _ManualPlanner(name=f"geometric_{pname}", common=_Props({"repair_time": 1.0, "hover": 1.0}), runs=runs)
 
 
 def write_ompl_log(path: Path, data, extras: dict[str, list[dict[str, str]]],

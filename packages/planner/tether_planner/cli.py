@@ -153,7 +153,8 @@ def add_bench_commands(subparsers) -> None:
                    help="N large generated worlds (walls, maze, serpentine, columns in turn), one query each")
     p.add_argument("--large-kinds", nargs="+", choices=("walls", "maze", "serpentine", "columns"), default=None,
                    help="kinds of large world (default: all four)")
-    p.add_argument("--large-size", type=float, default=120.0, help="side of the large worlds [m] (default 120)")
+    p.add_argument("--large-size", type=float, default=None,
+                   help="side of the large worlds [m] (default: drawn in 100-200 m per world)")
     p.add_argument("--reference", action="store_true",
                    help="report UGV path lengths against the shortest ground path (marsupial)")
     p.add_argument("--seed", type=int, default=1, help="seed for worlds and queries (default 1)")
@@ -243,7 +244,7 @@ def _bench(args) -> int:
     from tether_planner.problems import make_large_problems, make_problems
 
     if (args.runs < 1 or args.queries < 0 or args.random < 0 or args.large < 0 or not (args.time > 0)
-            or not (20 <= args.large_size <= 1000)):
+            or not (args.large_size is None or 20 <= args.large_size <= 1000)):
         print("marsupial bench planners: --runs >= 1, --queries >= 0, --random >= 0, --large >= 0, --time > 0, "
               "20 <= --large-size <= 1000", file=sys.stderr)
         return 2

@@ -141,11 +141,12 @@ def make_problems(worlds: list[World], queries_per_world: int, random_worlds: in
     return out
 
 
-def make_large_problems(count: int, seed: int, kinds: tuple[str, ...] | None = None, size: float = 120.0,
+def make_large_problems(count: int, seed: int, kinds: tuple[str, ...] | None = None, size: float | None = None,
                         kind: str = "marsupial", model: TeamModel | None = None,
                         min_distance_fraction: float = 0.25) -> list[Problem]:
     """One query in each of ``count`` large generated worlds (:mod:`~tether_planner.large_worlds`),
-    cycling through ``kinds`` (default all), reproducible from ``seed``.
+    cycling through ``kinds`` (default all), reproducible from ``seed``; each world ``size`` metres
+    across (None: drawn uniformly in 100-200 m per world).
 
     The UAV goal is at least ``min_distance_fraction * size`` [m] from its start; the rest is as
     :func:`random_query` (UAV 1 m above the reel at the start, UGV goal by the tether-aware rule).
@@ -161,8 +162,9 @@ def make_large_problems(count: int, seed: int, kinds: tuple[str, ...] | None = N
         tries += 1
         wkind = kinds[len(out) % len(kinds)]
         wseed = int(rng.integers(1 << 31))
-        w = large_world(wkind, wseed, size=size, name=f"{wkind}{len(out)}")
-        p = random_query(w, wseed + 1, kind, model, min_distance=min_distance_fraction * size,
+        side = float(rng.uniform(100.0, 200.0)) if size is None else float(size)
+        w = large_world(wkind, wseed, size=side, name=f"{wkind}{len(out)}")
+        p = random_query(w, wseed + 1, kind, model, min_distance=min_distance_fraction * side,
                          name=f"{wkind}{len(out)}")
         if p is not None:
             out.append(p)
