@@ -156,12 +156,16 @@ class TeamChecker:
         """Planned paid-out length [m] by the slack rule ``max(min_length, chord * (1 + slack))``,
         capped at ``max_length`` while the chord is within it (the tether gets tauter near full reach,
         so the reach is the whole ``max_length``, not ``max_length / (1 + slack)``); beyond, the rule's
-        length, which exceeds the maximum (out of reach)."""
+        length, which exceeds the maximum (out of reach). With ``length_rule="tapered"`` the slack is
+        ``slack * (1 - chord / max_length)`` instead (see :class:`~tether_planner.options.TetherOptions`)."""
         t = self.model.tether
         chord = np.linalg.norm(np.atleast_2d(uav) - np.atleast_2d(reel), axis=1)
         if t.model == "straight":
             return np.maximum(chord, t.min_length)
         rule = np.maximum(chord * (1.0 + t.slack), t.min_length)
+        if t.length_rule == "tapered":
+            tapered = np.maximum(chord * (1.0 + t.slack * (1.0 - chord / t.max_length)), t.min_length)
+            return np.where(chord <= t.max_length, np.minimum(tapered, t.max_length), rule)
         return np.where(chord <= t.max_length, np.minimum(rule, t.max_length), rule)
 
     def tether_shapes(self, reel: ArrayLike, uav: ArrayLike, resolution: float | None = None,

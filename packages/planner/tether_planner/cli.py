@@ -26,6 +26,9 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
                    help="tether shape used for validity (default: catenary)")
     g.add_argument("--slack", type=float, default=0.05, help="planned length = chord * (1 + slack) (default 0.05)")
     g.add_argument("--max-length", type=float, default=10.0, help="maximum paid-out tether length [m] (default 10)")
+    g.add_argument("--length-rule", choices=("slack", "tapered"), default="slack",
+                   help="slack: chord * (1 + slack) capped at the maximum (default); tapered: the slack shrinks "
+                        "linearly with the chord to none at the maximum length")
     g.add_argument("--clearance", type=float, default=0.05,
                    help="clearance of UAV, UGV and tether from obstacles [m] (default 0.05)")
     g.add_argument("--reel-offset", type=float, nargs=3, metavar=("X", "Y", "Z"), default=(0.0, 0.0, 0.45),
@@ -49,6 +52,7 @@ def _model_from_args(args):
     return TeamModel(ugv=UgvModel(reel_offset=offset, clearance=args.clearance),
                      uav=UavModel(clearance=args.clearance),
                      tether=TetherOptions(model=args.tether_model, slack=args.slack, max_length=args.max_length,
+                                          length_rule=args.length_rule,
                                           clearance=args.clearance))
 
 

@@ -104,8 +104,8 @@ def shortest_ground_path(checker: TeamChecker, start: ArrayLike, goal: ArrayLike
 
     Args:
         checker: world and UGV model.
-        cell: grid cell [m]; default 0.1 m for worlds up to 20 m across, else ``extent / 400`` (at most
-            0.5 m).
+        cell: grid cell [m]; default 0.1 m for worlds up to 20 m across, else ``extent / 800`` (at most
+            0.25 m).
         radius: clearance of the centre from boxes and bounds [m] (default: the inscribed radius
             ``width / 2 + clearance``, which makes the length a lower bound).
         conservative: block every cell any of whose points is within ``radius`` (a guide path whose
@@ -118,7 +118,7 @@ def shortest_ground_path(checker: TeamChecker, start: ArrayLike, goal: ArrayLike
     hi = np.asarray(checker.world.bounds_max[:2], dtype=float)
     if cell is None:
         extent = float((hi - lo).max())
-        cell = 0.1 if extent <= 20.0 else min(extent / 400.0, 0.5)
+        cell = 0.1 if extent <= 20.0 else min(extent / 800.0, 0.25)
     blocked, origin = _blocked_grid(checker, cell, radius, conservative)
     nx, ny = blocked.shape
     if conservative:
@@ -186,7 +186,17 @@ def shortest_ground_path(checker: TeamChecker, start: ArrayLike, goal: ArrayLike
             j = best + (j - best) // 2 if j - best > 8 else j - 1
         keep.append(best)
         i = best
-    pts = origin + cell * grid_pts[keep]
+    # second pass over the kept vertices: join each to the farthest later one in sight
+    kept = grid_pts[keep]
+    out = [0]
+    i = 0
+    while i < len(kept) - 1:
+        j = len(kept) - 1
+        while j > i + 1 and not _line_free(blocked, kept[i], kept[j]):
+            j -= 1
+        out.append(j)
+        i = j
+    pts = origin + cell * kept[out]
     pts[0], pts[-1] = s, g
     length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
     return GroundPath(length=length, points=pts, cell=float(cell))

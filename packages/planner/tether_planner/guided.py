@@ -6,11 +6,13 @@ thousands of tether checks. ``GroundGuided`` (Python, using OMPL's state and mot
 an ``ompl.base.Planner`` subclass, whose destruction crashes the OMPL 2.0.1 nanobind wheels) instead:
 
 1. finds the UGV's shortest ground path from its start to its goal position in the map inflated by
-   the footprint's circumradius plus clearance (so any heading is collision-free along it; the
-   inscribed radius if no such path exists), :func:`~tether_planner.ground_bound.shortest_ground_path`;
+   the footprint's circumradius plus clearance (so any heading is collision-free along it; if there is
+   none, the inscribed radius plus 5 cm, then the reference's own map),
+   :func:`~tether_planner.ground_bound.shortest_ground_path`;
 2. turns it into a chain of team states: the UAV flies up to ``hover`` [m] above the reel, the UGV
    turns on the spot at each vertex and drives straight to the next with the UAV above the reel, and
-   at the UGV goal the UAV flies to its goal;
+   at the UGV goal the UAV flies to its goal (if the straight flight fails, a UAV-only RRTConnect
+   with the UGV parked at its goal, in ``R^3``, plans that leg);
 3. checks every motion of the chain with the same tether-aware motion validator as every other
    planner; a motion that fails is repaired by OMPL's RRTConnect between its ends (a short local
    query, ``repair_time`` [s]), and if that fails RRTConnect plans from there to the goal for the rest
@@ -28,6 +30,7 @@ import time
 
 import numpy as np
 
+from tether_planner.checker import wrap_angle
 from tether_planner.ground_bound import shortest_ground_path
 
 LOG = logging.getLogger(__name__)
@@ -63,18 +66,41 @@ def ground_guided_path(bundle, ugv_start, uav_start, ugv_goal, uav_goal, seconds
         """RRTConnect from state ``a`` to state ``b`` within ``limit`` seconds: its path or None."""
         if limit <= 0.005:
             return None
-        pdef = ob.ProblemDefinition(si)
-        pdef.setStartAndGoalStates(a, b)
+        sub = og.SimpleSetup(si)
+        sub.setStartAndGoalStates(a, b)
         planner = og.RRTConnect(si)
         # OMPL's default range (a fifth of the extent) is 30-70 m in large worlds: far too long a
         # motion to check for a tether; 5 % of the extent, 1-10 m
         planner.setRange(min(10.0, max(1.0, 0.05 * bundle.space.getMaximumExtent())))
-        planner.setProblemDefinition(pdef)
-        planner.setup()
-        planner.solve(ob.timedPlannerTerminationCondition(float(limit)))
-        if not pdef.hasExactSolution():
+        sub.setPlanner(planner)
+        sub.setOptimizationObjective(bundle.objective) if bundle.objective is not None else None
+        sub.solve(float(limit))
+        if not sub.haveExactSolutionPath():
             return None
-        return pdef.getSolutionPath(), (planner, pdef)
+        return sub.getSolutionPath(), (planner, sub)
+
+    def uav_leg(a_uav, b_uav, ugv, limit: float):
+        """UAV-only RRTConnect (UGV parked at ``ugv``, ``R^3``, the same rules) from ``a_uav`` to
+        ``b_uav`` within ``limit`` seconds: a list of UAV positions or None."""
+        from tether_planner.checker import TeamChecker
+        from tether_planner.ompl_setup import build_setup, path_states
+
+        if limit <= 0.005:
+            return None
+        sub = build_setup(TeamChecker(checker.world, checker.model, tether_aware=checker.tether_aware,
+                                      check_ugv=False), "uav", parked_ugv=ugv)
+        try:
+            sub.ss.setStartAndGoalStates(sub.alloc(ugv, a_uav), sub.alloc(ugv, b_uav))
+            planner = og.RRTConnect(sub.si)
+            planner.setRange(min(5.0, max(0.5, 0.05 * sub.space.getMaximumExtent())))
+            sub.ss.setPlanner(planner)
+            sub.ss.solve(float(limit))
+            if not sub.ss.haveExactSolutionPath():
+                return None
+            sub.ss.simplifySolution(min(0.2, max(left(), 0.0)))
+            return path_states(sub, sub.ss.getSolutionPath())[1]
+        finally:
+            sub.release()
 
     g0, u0 = np.asarray(ugv_start, dtype=float), np.asarray(uav_start, dtype=float)
     g1, u1 = np.asarray(ugv_goal, dtype=float), np.asarray(uav_goal, dtype=float)
@@ -83,8 +109,14 @@ def ground_guided_path(bundle, ugv_start, uav_start, ugv_goal, uav_goal, seconds
         ug = checker.model.ugv
         reach = math.hypot(ug.length / 2 + ug.clearance, ug.width / 2 + ug.clearance)
         ref = None
-        for radius in (reach + 0.1, ug.width / 2 + ug.clearance + 0.05):
-            ref = shortest_ground_path(checker, g0, g1, radius=radius, conservative=True)
+        extent = float(max(np.subtract(checker.world.bounds_max[:2], checker.world.bounds_min[:2])))
+        # any heading clear (coarse grid), then room for the footprint's width, then the reference's
+        # own (narrower) map; the motion checks and repairs decide in every case
+        for cell, radius, conservative in ((min(max(extent / 400.0, 0.1), 0.5), reach + 0.1, True),
+                                           (None, ug.width / 2 + ug.clearance + 0.05, True), (None, None, False)):
+            if left() <= 0:
+                break
+            ref = shortest_ground_path(checker, g0, g1, cell=cell, radius=radius, conservative=conservative)
             if ref is not None:
                 break
         if ref is not None:
@@ -92,7 +124,8 @@ def ground_guided_path(bundle, ugv_start, uav_start, ugv_goal, uav_goal, seconds
             lift = checker.reel_positions(g0)[0][2] + hover
             cur = g0.copy()
             for k in range(1, len(pts)):
-                heading = math.atan2(pts[k, 1] - pts[k - 1, 1], pts[k, 0] - pts[k - 1, 0])
+                # OMPL's SO(2) bounds are [-pi, pi): atan2's +pi is out of bounds
+                heading = float(wrap_angle(math.atan2(pts[k, 1] - pts[k - 1, 1], pts[k, 0] - pts[k - 1, 0])))
                 for pose in (np.array([cur[0], cur[1], heading]), np.array([pts[k, 0], pts[k, 1], heading])):
                     up = checker.reel_positions(pose)[0]
                     up[2] = lift
@@ -103,6 +136,7 @@ def ground_guided_path(bundle, ugv_start, uav_start, ugv_goal, uav_goal, seconds
             chain.append((g1.copy(), up))
     chain.append((g1, u1))
     states = [bundle.alloc(*c) for c in chain]
+    LOG.debug("guide: %d chain states, %.2f s left", len(states), left())
     keep = []                       # repair planners and paths, alive until the result is copied
     result = og.PathGeometric(si)
     result.append(states[0])        # copies the state
@@ -117,7 +151,27 @@ def ground_guided_path(bundle, ugv_start, uav_start, ugv_goal, uav_goal, seconds
             cur = states[j]
             i = j
             continue
+        if j == len(states) - 1 and bundle.kind == "marsupial":
+            # the last leg (UGV at its goal, the UAV flies to its goal): plan the UAV alone first
+            g_cur, u_cur = bundle.to_arrays(cur)
+            if np.allclose(g_cur, g1):
+                leg = uav_leg(u_cur, u1, g1, min(max(2.0, 0.3 * left()), left()))
+                if leg is not None:
+                    leg_states = [bundle.alloc(g1, u) for u in leg[1:]]
+                    keep.append(leg_states)
+                    ok = True
+                    for st in leg_states:
+                        if not si.checkMotion(cur, st):
+                            ok = False
+                            break
+                        result.append(st)
+                        cur = st
+                    if ok:
+                        i = j
+                        continue
         # skip invalid chain states, repair towards the next valid one, else towards the goal
+        LOG.debug("guide: motion %d -> %d fails (state valid: %s, from valid: %s), %.2f s left", i, j,
+                  si.isValid(states[j]), si.isValid(cur), left())
         while j < len(states) - 1 and not si.isValid(states[j]):
             j += 1
         rep = rrt(cur, states[j], min(repair_time, left())) if j < len(states) - 1 else None

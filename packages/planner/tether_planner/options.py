@@ -50,7 +50,11 @@ class TetherOptions:
     Attributes:
         model: ``"catenary"`` (hanging curve of the planned length) or ``"straight"`` (taut chord).
         slack: planned length is ``chord * (1 + slack)`` (dimensionless, >= 0), capped at ``max_length``
-            while the chord is within it.
+            while the chord is within it (``length_rule="slack"``).
+        length_rule: ``"slack"`` (the rule above) or ``"tapered"``: ``chord * (1 + slack * (1 - chord /
+            max_length))``, the slack shrinking linearly to none at full reach, so long tethers sag less
+            and every length up to ``max_length`` is reached continuously (no tether stays slack at 5 %
+            until it is suddenly capped).
         min_length: shortest paid-out length [m] (the reel never pays out less).
         max_length: longest paid-out length [m]; farther UAV positions are out of reach.
         clearance: margin between the tether curve and any box [m].
@@ -61,6 +65,7 @@ class TetherOptions:
 
     model: str = "catenary"
     slack: float = 0.05
+    length_rule: str = "slack"
     min_length: float = 0.3
     max_length: float = 10.0
     clearance: float = 0.05
@@ -71,6 +76,8 @@ class TetherOptions:
     def __post_init__(self) -> None:
         if self.model not in ("catenary", "straight"):
             raise ValueError(f"TetherOptions.model: expected 'catenary' or 'straight', got {self.model!r}")
+        if self.length_rule not in ("slack", "tapered"):
+            raise ValueError(f"TetherOptions.length_rule: expected 'slack' or 'tapered', got {self.length_rule!r}")
         for name in ("slack", "min_length", "max_length", "clearance", "resolution"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):

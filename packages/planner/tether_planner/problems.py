@@ -150,8 +150,11 @@ def make_large_problems(count: int, seed: int, kinds: tuple[str, ...] | None = N
 
     The UAV goal is at least ``min_distance_fraction * size`` [m] from its start; the rest is as
     :func:`random_query` (UAV 1 m above the reel at the start, UGV goal by the tether-aware rule).
-    Worlds where no valid query is drawn are replaced by the next seed.
+    Worlds where no valid query is drawn, or (marsupial) whose UGV goal is not connected to its start
+    in the ground map (:func:`~tether_planner.ground_bound.shortest_ground_path`), are replaced by the
+    next seed.
     """
+    from tether_planner.ground_bound import shortest_ground_path
     from tether_planner.large_worlds import LARGE_KINDS, large_world
 
     kinds = tuple(kinds) if kinds else LARGE_KINDS
@@ -166,6 +169,11 @@ def make_large_problems(count: int, seed: int, kinds: tuple[str, ...] | None = N
         w = large_world(wkind, wseed, size=side, name=f"{wkind}{len(out)}")
         p = random_query(w, wseed + 1, kind, model, min_distance=min_distance_fraction * side,
                          name=f"{wkind}{len(out)}")
+        if p is not None and kind == "marsupial" and p.ugv_goal != p.ugv_start:
+            # random walls can enclose the UGV goal: keep queries whose UGV goal is reachable in the
+            # ground map (inflated by the inscribed radius); others are infeasible for every planner
+            if shortest_ground_path(TeamChecker(w, model or TeamModel()), p.ugv_start, p.ugv_goal) is None:
+                p = None
         if p is not None:
             out.append(p)
     return out
