@@ -9,8 +9,12 @@ Two problems:
     UGV and UAV together: compound space ``SE(2) x R^3`` (UGV ``x, y, yaw`` + UAV position),
     subspace weights 1 and 1. The tether joins them at every state and along every motion.
 
-The tether length is not a state dimension: it follows from each state by the slack rule of
-:class:`~tether_planner.model.TetherOptions` (so a path's length schedule is a function of its states).
+The tether length is not a state dimension: it follows from each state by the length rule of
+:class:`~tether_planner.options.TetherOptions` (so a path's length schedule is a function of its states).
+
+Objectives (:data:`OBJECTIVES`): ``"length"`` (OMPL's path length in the space's metric) and ``"team"``
+(:class:`TeamCostWeights`). ``GroundGuided`` (:mod:`tether_planner.guided`) is a Python planner run
+outside OMPL's ``solve`` (:data:`PYTHON_PLANNERS`).
 """
 
 from __future__ import annotations
