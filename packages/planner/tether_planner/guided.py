@@ -155,7 +155,7 @@ def ground_guided_path(bundle, ugv_start, uav_start, ugv_goal, uav_goal, seconds
             # the last leg (UGV at its goal, the UAV flies to its goal): plan the UAV alone first
             g_cur, u_cur = bundle.to_arrays(cur)
             if np.allclose(g_cur, g1):
-                leg = uav_leg(u_cur, u1, g1, min(max(2.0, 0.3 * left()), left()))
+                leg = uav_leg(u_cur, u1, g1, left())
                 if leg is not None:
                     leg_states = [bundle.alloc(g1, u) for u in leg[1:]]
                     keep.append(leg_states)
