@@ -167,6 +167,9 @@ def choose_ugv_goal(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayL
     rng = np.random.default_rng(seed)
     reach = checker.model.tether.max_length
     height = max(goal[2] - checker.model.ugv.reel_offset[2], 0.0)
+    # candidates within the reach of the uncapped slack rule, as before the rule was capped at the
+    # maximum length: the benchmark's queries (which use this choice) stay the same
+    reach = reach / (1.0 + checker.model.tether.slack)
     r_max = math.sqrt(reach ** 2 - height ** 2) if reach > height else 0.0
     r = r_max * np.sqrt(rng.uniform(0.0, 1.0, samples))
     phi = rng.uniform(-math.pi, math.pi, samples)
