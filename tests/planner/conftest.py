@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from marsupial_sim.world_file import Box, World
+from tether_planner.world import Box, World
 from planner_worlds import room
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from marsupial_sim.world_file import Box, World
+from tether_planner.world import Box, World
 
 
 def room(*boxes: Box, name: str = "room", half: float = 4.0, height: float = 3.0) -> World:

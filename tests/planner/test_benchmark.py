@@ -9,7 +9,7 @@ import sqlite3
 import pytest
 
 from marsupial.cli import main as marsupial_main
-from marsupial_sim.world_file import load_world
+from tether_planner.world import load_world
 from tether_planner.benchmark import BenchmarkConfig, database_summary, run_benchmark
 from tether_planner.problems import make_problems, random_query, random_world
 

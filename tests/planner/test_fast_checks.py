@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from marsupial_sim.world_file import Box
+from tether_planner.world import Box
 from planner_worlds import room
 from tether_planner.model import TeamChecker, TeamModel, TetherOptions, interpolate_states
 from tether_planner.problems import random_world

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from marsupial_sim.world_file import Box, load_world
+from tether_planner.world import Box, load_world
 from tether_planner.geometry import BoxSet, footprint_corners, in_bounds
 
 from planner_worlds import room

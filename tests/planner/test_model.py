@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from marsupial_sim.world_file import load_world
+from tether_planner.world import load_world
 from tether_planner.model import Reason, TeamChecker, TeamModel, TetherOptions, interpolate_states
 
 PARKED = np.array([0.0, 0.0, 0.0])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from marsupial_sim.world_file import load_world
+from tether_planner.world import load_world
 from tether_planner.model import TeamChecker, TeamModel, TetherOptions
 from tether_planner.planning import PlanRequest, densify, plan, path_valid
 from tether_planner.revalidate import revalidate_path

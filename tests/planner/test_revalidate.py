@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from marsupial_sim.world_file import Box, load_world
+from tether_planner.world import Box, load_world
 from tether_planner.geometry import BoxSet
 from tether_planner.checker import Reason, TeamChecker, TeamModel, TetherOptions
 from tether_planner.revalidate import MIN_TETHER_POINTS, _points_inside_boxes, footprints_touch, revalidate_path
