@@ -170,8 +170,9 @@ def ground_guided_path(bundle, ugv_start, uav_start, ugv_goal, uav_goal, seconds
                         i = j
                         continue
         # skip invalid chain states, repair towards the next valid one, else towards the goal
-        LOG.debug("guide: motion %d -> %d fails (state valid: %s, from valid: %s), %.2f s left", i, j,
-                  si.isValid(states[j]), si.isValid(cur), left())
+        if LOG.isEnabledFor(logging.DEBUG):   # the arguments cost state checks
+            LOG.debug("guide: motion %d -> %d fails (state valid: %s), %.2f s left", i, j, si.isValid(states[j]),
+                      left())
         while j < len(states) - 1 and not si.isValid(states[j]):
             j += 1
         rep = rrt(cur, states[j], min(repair_time, left())) if j < len(states) - 1 else None
