@@ -10,6 +10,8 @@ properties plus, per run, the results of the dense independent re-check
 - ``revalidated BOOLEAN``: 1 when solved and the path passes the re-check, 0 otherwise;
 - ``revalidation failure BOOLEAN``: 1 when the planner reported an exact solution that fails it;
 - ``max tether length REAL`` [m] and ``uav path length REAL`` [m] of the returned path;
+- ``ugv path length REAL`` [m], ``ugv reference length REAL`` [m] (the UGV's shortest ground path,
+  with ``reference``) and ``recheck time REAL`` [s] (wall time of the dense re-check);
 - experiment properties ``mode``, ``kind`` and ``world``.
 
 Optimizing planners stop at their first solution (cost threshold infinity) unless ``optimize``,
@@ -32,8 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tether_planner.model import TeamChecker, TeamModel
-from tether_planner.ompl_setup import DEFAULT_PLANNERS, build_setup, make_planner, path_length_objective, path_states
+from tether_planner.checker import TeamChecker, TeamModel
+from tether_planner.ground_bound import shortest_ground_path
+from tether_planner.guided import ground_guided_path
+from tether_planner.ompl_setup import (DEFAULT_PLANNERS, PYTHON_PLANNERS, TeamCostWeights, build_setup, make_objective,
+                                     make_planner, path_states)
 from tether_planner.planning import MODES
 from tether_planner.problems import Problem
 from tether_planner.revalidate import revalidate_path
@@ -64,6 +69,10 @@ class BenchmarkConfig:
         optimize: let optimizing planners use the whole budget instead of stopping at the first solution.
         model: robots and tether.
         plots: write PNG plots.
+        objective: ``"length"`` or ``"team"`` (see :data:`~tether_planner.ompl_setup.OBJECTIVES`).
+        weights: weights of the ``"team"`` objective (None: defaults).
+        reference: compute each marsupial query's shortest UGV ground path and report UGV path lengths
+            against it (:mod:`~tether_planner.ground_bound`).
     """
 
     planners: tuple[str, ...] = DEFAULT_PLANNERS
@@ -75,6 +84,9 @@ class BenchmarkConfig:
     optimize: bool = False
     model: TeamModel = field(default_factory=TeamModel)
     plots: bool = True
+    objective: str = "length"
+    weights: TeamCostWeights | None = None
+    reference: bool = False
 
 
 @dataclass
@@ -91,6 +103,10 @@ class RunRecord:
     reason: str
     path_length: float
     max_tether_length: float
+    ugv_path_length: float = float("nan")
+    ugv_reference_length: float = float("nan")
+    recheck_time: float = float("nan")
+    budget: float = float("nan")
 
 
 @dataclass
@@ -126,6 +142,18 @@ class BenchmarkResult:
                     "median_time_s": statistics.median(times) if times else None,
                     "median_path_length_m": _median([r.path_length for r in good]),
                     "median_max_tether_length_m": _median([r.max_tether_length for r in good]),
+                    # added for issue 15 (the fields above keep their names)
+                    "p95_time_s": _percentile([r.time if r.revalidated and math.isfinite(r.time) else r.budget
+                                               for r in recs], 95),
+                    "median_recheck_time_s": _median([r.recheck_time for r in solved]),
+                    "max_recheck_time_s": max((r.recheck_time for r in solved if math.isfinite(r.recheck_time)),
+                                              default=None),
+                    "median_ugv_path_length_m": _median([r.ugv_path_length for r in good]),
+                    "median_ugv_length_ratio": _median([r.ugv_path_length / r.ugv_reference_length for r in good
+                                                        if r.ugv_reference_length > 0]),
+                    "ugv_length_ratios": sorted(round(r.ugv_path_length / r.ugv_reference_length, 4) for r in good
+                                                if r.ugv_reference_length > 0
+                                                and math.isfinite(r.ugv_path_length / r.ugv_reference_length)),
                 }
         return summary
 
@@ -133,6 +161,14 @@ class BenchmarkResult:
 def _median(values: list[float]) -> float | None:
     v = [x for x in values if math.isfinite(x)]
     return statistics.median(v) if v else None
+
+
+def _percentile(values: list[float], q: float) -> float | None:
+    """``q``-th percentile (nearest rank) of the finite values, None without any."""
+    v = sorted(x for x in values if math.isfinite(x))
+    if not v:
+        return None
+    return v[min(len(v) - 1, max(0, math.ceil(q / 100.0 * len(v)) - 1))]
 
 
 def _fmt(v: float) -> str:
@@ -156,6 +192,7 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
     t_start = time.perf_counter()
     total = len(problems) * len(config.modes)
     done = 0
+    references: dict = {}
     for pi, prob in enumerate(problems):
         for mode in config.modes:
             aware = mode == "tether-aware"
@@ -166,42 +203,69 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
             ss = bundle.ss
             ss.setStartAndGoalStates(bundle.alloc(np.array(prob.ugv_start), np.array(prob.uav_start)),
                                      bundle.alloc(np.array(prob.ugv_goal), np.array(prob.uav_goal)))
-            ss.setOptimizationObjective(path_length_objective(bundle.si, prob.kind == "marsupial",
-                                                              first_solution=not config.optimize))
+            bundle.objective = make_objective(config.objective, bundle, first_solution=not config.optimize,
+                                              weights=config.weights)
+            ss.setOptimizationObjective(bundle.objective)
+            ref_len = float("nan")
+            if config.reference and prob.kind == "marsupial":
+                ref = references.get(prob.name)
+                if prob.name not in references:
+                    ref = references[prob.name] = shortest_ground_path(truth, prob.ugv_start, prob.ugv_goal)
+                ref_len = ref.length if ref is not None else float("nan")
             name = f"{prob.name}/{prob.kind}/{mode}"  # one token: OMPL's parser keeps the last word
             bench = ot.Benchmark(ss, name)
             for planner in config.planners:
-                bench.addPlannerAllocator(lambda si, p=planner: make_planner(p, si))
+                if planner not in PYTHON_PLANNERS:
+                    bench.addPlannerAllocator(lambda si, p=planner: make_planner(p, si))
             extras: dict[str, list[dict[str, str]]] = {}
 
-            def post_run(planner, run, _bundle=bundle, _truth=truth, _prob=prob, _mode=mode, _extras=extras) -> None:
-                pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
-                solved = bool(_bundle.ss.haveExactSolutionPath())
+            def record(pname: str, solved: bool, t: float, path, _bundle=bundle, _truth=truth, _prob=prob,
+                       _mode=mode, _extras=extras, _ref=ref_len) -> None:
                 rec_extra = {"revalidated BOOLEAN": "0", "revalidation failure BOOLEAN": "0",
-                             "max tether length REAL": "", "uav path length REAL": ""}
+                             "max tether length REAL": "", "uav path length REAL": "",
+                             "ugv path length REAL": "", "ugv reference length REAL": _fmt(_ref),
+                             "recheck time REAL": ""}
                 reason = "not solved"
-                plen = tlen = float("nan")
+                plen = tlen = glen = rtime = float("nan")
                 ok = False
                 if solved:
-                    g, u = path_states(_bundle, _bundle.ss.getSolutionPath())
+                    g, u = path_states(_bundle, path)
+                    t_rv = time.perf_counter()
                     rv = revalidate_path(_truth, g, u)
+                    rtime = time.perf_counter() - t_rv
+                    glen = float(np.hypot(*np.diff(g[:, :2], axis=0).T).sum())
                     ok, reason = rv.ok, rv.reason
                     plen = float(np.linalg.norm(np.diff(u, axis=0), axis=1).sum())
                     tlen = rv.max_tether_length
                     rec_extra.update({"revalidated BOOLEAN": "1" if ok else "0",
                                       "revalidation failure BOOLEAN": "0" if ok else "1",
-                                      "max tether length REAL": _fmt(tlen), "uav path length REAL": _fmt(plen)})
+                                      "max tether length REAL": _fmt(tlen), "uav path length REAL": _fmt(plen),
+                                      "ugv path length REAL": _fmt(glen), "recheck time REAL": _fmt(rtime)})
                 _extras.setdefault(pname, []).append(rec_extra)
-                t = float(run["time REAL"]) if "time REAL" in run else float("nan")
                 records.append(RunRecord(problem=_prob.name, planner=pname, mode=_mode, solved=solved, time=t,
                                          revalidated=ok, revalidation_failure=solved and not ok, reason=reason,
-                                         path_length=plen, max_tether_length=tlen))
+                                         path_length=plen, max_tether_length=tlen, ugv_path_length=glen,
+                                         ugv_reference_length=_ref, recheck_time=rtime,
+                                         budget=float(config.time_budget)))
+
+            def post_run(planner, run, _bundle=bundle) -> None:
+                pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
+                solved = bool(_bundle.ss.haveExactSolutionPath())
+                t = float(run["time REAL"]) if "time REAL" in run else float("nan")
+                record(pname, solved, t, _bundle.ss.getSolutionPath() if solved else None)
 
             bench.setPostRunEvent(post_run)
             req = ot.Request(float(config.time_budget), 4096.0, int(config.runs), 0.05, False, False,
                              bool(config.simplify))
-            bench.benchmark(req)
-            data = bench.getRecordedExperimentData()
+            ompl_planners = [p for p in config.planners if p not in PYTHON_PLANNERS]
+            t_exp = time.perf_counter()
+            data = None
+            if ompl_planners:
+                bench.benchmark(req)
+                data = bench.getRecordedExperimentData()
+            manual = [_run_python_planner(p, bundle, prob, config, record) for p in config.planners
+                      if p in PYTHON_PLANNERS]
+            data = _ExperimentView(data, manual, name, config, time.perf_counter() - t_exp)
             path = out / "logs" / f"{pi:03d}-{prob.name}-{mode}.log"
             write_ompl_log(path, data, extras, {"mode": ("TEXT", mode), "kind": ("TEXT", prob.kind),
                                                 "world": ("TEXT", prob.world.name)})
@@ -219,6 +283,84 @@ def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=Non
     if config.plots:
         result.plots = write_plots(result, out)
     return result
+
+
+class _Props:
+    """A run's or planner's properties as OMPL's bindings hand them (``to_dict()``)."""
+
+    def __init__(self, d: dict) -> None:
+        self._d = d
+
+    def to_dict(self) -> dict:
+        return dict(self._d)
+
+
+@dataclass
+class _ManualPlanner:
+    """A Python planner's results in the shape of ``CompleteExperiment.planners[i]``."""
+
+    name: str
+    common: _Props
+    runs: list
+    progressPropertyNames: list = field(default_factory=list)   # noqa: N815 (OMPL's name)
+    runsProgressData: list = field(default_factory=list)        # noqa: N815
+
+
+class _ExperimentView:
+    """OMPL's recorded experiment (or, with only Python planners, a stand-in) plus the Python planners."""
+
+    def __init__(self, data, manual: list, name: str, config: BenchmarkConfig, duration: float) -> None:
+        import datetime
+        import platform
+
+        self._data = data
+        self.planners = (list(data.planners) if data is not None else []) + manual
+        if data is None:
+            self.name, self.host, self.startTime = name, platform.node(), datetime.datetime.now()   # noqa: N815
+            self.setupInfo, self.cpuInfo, self.seed = "", "", 0                                   # noqa: N815
+            self.maxTime, self.maxMem = float(config.time_budget), 4096.0                          # noqa: N815
+            self.runCount, self.totalDuration = int(config.runs), duration                         # noqa: N815
+
+    def __getattr__(self, item: str):
+        return getattr(self._data, item)
+
+
+#: OMPL's ``status ENUM`` values (ompl::base::PlannerStatus::StatusType).
+_STATUS_TIMEOUT, _STATUS_EXACT = 4, 6
+
+
+def _run_python_planner(pname: str, bundle, prob: Problem, config: BenchmarkConfig, record) -> _ManualPlanner:
+    """Run a planner of :data:`~tether_planner.ompl_setup.PYTHON_PLANNERS` ``config.runs`` times on
+    ``bundle``'s problem, recording OMPL's standard run properties (time, status, solution and
+    simplified solution length and segments, simplification time) and calling ``record`` for the
+    re-check. Simplification: OMPL's ``PathSimplifier`` with the setup's objective, at most 1 s."""
+    import ompl.geometric as og
+
+    bundle.ss.setup()
+    goal = bundle.ss.getProblemDefinition().getGoal()
+    runs = []
+    for _ in range(int(config.runs)):
+        t0 = time.perf_counter()
+        path = ground_guided_path(bundle, np.array(prob.ugv_start), np.array(prob.uav_start),
+                                  np.array(prob.ugv_goal), np.array(prob.uav_goal), float(config.time_budget))
+        t = time.perf_counter() - t0
+        solved = path is not None
+        props = {"time REAL": repr(t), "solved BOOLEAN": int(solved),
+                 "status ENUM": _STATUS_EXACT if solved else _STATUS_TIMEOUT,
+                 "approximate solution BOOLEAN": 0, "correct solution BOOLEAN": int(solved and path.check())}
+        if solved:
+            props.update({"solution length REAL": repr(path.length()),
+                          "solution segments INTEGER": path.getStateCount() - 1})
+            if config.simplify:
+                t1 = time.perf_counter()
+                og.PathSimplifier(bundle.si, goal, bundle.objective).simplify(path, 1.0)
+                props.update({"simplification time REAL": repr(time.perf_counter() - t1),
+                              "simplified solution length REAL": repr(path.length()),
+                              "simplified solution segments INTEGER": path.getStateCount() - 1,
+                              "simplified correct solution BOOLEAN": int(path.check())})
+        runs.append(_Props(props))
+        record(pname, solved, t, path)
+    return _ManualPlanner(name=f"geometric_{pname}", common=_Props({"repair_time": 1.0, "hover": 1.0}), runs=runs)
 
 
 def write_ompl_log(path: Path, data, extras: dict[str, list[dict[str, str]]],

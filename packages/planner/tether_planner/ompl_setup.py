@@ -9,8 +9,12 @@ Two problems:
     UGV and UAV together: compound space ``SE(2) x R^3`` (UGV ``x, y, yaw`` + UAV position),
     subspace weights 1 and 1. The tether joins them at every state and along every motion.
 
-The tether length is not a state dimension: it follows from each state by the slack rule of
-:class:`~tether_planner.model.TetherOptions` (so a path's length schedule is a function of its states).
+The tether length is not a state dimension: it follows from each state by the length rule of
+:class:`~tether_planner.options.TetherOptions` (so a path's length schedule is a function of its states).
+
+Objectives (:data:`OBJECTIVES`): ``"length"`` (OMPL's path length in the space's metric) and ``"team"``
+(:class:`TeamCostWeights`). ``GroundGuided`` (:mod:`tether_planner.guided`) is a Python planner run
+outside OMPL's ``solve`` (:data:`PYTHON_PLANNERS`).
 """
 
 from __future__ import annotations
@@ -21,14 +25,45 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from tether_planner.model import TeamChecker
+from tether_planner.checker import TeamChecker
 
 LOG = logging.getLogger(__name__)
 
 #: Planner names accepted everywhere (OMPL geometric planners).
-PLANNER_NAMES: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar", "InformedRRTstar", "RRT", "PRM")
+PLANNER_NAMES: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar", "InformedRRTstar", "RRT", "PRM",
+                                  "GroundGuided")
+#: Planners written in Python (not OMPL's own): the benchmark runs them outside ``ompl.tools.Benchmark``.
+PYTHON_PLANNERS: tuple[str, ...] = ("GroundGuided",)
 DEFAULT_PLANNERS: tuple[str, ...] = ("RRTConnect", "RRTstar", "BITstar", "PRMstar")
 PROBLEM_KINDS: tuple[str, ...] = ("uav", "marsupial")
+#: Optimization objectives: ``"length"`` (OMPL's path length in the state space's metric) and
+#: ``"team"`` (:class:`TeamCostWeights`: UGV and UAV path length and tether pay-out).
+OBJECTIVES: tuple[str, ...] = ("length", "team")
+
+
+@dataclass(frozen=True)
+class TeamCostWeights:
+    """Weights of the ``"team"`` objective; the cost of a straight motion ``a -> b`` is
+
+    ``ugv * |xy_b - xy_a| + yaw * |yaw_b - yaw_a| + uav * |uav_b - uav_a| + tether * |L_b - L_a|``
+
+    in metres (``yaw`` in metres per radian): UGV plan path length, its turning, UAV path length and the
+    tether paid out or reeled in (``L`` the planned length of each state). A path's cost is the sum over
+    its motions. The straight motion's cost is a lower bound of any path's cost between the same states
+    (each term obeys the triangle inequality), so it is also the admissible heuristic informed planners
+    (BIT*, Informed RRT*) use.
+
+    Attributes:
+        ugv: per metre the UGV drives (default 1: the UGV's path is what a ground robot pays most for).
+        yaw: per radian the UGV turns [m/rad] (default 0.1).
+        uav: per metre the UAV flies (default 0.5).
+        tether: per metre of tether paid out or reeled in (default 0.2).
+    """
+
+    ugv: float = 1.0
+    yaw: float = 0.1
+    uav: float = 0.5
+    tether: float = 0.2
 
 
 def quiet_ompl() -> None:
@@ -38,12 +73,17 @@ def quiet_ompl() -> None:
     ou.setLogLevel(ou.LogLevel.LOG_ERROR)
 
 
-def make_planner(name: str, si):
-    """Allocate the OMPL geometric planner ``name`` (one of :data:`PLANNER_NAMES`) on ``si``."""
+def make_planner(name: str, si, bundle: "SetupBundle | None" = None):
+    """Allocate the OMPL planner ``name`` (one of :data:`PLANNER_NAMES`) on ``si`` (for the Python
+    planners of :data:`PYTHON_PLANNERS`, the OMPL planner the setup holds while they run)."""
     import ompl.geometric as og
 
     if name not in PLANNER_NAMES:
         raise ValueError(f"unknown planner {name!r}; known: {', '.join(PLANNER_NAMES)}")
+    if name in PYTHON_PLANNERS:
+        # GroundGuided runs outside OMPL's solve (tether_planner.guided); OMPL's RRTConnect is the
+        # setup's planner so SimpleSetup is configured and simplification works
+        return og.RRTConnect(si)
     # OMPL names its default (k-nearest) BIT* "kBITstar" and refuses "BITstar" for it.
     return getattr(og, name)(si)
 
@@ -60,6 +100,12 @@ class SetupBundle:
     parked_ugv: NDArray[np.float64]
     motion_validator: object
     validity: object
+    objective: object = None
+    planner: object = None
+    ugv_start: object = None
+    uav_start: object = None
+    ugv_goal: object = None
+    uav_goal: object = None
 
     def release(self) -> None:
         """Drop the references that tie the Python callbacks and the OMPL objects into cycles.
@@ -68,7 +114,7 @@ class SetupBundle:
         garbage collector cannot see through C++; releasing frees them (and keeps nanobind from
         reporting leaks at exit). The bundle is unusable afterwards.
         """
-        self.ss = self.si = self.space = self.motion_validator = self.validity = None
+        self.ss = self.si = self.space = self.motion_validator = self.validity = self.objective = self.planner = None
 
     def to_arrays(self, state) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """UGV pose ``(3,)`` and UAV position ``(3,)`` of an OMPL state."""
@@ -184,6 +230,65 @@ def path_length_objective(si, compound: bool, first_solution: bool = True):
     if first_solution:
         obj.setCostThreshold(ob.Cost(float("inf")))
     return obj
+
+
+def team_objective(bundle: "SetupBundle", weights: TeamCostWeights | None = None, first_solution: bool = True):
+    """The ``"team"`` objective (:class:`TeamCostWeights`) as an OMPL ``OptimizationObjective``.
+
+    Implemented in Python (an ``ompl.base.OptimizationObjective`` subclass): ``motionCost`` and
+    ``motionCostHeuristic`` are the weighted straight-motion cost, states cost nothing. With
+    ``first_solution`` any solution satisfies it; otherwise optimizing planners use the whole budget.
+    Keep the returned object (and ``bundle``) alive while OMPL uses it.
+    """
+    import math
+
+    import ompl.base as ob
+
+    w = weights or TeamCostWeights()
+    checker = bundle.checker
+    to_arrays = bundle.to_arrays
+
+    def cost(s1, s2) -> float:
+        g1, u1 = to_arrays(s1)
+        g2, u2 = to_arrays(s2)
+        c = w.uav * math.dist(u1, u2)
+        if bundle.kind == "marsupial":
+            dyaw = abs((float(g2[2] - g1[2]) + math.pi) % (2 * math.pi) - math.pi)
+            c += w.ugv * math.hypot(g2[0] - g1[0], g2[1] - g1[1]) + w.yaw * dyaw
+        if w.tether:
+            L = checker.tether_lengths(checker.reel_positions(np.array([g1, g2])), np.array([u1, u2]))
+            c += w.tether * abs(float(L[1] - L[0]))
+        return c
+
+    class TeamObjective(ob.OptimizationObjective):
+        def __init__(self, si) -> None:
+            super().__init__(si)
+            self.setCostThreshold(ob.Cost(float("inf") if first_solution else 0.0))
+
+        def stateCost(self, s):  # noqa: N802 (OMPL's name)
+            return ob.Cost(0.0)
+
+        def motionCost(self, s1, s2):  # noqa: N802
+            try:
+                return ob.Cost(cost(s1, s2))
+            except Exception:  # never raise into C++
+                LOG.exception("motion cost failed")
+                return ob.Cost(float("inf"))
+
+        def motionCostHeuristic(self, s1, s2):  # noqa: N802
+            return self.motionCost(s1, s2)
+
+    return TeamObjective(bundle.si)
+
+
+def make_objective(name: str, bundle: "SetupBundle", first_solution: bool = True,
+                   weights: TeamCostWeights | None = None):
+    """The objective ``name`` (one of :data:`OBJECTIVES`) for ``bundle``'s problem."""
+    if name == "length":
+        return path_length_objective(bundle.si, bundle.kind == "marsupial", first_solution=first_solution)
+    if name == "team":
+        return team_objective(bundle, weights, first_solution=first_solution)
+    raise ValueError(f"objective: expected one of {OBJECTIVES}, got {name!r}")
 
 
 def path_states(bundle: SetupBundle, path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -16,11 +16,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from marsupial_sim.world_file import World
+from tether_planner.world import World
 
-from tether_planner.model import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
-from tether_planner.ompl_setup import (PLANNER_NAMES, PROBLEM_KINDS, build_setup, path_length_objective,
-                                       make_planner, path_states)
+from tether_planner.checker import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
+from tether_planner.ground_bound import shortest_ground_path
+from tether_planner.guided import ground_guided_path
+from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS, PYTHON_PLANNERS, TeamCostWeights,
+                                       build_setup, make_objective, make_planner, path_states)
 
 LOG = logging.getLogger(__name__)
 
@@ -45,6 +47,11 @@ class PlanRequest:
         optimize: False stops optimizing planners at their first solution (time to first solution);
             True lets them use the whole budget.
         seed: RNG seed for the UGV goal choice.
+        objective: ``"length"`` (OMPL path length in the state-space metric) or ``"team"``
+            (:class:`~tether_planner.ompl_setup.TeamCostWeights`: UGV and UAV path length, tether pay-out).
+        weights: weights of the ``"team"`` objective (None: the defaults).
+        reference: also compute the UGV's shortest ground path
+            (:func:`~tether_planner.ground_bound.shortest_ground_path`) to report the UGV path against.
     """
 
     uav_start: tuple[float, float, float]
@@ -59,6 +66,9 @@ class PlanRequest:
     simplify_time: float = 0.2
     optimize: bool = False
     seed: int = 0
+    objective: str = "length"
+    weights: TeamCostWeights | None = None
+    reference: bool = False
 
 
 @dataclass(frozen=True)
@@ -85,6 +95,10 @@ class PlanResult:
         path_length: UAV path length [m] (NaN without a path).
         max_tether_length: largest tether length along the path [m].
         ugv_goal: the UGV goal pose used.
+        ugv_path_length: UGV plan path length [m] (NaN without a path; 0 when parked).
+        ugv_reference_length: length of the UGV's shortest ground path between its start and goal
+            positions [m] (:mod:`~tether_planner.ground_bound`; NaN unless requested or not found).
+        cost: the path's cost in the request's objective (NaN without a path).
     """
 
     status: str
@@ -97,6 +111,9 @@ class PlanResult:
     path_length: float = float("nan")
     max_tether_length: float = float("nan")
     ugv_goal: tuple[float, float, float] | None = None
+    ugv_path_length: float = float("nan")
+    ugv_reference_length: float = float("nan")
+    cost: float = float("nan")
 
     @property
     def ok(self) -> bool:
@@ -111,6 +128,11 @@ class PlanResult:
             "path_length_m": _nan_none(self.path_length),
             "max_tether_length_m": _nan_none(self.max_tether_length),
             "ugv_goal": list(self.ugv_goal) if self.ugv_goal is not None else None,
+            "ugv_path_length_m": _nan_none(self.ugv_path_length),
+            "ugv_reference_length_m": _nan_none(self.ugv_reference_length),
+            "ugv_length_ratio": _nan_none(self.ugv_path_length / self.ugv_reference_length)
+            if self.ugv_reference_length > 0 else None,
+            "cost": _nan_none(self.cost),
             "waypoints": [{"ugv": list(w.ugv), "uav": list(w.uav), "tether_length": w.tether_length}
                           for w in self.waypoints],
         }
@@ -145,8 +167,10 @@ def choose_ugv_goal(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayL
     rng = np.random.default_rng(seed)
     reach = checker.model.tether.max_length
     height = max(goal[2] - checker.model.ugv.reel_offset[2], 0.0)
-    r_max = math.sqrt(max(reach / (1.0 + checker.model.tether.slack), 0.0) ** 2 - height ** 2) \
-        if reach / (1.0 + checker.model.tether.slack) > height else 0.0
+    # candidates within the reach of the uncapped slack rule, as before the rule was capped at the
+    # maximum length: the benchmark's queries (which use this choice) stay the same
+    reach = reach / (1.0 + checker.model.tether.slack)
+    r_max = math.sqrt(reach ** 2 - height ** 2) if reach > height else 0.0
     r = r_max * np.sqrt(rng.uniform(0.0, 1.0, samples))
     phi = rng.uniform(-math.pi, math.pi, samples)
     cand = np.empty((samples + 1, 3))
@@ -185,6 +209,8 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
             raise ValueError(f"kind: expected one of {PROBLEM_KINDS}, got {request.kind!r}")
         if request.mode not in MODES:
             raise ValueError(f"mode: expected one of {MODES}, got {request.mode!r}")
+        if request.objective not in OBJECTIVES:
+            raise ValueError(f"objective: expected one of {OBJECTIVES}, got {request.objective!r}")
         if not (math.isfinite(request.time_budget) and request.time_budget > 0):
             raise ValueError(f"time_budget: expected a positive number of seconds, got {request.time_budget!r}")
     except ValueError as exc:
@@ -233,9 +259,15 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
     bundle = build_setup(checker, request.kind, parked_ugv=ugv_start)
     ss, si = bundle.ss, bundle.si
     ss.setStartAndGoalStates(bundle.alloc(ugv_start, uav_start), bundle.alloc(ugv_goal, uav_goal))
-    ss.setOptimizationObjective(path_length_objective(si, request.kind == "marsupial",
-                                                      first_solution=not request.optimize))
-    ss.setPlanner(make_planner(request.planner, si))
+    bundle.ugv_start, bundle.uav_start, bundle.ugv_goal, bundle.uav_goal = ugv_start, uav_start, ugv_goal, uav_goal
+    bundle.objective = make_objective(request.objective, bundle, first_solution=not request.optimize,
+                                      weights=request.weights)
+    ss.setOptimizationObjective(bundle.objective)
+    bundle.planner = make_planner(request.planner, si, bundle)
+    ss.setPlanner(bundle.planner)
+    if request.reference and request.kind == "marsupial":
+        ref = shortest_ground_path(full, ugv_start, ugv_goal)
+        base.ugv_reference_length = ref.length if ref is not None else float("nan")
     try:
         return _solve(bundle, request, checker, full, base)
     finally:
@@ -244,29 +276,51 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
 
 
 def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker, base: PlanResult) -> PlanResult:
+    import ompl.geometric as og
+
     ss = bundle.ss
     t0 = time.perf_counter()
+    guided = None
     try:
-        ss.solve(float(request.time_budget))
+        if request.planner in PYTHON_PLANNERS:
+            # runs outside OMPL's solve and keeps its own path (handing a Python-made path to a
+            # ProblemDefinition crashes the nanobind wheels when both are freed)
+            ss.setup()
+            guided = ground_guided_path(bundle, bundle.ugv_start, bundle.uav_start, bundle.ugv_goal,
+                                        bundle.uav_goal, float(request.time_budget))
+        else:
+            ss.solve(float(request.time_budget))
     except RuntimeError as exc:  # OMPL reports setup problems as exceptions
         base.reason = f"OMPL error in {request.planner}: {exc}"
         return base
     wall = time.perf_counter() - t0
-    if not ss.haveExactSolutionPath():
+    solved = guided is not None if request.planner in PYTHON_PLANNERS else ss.haveExactSolutionPath()
+    if not solved:
         base.status = "no_solution"
         base.reason = f"no solution within the {request.time_budget:g} s budget ({request.planner}, {request.mode})"
         base.solve_time = float("nan")
         return base
-    base.solve_time = float(ss.getLastPlanComputationTime() or wall)
-    raw_ugv, raw_uav = path_states(bundle, ss.getSolutionPath())
-    if request.simplify:
-        ss.simplifySolution(float(request.simplify_time))
-    ugv_path, uav_path = path_states(bundle, ss.getSolutionPath())
+    if guided is not None:
+        base.solve_time = wall
+        path = guided
+        raw_ugv, raw_uav = path_states(bundle, path)
+        if request.simplify:
+            og.PathSimplifier(bundle.si, ss.getProblemDefinition().getGoal(), bundle.objective).simplify(
+                path, float(request.simplify_time))
+    else:
+        base.solve_time = float(ss.getLastPlanComputationTime() or wall)
+        raw_ugv, raw_uav = path_states(bundle, ss.getSolutionPath())
+        if request.simplify:
+            ss.simplifySolution(float(request.simplify_time))
+        path = ss.getSolutionPath()
+    ugv_path, uav_path = path_states(bundle, path)
     if request.simplify and not path_valid(checker, ugv_path, uav_path):
         LOG.warning("simplified path failed the motion check; keeping the raw path")
         ugv_path, uav_path = raw_ugv, raw_uav
     base.waypoints = make_waypoints(full, ugv_path, uav_path)
     base.path_length = float(np.linalg.norm(np.diff(uav_path, axis=0), axis=1).sum())
+    base.ugv_path_length = float(np.hypot(*np.diff(ugv_path[:, :2], axis=0).T).sum())
+    base.cost = float(path.cost(bundle.objective).value())
     base.max_tether_length = max((w.tether_length for w in base.waypoints), default=float("nan"))
     base.status = "solved"
     base.reason = f"solved by {request.planner} in {base.solve_time:.3f} s"

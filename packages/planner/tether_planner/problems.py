@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from marsupial_sim.world_file import Box, World
+from tether_planner.world import Box, World
 
-from tether_planner.model import TeamChecker, TeamModel
+from tether_planner.checker import TeamChecker, TeamModel
 from tether_planner.planning import choose_ugv_goal
 
 
@@ -138,4 +138,42 @@ def make_problems(worlds: list[World], queries_per_world: int, random_worlds: in
         if p is not None:
             out.append(p)
             made += 1
+    return out
+
+
+def make_large_problems(count: int, seed: int, kinds: tuple[str, ...] | None = None, size: float | None = None,
+                        kind: str = "marsupial", model: TeamModel | None = None,
+                        min_distance_fraction: float = 0.25) -> list[Problem]:
+    """One query in each of ``count`` large generated worlds (:mod:`~tether_planner.large_worlds`),
+    cycling through ``kinds`` (default all), reproducible from ``seed``; each world ``size`` metres
+    across (None: drawn uniformly in 100-200 m per world).
+
+    The UAV goal is at least ``min_distance_fraction * size`` [m] from its start; the rest is as
+    :func:`random_query` (UAV 1 m above the reel at the start, UGV goal by the tether-aware rule).
+    Worlds where no valid query is drawn, or (marsupial) whose UGV goal is not connected to its start
+    in the ground map (:func:`~tether_planner.ground_bound.shortest_ground_path`), are replaced by the
+    next seed.
+    """
+    from tether_planner.ground_bound import shortest_ground_path
+    from tether_planner.large_worlds import LARGE_KINDS, large_world
+
+    kinds = tuple(kinds) if kinds else LARGE_KINDS
+    rng = np.random.default_rng(seed)
+    out: list[Problem] = []
+    tries = 0
+    while len(out) < count and tries < 5 * count + 10:
+        tries += 1
+        wkind = kinds[len(out) % len(kinds)]
+        wseed = int(rng.integers(1 << 31))
+        side = float(rng.uniform(100.0, 200.0)) if size is None else float(size)
+        w = large_world(wkind, wseed, size=side, name=f"{wkind}{len(out)}")
+        p = random_query(w, wseed + 1, kind, model, min_distance=min_distance_fraction * side,
+                         name=f"{wkind}{len(out)}")
+        if p is not None and kind == "marsupial" and p.ugv_goal != p.ugv_start:
+            # random walls can enclose the UGV goal: keep queries whose UGV goal is reachable in the
+            # ground map (inflated by the inscribed radius); others are infeasible for every planner
+            if shortest_ground_path(TeamChecker(w, model or TeamModel()), p.ugv_start, p.ugv_goal) is None:
+                p = None
+        if p is not None:
+            out.append(p)
     return out

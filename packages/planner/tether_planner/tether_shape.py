@@ -266,7 +266,8 @@ _TABLE_A = _newton_from_upper_bound(1.0 + np.exp(_TABLE_X))
 def polyline_length(points: ArrayLike) -> NDArray[np.float64]:
     """Length of each polyline in ``(K, n, 3)`` points [m] (for checks of a shape's arc length)."""
     p = np.asarray(points, dtype=float)
-    return np.linalg.norm(np.diff(p, axis=-2), axis=-1).sum(axis=-1)
+    d = np.diff(p, axis=-2)
+    return np.sqrt(np.einsum("...i,...i->...", d, d)).sum(axis=-1)
 
 
 def _pair(p0: ArrayLike, p1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -344,3 +345,86 @@ def arc_bounds(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArray
     b3 = pts[:, 1:].reshape(-1, 3)
     return ArcBounds(a_xy=a3[:, :2], b_xy=b3[:, :2], a3=a3, b3=b3, z_lo=z_lo.reshape(-1), z_hi=z_hi.reshape(-1), lowest_z=shapes.lowest_z,
                      ok=shapes.valid & np.isfinite(shapes.lowest_z))
+
+
+def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> TetherShapes:
+    """Catenaries like :func:`catenary_shapes` (``n`` points uniform in arc length), with the lowest
+    point (the vertex) inserted in order as one more point: ``(K, n + 1, 3)`` points.
+
+    A slack tether between nearly vertically aligned ends hangs in a U whose bottom is a fold far
+    sharper than any sampling step; uniform samples cut that fold off, so their polyline is shorter
+    than the curve by up to twice the sample spacing. With the vertex a sample, every sub-arc between
+    consecutive points is monotone in height and in plan position, and the polyline falls short of the
+    arc length only by curvature terms (a fraction of a millimetre on the fold, whose radius of
+    curvature is the catenary parameter). Used by the dense re-check for the length test and the
+    floor and box tests. Where the vertex is not inside the curve (monotone tethers) or the tether is
+    taut, the extra point duplicates the start.
+
+    Args:
+        p0, p1: ``(K, 3)`` or ``(3,)`` end points [m].
+        length: ``(K,)`` or scalar arc lengths [m].
+        n: uniform points per tether (>= 2), before the vertex is added.
+    """
+    p0a, p1a = _pair(p0, p1)
+    k = p0a.shape[0]
+    n = max(int(n), 2)
+    lengths = np.broadcast_to(np.asarray(length, dtype=float), (k,))
+    d = p1a - p0a
+    chord = np.sqrt((d * d).sum(axis=1))
+    finite = np.isfinite(chord) & np.isfinite(lengths)
+    taut = ~(lengths > chord * (1.0 + TAUT_SLACK))
+    t = _unit_grid(n)
+    old = np.seterr(all="ignore")
+    try:
+        h_true = np.hypot(d[:, 0], d[:, 1])
+        h = np.maximum(h_true, MIN_SPAN)
+        v = d[:, 2]
+        L = np.where(taut, chord * (1.0 + 1e-6) + 1e-9, lengths)
+        A = np.maximum(solve_catenary_parameter(np.sqrt(np.maximum(L * L - v * v, 0.0)) / h), 1e-12)
+        a = h / (2.0 * A)
+        s_m = h / 2.0 - a * np.arctanh(np.clip(v / L, -1.0 + 1e-15, 1.0 - 1e-15))
+        cm = np.cosh(s_m / a)
+        sigma0 = a * np.sinh(-s_m / a)                      # arc position of p0 from the vertex
+        inside = (s_m > 0) & (s_m < h) & ~taut
+        f_v = np.where(inside, -sigma0 / L, 0.0)            # arc fraction of the vertex
+        # the vertex goes after the j uniform fractions not above it (j >= 1: p0 stays first)
+        j = np.clip(np.floor(f_v * (n - 1)).astype(np.int64) + 1, 1, n)
+        col = np.arange(n + 1)
+        tt = np.concatenate([t, [1.0]])
+        frac = np.where(col[None, :] < j[:, None], tt[None, :], tt[np.maximum(col - 1, 0)][None, :])
+        frac[np.arange(k), j] = f_v
+        # sa = (sigma0 + L frac) / a, in place
+        sa = frac
+        sa *= (L / a)[:, None]
+        sa += (sigma0 / a)[:, None]
+        z = np.multiply(sa, sa)
+        z += 1.0
+        np.sqrt(z, out=z)
+        z -= cm[:, None]
+        z *= a[:, None]
+        s = np.arcsinh(sa, out=sa)
+        s *= a[:, None]
+        s += s_m[:, None]
+        s *= (h_true / h)[:, None]
+        safe_h = np.where(h_true > 0, h_true, 1.0)
+        ux = np.where(h_true > 0, d[:, 0] / safe_h, 1.0)
+        uy = np.where(h_true > 0, d[:, 1] / safe_h, 0.0)
+        pts = np.empty((k, n + 1, 3))
+        np.multiply(ux[:, None], s, out=pts[:, :, 0])
+        pts[:, :, 0] += p0a[:, None, 0]
+        np.multiply(uy[:, None], s, out=pts[:, :, 1])
+        pts[:, :, 1] += p0a[:, None, 1]
+        np.add(z, p0a[:, None, 2], out=pts[:, :, 2])
+        lowest = np.where(inside, p0a[:, 2] + a * (1.0 - cm), np.minimum(p0a[:, 2], p1a[:, 2]))
+        if taut.any():
+            rows = np.flatnonzero(taut)
+            pts[rows] = p0a[rows, None, :] + d[rows, None, :] * tt[None, :, None]
+        pts[:, -1, :] = p1a
+        pts[:, 0, :] = p0a
+    finally:
+        np.seterr(**old)
+    out_len = np.where(taut, chord, lengths)
+    valid = finite & np.isfinite(pts).all(axis=(1, 2)) & np.isfinite(lowest)
+    if not valid.all():
+        pts = np.where(valid[:, None, None], pts, np.nan)
+    return TetherShapes(points=pts, length=out_len, taut=taut, valid=valid, lowest_z=lowest)
