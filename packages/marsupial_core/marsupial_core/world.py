@@ -18,9 +18,9 @@ Schema (all lengths in metres, angles in radians, ``map`` frame, z up)::
         size: [2.6, 0.1, 2.5]         # required, full extents along the box's own x, y, z (> 0)
         yaw: 0.0                      # optional rotation about z (default 0)
 
-Built-in worlds are looked up by name in the ``worlds/`` folder of every package registered in the
-``marsupial.worlds`` entry-point group (the simulator registers ``marsupial_sim``), and in
-``marsupial_core/worlds`` when that folder exists.
+Built-in worlds (``studio``, ``hall``, ``cluttered``) ship in ``marsupial_core/worlds``; a package
+can add its own by registering itself in the ``marsupial.worlds`` entry-point group, whose
+``worlds/`` folders are searched after the core's.
 
 A malformed file raises :class:`WorldFileError` whose message names the file and the field.
 """

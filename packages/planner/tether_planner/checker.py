@@ -37,6 +37,7 @@ import math
 from enum import IntEnum
 
 import numpy as np
+from marsupial_core import transforms as tf
 from numpy.typing import ArrayLike, NDArray
 
 from tether_planner.enclosures import ARC_POINTS, BOUND_MARGIN, screen_tethers
@@ -81,8 +82,8 @@ REASON_TEXT = {
 
 
 def wrap_angle(a: ArrayLike) -> NDArray[np.float64]:
-    """Angles wrapped to ``[-pi, pi)`` [rad]."""
-    return (np.asarray(a, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+    """Angles wrapped to ``[-pi, pi)`` [rad], always as an array (``marsupial_core.transforms``)."""
+    return np.asarray(tf.wrap_angle(np.asarray(a, dtype=float)), dtype=float)
 
 
 def interpolate_states(ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,

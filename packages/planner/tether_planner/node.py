@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from marsupial_core import transforms as tf
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
@@ -43,12 +44,11 @@ from tether_planner.planning import PlanRequest, densify, plan
 
 
 def _yaw_of(q) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return float(tf.yaw_of((q.x, q.y, q.z, q.w)))
 
 
 def _compose(base: np.ndarray, x: float, y: float, yaw: float) -> tuple[float, float, float]:
-    c, s = math.cos(base[2]), math.sin(base[2])
-    return (base[0] + c * x - s * y, base[1] + s * x + c * y, base[2] + yaw)
+    return tf.se2_compose(base, (x, y, yaw))
 
 
 class PlannerNode(Node):
@@ -141,10 +141,7 @@ class PlannerNode(Node):
     def _to_frame(self, x: float, y: float, yaw: float) -> tuple[float, float, float]:
         if self.frame_id == "map":
             return x, y, yaw
-        ox, oy, oyaw = self.map_to_odom
-        c, s = math.cos(oyaw), math.sin(oyaw)
-        dx, dy = x - ox, y - oy
-        return c * dx + s * dy, -s * dx + c * dy, yaw - oyaw
+        return tf.se2_compose(tf.se2_invert(self.map_to_odom), (x, y, yaw))
 
     def _publish(self, waypoints, stamp) -> None:
         uav_path, ugv_path = Path(), Path()

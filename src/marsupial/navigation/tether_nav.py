@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from marsupial_core import transforms as tf
 
 from marsupial.navigation.pid import PID, PIDGains
 
@@ -163,7 +164,7 @@ def desired_arc_length(target_reel: np.ndarray, model: str = "general",
 
 
 def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+    return float(tf.wrap_angle(angle))
 
 
 @dataclass(frozen=True)

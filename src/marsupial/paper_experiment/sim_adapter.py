@@ -25,6 +25,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from marsupial_core import transforms as tf
 import yaml
 
 from marsupial.paper_experiment.experiment import ExperimentConfig, run_experiment
@@ -35,12 +36,7 @@ log = logging.getLogger(__name__)
 
 
 def _quat_matrix(q) -> np.ndarray:
-    x, y, z, w = (float(v) for v in q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return tf.quat_to_matrix(q)
 
 
 class PyBulletHandle:
@@ -178,7 +174,7 @@ def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[C
     else:
         from importlib import resources
 
-        data = yaml.safe_load((resources.files("marsupial_sim") / "worlds" / f"{world}.yaml").read_text())
+        data = yaml.safe_load((resources.files("marsupial_core") / "worlds" / f"{world}.yaml").read_text())
     data["ugv_start"] = {"x": x, "y": y, "yaw": yaw}
     data["description"] = (data.get("description", "") + (" Ground station placed" if station else " UGV parked")
                            + " for the paper-grid experiment.").strip()
