@@ -123,6 +123,22 @@ def straight_shapes(p0: ArrayLike, p1: ArrayLike, n: int) -> TetherShapes:
                         lowest_z=np.minimum(p0a[:, 2], p1a[:, 2]))
 
 
+def _fit_catenaries(d: np.ndarray, chord: np.ndarray, lengths: np.ndarray, taut: np.ndarray):
+    """The catenaries of arc ``lengths`` [m] between end points ``d`` apart ((K, 3) [m], chord
+    ``chord``): horizontal span ``h_true`` and ``h`` (at least ``MIN_SPAN``), rise ``v``, the length
+    used ``L`` (just over the chord where ``taut``), catenary parameter ``a`` [m], the vertex's
+    horizontal offset from the first end ``s_m`` [m] and ``cosh(s_m / a)``. Call inside
+    ``np.seterr(all="ignore")``."""
+    h_true = np.hypot(d[:, 0], d[:, 1])
+    h = np.maximum(h_true, MIN_SPAN)
+    v = d[:, 2]
+    L = np.where(taut, chord * (1.0 + 1e-6) + 1e-9, lengths)
+    A = np.maximum(solve_catenary_parameter(np.sqrt(np.maximum(L * L - v * v, 0.0)) / h), 1e-12)
+    a = h / (2.0 * A)
+    s_m = h / 2.0 - a * np.arctanh(np.clip(v / L, -1.0 + 1e-15, 1.0 - 1e-15))
+    return h_true, h, v, L, a, s_m, np.cosh(s_m / a)
+
+
 def catenary_shapes(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> TetherShapes:
     """Catenaries of arc length ``length`` from ``p0`` to ``p1``, sampled at ``n`` points each.
 
@@ -154,14 +170,7 @@ def catenary_shapes(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> 
         return TetherShapes(out.points, out.length, taut, out.valid & finite, out.lowest_z)
     old = np.seterr(all="ignore")
     try:
-        h_true = np.hypot(d[:, 0], d[:, 1])
-        h = np.maximum(h_true, MIN_SPAN)
-        v = d[:, 2]
-        L = np.where(taut, chord * (1.0 + 1e-6) + 1e-9, lengths)
-        A = np.maximum(solve_catenary_parameter(np.sqrt(np.maximum(L * L - v * v, 0.0)) / h), 1e-12)
-        a = h / (2.0 * A)
-        s_m = h / 2.0 - a * np.arctanh(np.clip(v / L, -1.0 + 1e-15, 1.0 - 1e-15))
-        cm = np.cosh(s_m / a)
+        h_true, h, v, L, a, s_m, cm = _fit_catenaries(d, chord, lengths, taut)
         # arc length measured from the vertex; the curve runs from sigma0 to sigma0 + L
         sigma = a * np.sinh(-s_m / a)
         sigma = sigma[:, None] + L[:, None] * t[None, :]
@@ -376,14 +385,7 @@ def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) 
     t = _unit_grid(n)
     old = np.seterr(all="ignore")
     try:
-        h_true = np.hypot(d[:, 0], d[:, 1])
-        h = np.maximum(h_true, MIN_SPAN)
-        v = d[:, 2]
-        L = np.where(taut, chord * (1.0 + 1e-6) + 1e-9, lengths)
-        A = np.maximum(solve_catenary_parameter(np.sqrt(np.maximum(L * L - v * v, 0.0)) / h), 1e-12)
-        a = h / (2.0 * A)
-        s_m = h / 2.0 - a * np.arctanh(np.clip(v / L, -1.0 + 1e-15, 1.0 - 1e-15))
-        cm = np.cosh(s_m / a)
+        h_true, h, v, L, a, s_m, cm = _fit_catenaries(d, chord, lengths, taut)
         sigma0 = a * np.sinh(-s_m / a)                      # arc position of p0 from the vertex
         inside = (s_m > 0) & (s_m < h) & ~taut
         f_v = np.where(inside, -sigma0 / L, 0.0)            # arc fraction of the vertex
