@@ -32,8 +32,11 @@ from pathlib import Path
 import numpy as np
 
 from marsupial_sim.config import SimConfig
-from marsupial_sim.geometry import (quat_conjugate, quat_from_rotvec, quat_from_rpy, quat_multiply,
-                                    quat_to_matrix, sag_polyline, wrap_angle)
+from marsupial_sim.gust_model import drag_force, turbulence_step
+from marsupial_sim.reel_model import filter_tension, reel_length_step
+from marsupial_sim.sensor_model import noisy_readings
+from marsupial_sim.geometry import (quat_conjugate, quat_from_rpy, quat_multiply, quat_to_matrix,
+                                    sag_polyline)
 from marsupial_sim.tether import GROUP_STATIC, GROUP_TETHER, GROUP_UGV, TetherChain, fabrik
 from marsupial_sim.uav_model import load_uav_body
 from marsupial_sim.uav_controller import (QuadrotorParams, UavState, compute_rotor_thrusts,
@@ -416,14 +419,9 @@ class MarsupialSim:
 
     def _update_reel(self, dt: float) -> None:
         rc, tc = self.config.reel, self.config.tether
-        alpha = dt / (rc.tension_filter_tau_s + dt)
-        self._tension_filtered += alpha * (self._tension_reel_true - self._tension_filtered)
-        if self._reel_mode == "length":
-            rate = (self._length_cmd - self._length) / dt
-        else:
-            rate = rc.tension_gain_m_s_per_n * (self._tension_filtered - self._tension_cmd)
-        rate = float(np.clip(rate, -rc.max_speed_m_s, rc.max_speed_m_s))
-        self._length = float(np.clip(self._length + rate * dt, tc.min_length_m, tc.max_length_m))
+        self._tension_filtered = filter_tension(self._tension_filtered, self._tension_reel_true, dt, rc)
+        self._length = reel_length_step(self._length, dt, self._reel_mode, self._length_cmd,
+                                        self._tension_filtered, self._tension_cmd, rc, tc)
         if abs(self._length - self._chain.length) >= tc.rebuild_step_m * (1.0 - 1e-9):
             self._chain.rebuild(self._length)
 
@@ -442,16 +440,12 @@ class MarsupialSim:
         return np.array([0.5 * (a[0] + a[1]), 0.5 * (a[2] + a[3])])
 
     def _wind_force(self) -> np.ndarray:
-        g, u = self.config.gusts, self.config.uav
+        g = self.config.gusts
         wind = np.zeros(3)
         if g.enabled:
-            tau = g.turbulence_time_constant_s
-            a = math.exp(-self._dt_ctrl / tau)
-            self._wind_turb = a * self._wind_turb + math.sqrt(1 - a * a) * g.turbulence_std_m_s * \
-                self._rng.normal(size=3)
+            self._wind_turb = turbulence_step(self._wind_turb, self._dt_ctrl, g, self._rng)
             wind = np.array(g.mean_wind_m_s, float) + self._wind_turb
-        rel = wind - self._uav_vel
-        return 0.5 * g.air_density_kg_m3 * u.drag_area_m2 * float(np.linalg.norm(rel)) * rel
+        return drag_force(wind, self._uav_vel, g, self.config.uav)
 
     def step(self) -> None:
         """Advance one control period: controller, reel and wheels update, then physics sub-steps."""
@@ -539,26 +533,10 @@ class MarsupialSim:
 
     def read_sensors(self) -> SensorFrame:
         """Noisy sensor readings at the current time (draws from the seeded noise stream)."""
-        n = self.config.noise
-        rng = self._rng
         elev, azim, _, reel_orn = self._true_angles()
-        res = n.reel_encoder_resolution_m
-        length = self._length + rng.normal(0.0, n.reel_encoder_noise_m)
-        if res > 0:
-            length = round(length / res) * res
-        elev_m = float(np.clip(elev + n.elevation_bias_rad + rng.normal(0.0, n.angle_noise_rad),
-                               -math.pi / 2, math.pi / 2))
-        azim_m = wrap_angle(azim + n.azimuth_bias_rad + rng.normal(0.0, n.angle_noise_rad))
-        tension = self._tension_reel_true + rng.normal(0.0, n.tension_noise_n)
-        q_rel = quat_multiply(quat_conjugate(reel_orn), self._uav_orn)
-        q_rel = quat_multiply(q_rel, quat_from_rotvec(rng.normal(0.0, n.imu_attitude_noise_rad, size=3)))
-        q_rel /= np.linalg.norm(q_rel)
-        gyro = quat_to_matrix(self._uav_orn).T @ self._uav_angvel + rng.normal(0.0, n.gyro_noise_rad_s, size=3)
-        wheels = self._wheel_true_prev * self._wheel_scale + self._wheel_slip
-        wheels = wheels + rng.normal(0.0, n.wheel_angle_noise_rad, size=2)
-        if n.wheel_ticks_per_rev > 0:
-            tick = 2.0 * math.pi / n.wheel_ticks_per_rev
-            wheels = np.round(wheels / tick) * tick
+        length, elev_m, azim_m, tension, q_rel, gyro, wheels = noisy_readings(
+            self._rng, self.config.noise, self._length, elev, azim, self._tension_reel_true, reel_orn,
+            self._uav_orn, self._uav_angvel, self._wheel_true_prev * self._wheel_scale + self._wheel_slip)
         return SensorFrame(stamp=self.time, tether_length=float(length), tether_elevation=elev_m,
                            tether_azimuth=azim_m, tension=float(tension), imu_orientation=_tup(q_rel),
                            imu_angular_velocity=_tup(gyro), wheel_left_angle=float(wheels[0]),
