@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from marsupial_core import validate
+
 #: PyBullet's shared-memory state holds at most 128 position coordinates per body
 #: (MAX_DEGREE_OF_FREEDOM). Each tether segment's spherical joint uses 4 (a quaternion), the
 #: floating base 7, and the UAV hangs on one more spherical joint: at most 29 segments.
@@ -292,8 +294,7 @@ class SimConfig:
     def validate(self) -> None:
         """Raise ``ValueError`` naming the field for settings the sim cannot run with."""
         def finite_pos(name: str, value: float) -> None:
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"SimConfig.{name}: expected a positive finite number, got {value!r}")
+            validate.number(value, f"SimConfig.{name}", positive=True, error=ValueError)
 
         finite_pos("physics_hz", self.physics_hz)
         finite_pos("control_hz", self.control_hz)
@@ -319,14 +320,10 @@ class SimConfig:
         if 4 * self.uav.max_rotor_thrust_n <= self.uav.mass_kg * self.gravity_m_s2:
             raise ValueError("SimConfig.uav.max_rotor_thrust_n: four rotors cannot lift the UAV")
         def vec3(name: str, value) -> None:
-            ok = (isinstance(value, (list, tuple)) and len(value) == 3
-                  and all(isinstance(v, (int, float)) and math.isfinite(v) for v in value))
-            if not ok:
-                raise ValueError(f"SimConfig.{name}: expected 3 finite numbers, got {value!r}")
+            validate.vector(value, f"SimConfig.{name}", 3, error=ValueError)
 
         def non_negative(name: str, value) -> None:
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"SimConfig.{name}: expected a finite number >= 0, got {value!r}")
+            validate.number(value, f"SimConfig.{name}", nonneg=True, error=ValueError)
 
         vec3("reel.mount_xyz_m", self.reel.mount_xyz_m)
         vec3("reel.mount_rpy_rad", self.reel.mount_rpy_rad)
