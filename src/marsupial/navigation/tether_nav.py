@@ -163,9 +163,6 @@ def desired_arc_length(target_reel: np.ndarray, model: str = "general",
     return general_arc_length(span, rise, a)
 
 
-def _wrap(angle: float) -> float:
-    return float(tf.wrap_angle(angle))
-
 
 @dataclass(frozen=True)
 class TetherNavParams:
@@ -293,7 +290,7 @@ class TetherNavigator:
         status = "ok"
         if np.all(np.isfinite(est)) and np.linalg.norm(est) > 1e-6:
             r, th, ph = spherical_from_point(est)
-            errors = (r_d - r, th_d - th, _wrap(ph_d - ph))
+            errors = (r_d - r, th_d - th, tf.wrap_angle(ph_d - ph))
             corr = [pid.update(e, stamp) for pid, e in zip(self._pids, errors)]
             if any(pid.saturated for pid in self._pids):
                 status = "correction saturated"

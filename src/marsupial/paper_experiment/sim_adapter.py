@@ -35,9 +35,6 @@ from marsupial.paper_experiment.runner import Reading
 log = logging.getLogger(__name__)
 
 
-def _quat_matrix(q) -> np.ndarray:
-    return tf.quat_to_matrix(q)
-
 
 class PyBulletHandle:
     """``SimHandle`` over a :class:`marsupial_sim.simulation.MarsupialSim` (owns its client)."""
@@ -72,12 +69,12 @@ class PyBulletHandle:
 
     def uav_truth(self) -> np.ndarray:
         gt = self.sim.ground_truth()
-        return np.asarray(gt.reel_position, float) + _quat_matrix(gt.reel_orientation) @ \
+        return np.asarray(gt.reel_position, float) + tf.quat_to_matrix(gt.reel_orientation) @ \
             np.asarray(gt.uav_position_reel, float)
 
     def reel_pose(self) -> tuple[np.ndarray, np.ndarray]:
         gt = self.sim.ground_truth()
-        return np.asarray(gt.reel_position, float), _quat_matrix(gt.reel_orientation)
+        return np.asarray(gt.reel_position, float), tf.quat_to_matrix(gt.reel_orientation)
 
     def command_uav(self, position_map: np.ndarray, velocity_map: np.ndarray) -> None:
         self.sim.set_uav_setpoint(position_map, velocity_map)
