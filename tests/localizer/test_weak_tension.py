@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from tether_localizer import SensorNoise, Status, estimate
-from tether_localizer._common import psd_part_2x2_scalar, psd_part_2x2_vec
 from tether_localizer.synthetic import add_noise, studio_readings
 
 #: the project's simulation noise (reel encoder, tether angle sensor, attitude, reel tension)
@@ -111,20 +110,6 @@ def test_huge_relative_uncertainty_stays_finite():
         assert np.isfinite(covs).all()
         assert np.linalg.eigvalsh(covs).min() >= -1e-12 * np.abs(covs).max()
 
-
-def test_psd_part_2x2():
-    rng = np.random.default_rng(0)
-    m = rng.normal(size=(500, 2, 2))
-    m = m + np.swapaxes(m, 1, 2)
-    p00, p01, p11 = psd_part_2x2_vec(m[:, 0, 0], m[:, 0, 1], m[:, 1, 1])
-    lam, vec = np.linalg.eigh(m)
-    ref = np.einsum("nij,nj,nkj->nik", vec, np.maximum(lam, 0.0), vec)
-    np.testing.assert_allclose(p00, ref[:, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(p01, ref[:, 0, 1], atol=1e-12)
-    np.testing.assert_allclose(p11, ref[:, 1, 1], atol=1e-12)
-    for i in range(20):
-        s = psd_part_2x2_scalar(float(m[i, 0, 0]), float(m[i, 0, 1]), float(m[i, 1, 1]))
-        np.testing.assert_allclose(s, (p00[i], p01[i], p11[i]), rtol=1e-12, atol=1e-14)
 
 
 def test_nees_command_json(capsys):

@@ -25,13 +25,6 @@ K_MAX = 1e8
 #: paid-out lengths above this [m] are rejected (``length_out_of_range``): no tether is that long,
 #: and variances of such lengths overflow.
 MAX_LENGTH_M = 1e4
-#: sigma points in H are ``H exp(+-WEAK_SIGMA_K * sigma_H / H)`` (log-space keeps them positive;
-#: sqrt(3) with weights 1/6 is the unscented rule for one Gaussian variable, kappa = 2) [-].
-WEAK_SIGMA_K = math.sqrt(3.0)
-#: the sigma-point term ``E`` is added (and ``weak_tension`` set) only when it is material next
-#: to the first-order (X, Z) covariance ``A``: ``tr(A^-1 E)`` (the growth of the expected NEES)
-#: above this [-]. Taut tethers with a poorly known H but a position insensitive to it stay ok.
-WEAK_MIN_NEES = 0.01
 #: below this |x|, asinh(x)/x is evaluated by its series 1 - x^2/6.
 _ASINHC_SERIES = 1e-4
 
@@ -233,35 +226,6 @@ def assemble_cov_scalar(x_h, cph, sph, axx, axz, azz, var_phi):
             [cxy, sph * sph * axx + cph * cph * xp, cyz],
             [cxz, cyz, azz]]
 
-
-def psd_part_2x2_vec(m00, m01, m11):
-    """Positive semidefinite part (negative eigenvalues set to 0) of symmetric 2x2 matrices
-    ``[[m00, m01], [m01, m11]]`` (arrays, any unit): returns ``(p00, p01, p11)``."""
-    half_tr = 0.5 * (m00 + m11)
-    rad = np.sqrt(0.25 * (m00 - m11) ** 2 + m01 * m01)
-    l1 = half_tr + rad
-    l2 = half_tr - rad
-    both = l2 >= 0.0
-    one = (l1 > 0.0) & ~both
-    # one positive eigenvalue l1: its part is l1 (M - l2 I) / (l1 - l2)
-    f = np.where(one, l1 / np.where(one, l1 - l2, 1.0), 0.0)
-    f = np.where(both, 1.0, f)
-    l2z = np.where(both, 0.0, l2)
-    return f * (m00 - l2z), f * m01, f * (m11 - l2z)
-
-
-def psd_part_2x2_scalar(m00: float, m01: float, m11: float):
-    """Scalar :func:`psd_part_2x2_vec`."""
-    half_tr = 0.5 * (m00 + m11)
-    rad = math.sqrt(0.25 * (m00 - m11) ** 2 + m01 * m01)
-    l1 = half_tr + rad
-    l2 = half_tr - rad
-    if l2 >= 0.0:
-        return m00, m01, m11
-    if not l1 > 0.0:
-        return 0.0, 0.0, 0.0
-    f = l1 / (l1 - l2)
-    return f * (m00 - l2), f * m01, f * (m11 - l2)
 
 
 def asinhc_vec(x: np.ndarray) -> np.ndarray:

@@ -32,9 +32,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tether_localizer.shape import (dip_scalar, dip_vec, free_xz_scalar, free_xz_vec,
-                                    grounded_xz_scalar, grounded_xz_vec,
-                                    reel_tension_model_scalar, reel_tension_model_vec)
+from tether_localizer.shape import (dip_vec, free_xz_vec, grounded_xz_vec,
+                                    reel_tension_model_vec)
 
 #: grid range in ``k = L / a`` [-]: from nearly straight to two hanging strands
 K_GRID_MIN = 1e-10

@@ -104,18 +104,6 @@ def grounded_xz_vec(L, c, s, a, h):
     return x, z, x_a, z_a, x_t, z_t, L - s1 - s2
 
 
-def grounded_xz_scalar(L, c, s, a, h):
-    """Scalar :func:`grounded_xz_vec`."""
-    t = s / c
-    ash = math.asinh(t)
-    ach = math.acosh(1.0 + h / a)
-    s2 = math.sqrt(h * h + 2.0 * a * h)
-    x = L + a * (ash - t) + a * ach - s2
-    z_a = s * s / (c * (1.0 + c))
-    x_a = ash - t + ((ach - 2.0 * h / s2) if h > 0.0 and s2 > 0.0 else 0.0)
-    return (x, -h + a * z_a, x_a, z_a, a * (c - 1.0) / (c * c), a * s / (c * c),
-            L - a * t - s2)
-
 
 def tether_xz_vec(L, c, s, k, h):
     """Span and rise [m] of the static tether for ``k = L / a`` (free, or touchdown where the free
@@ -134,14 +122,6 @@ def tether_xz_vec(L, c, s, k, h):
     return x, z, down
 
 
-def tether_xz_scalar(L, c, s, k, h):
-    """Scalar :func:`tether_xz_vec`: ``(X, Z, grounded)``."""
-    x, z, w, q, _ = free_xz_scalar(L, c, s, k)
-    if s > 0.0 and dip_scalar(L, c, s, k, w, q) > h:
-        xg, zg = grounded_xz_scalar(L, c, s, L / k, h)[:2]
-        return xg, zg, True
-    return x, z, False
-
 
 def reel_tension_model_vec(H, L, c, s, rg, h, grounded):
     """Tension at the reel exit [N] for horizontal tension ``H`` [N]: ``sqrt(H^2 + (H tan theta -
@@ -152,13 +132,3 @@ def reel_tension_model_vec(H, L, c, s, rg, h, grounded):
     tf = np.sqrt(H * H + v * v)
     tg = H + rg * np.where(grounded, h, 0.0)
     return np.where(grounded, tg, tf), np.where(grounded, 1.0, (H + v * t) / tf)
-
-
-def reel_tension_model_scalar(H, L, c, s, rg, h, grounded):
-    """Scalar :func:`reel_tension_model_vec`."""
-    if grounded:
-        return H + rg * h, 1.0
-    t = s / c
-    v = H * t - rg * L
-    tf = math.sqrt(H * H + v * v)
-    return tf, (H + v * t) / tf
