@@ -29,6 +29,20 @@ LARGE_KINDS: tuple[str, ...] = ("walls", "maze", "serpentine", "columns")
 WALL_THICKNESS = 0.3
 
 
+def _runs(mask) -> list[tuple[int, int]]:
+    """``(start, end)`` index pairs (end exclusive) of the runs of True in a 1-D boolean array."""
+    runs, j, n = [], 0, len(mask)
+    while j < n:
+        if mask[j]:
+            j0 = j
+            while j < n and mask[j]:
+                j += 1
+            runs.append((j0, j))
+        else:
+            j += 1
+    return runs
+
+
 def _wall(name: str, a: tuple[float, float], b: tuple[float, float], height: float) -> Box:
     """A wall box of ``WALL_THICKNESS`` from plan point ``a`` to ``b`` [m], standing on the floor."""
     dx, dy = b[0] - a[0], b[1] - a[1]
@@ -97,28 +111,14 @@ def large_world(kind: str, seed: int, size: float = 120.0, height: float = 12.0,
         # merge runs of wall pieces along each grid line into one box
         for i in range(n - 1):
             x = -half + (i + 1) * pitch
-            j = 0
-            while j < n:
-                if east[i, j]:
-                    j0 = j
-                    while j < n and east[i, j]:
-                        j += 1
-                    boxes.append(_wall(f"maze_{k}", (x, -half + j0 * pitch), (x, -half + j * pitch), height))
-                    k += 1
-                else:
-                    j += 1
+            for j0, j in _runs(east[i, :]):
+                boxes.append(_wall(f"maze_{k}", (x, -half + j0 * pitch), (x, -half + j * pitch), height))
+                k += 1
         for j in range(n - 1):
             y = -half + (j + 1) * pitch
-            i = 0
-            while i < n:
-                if north[i, j]:
-                    i0 = i
-                    while i < n and north[i, j]:
-                        i += 1
-                    boxes.append(_wall(f"maze_{k}", (-half + i0 * pitch, y), (-half + i * pitch, y), height))
-                    k += 1
-                else:
-                    i += 1
+            for i0, i in _runs(north[:, j]):
+                boxes.append(_wall(f"maze_{k}", (-half + i0 * pitch, y), (-half + i * pitch, y), height))
+                k += 1
     elif kind == "serpentine":
         n = max(2, int(size // cell))
         pitch = size / n
