@@ -116,3 +116,46 @@ def test_sideways_tilt_does_not_bias_the_lean_tension():
                            tuple(r.quat[0]))
     np.testing.assert_allclose(level.position, est.position, atol=1e-9)
     assert np.linalg.norm(paper_tilted.position - paper_level.position) > 1e-3
+
+
+@pytest.mark.parametrize("floor_z", [0.0, -0.45])
+def test_reel_tension_too_weak_for_a_free_tether_goes_to_the_floor_model(floor_z):
+    """A reel tension below what any free catenary of that length needs says the tether lies on
+    the floor. Seen in the ground-station flights: a UAV tilting to manoeuvre makes the lean read a
+    taut tether (or none: singular); the estimate must not take the lean's free shape with a tight
+    covariance (it did: 1.4 m off at sd 0.03 m), nor fall back to straight."""
+    rng = np.random.default_rng(11)
+    r = studio_readings(4000, rng, h_tension=(0.02, 0.3), rise=(0.3, 2.0), floor_z=floor_z)
+    rg_len = RG * r.length
+    c = np.cos(r.elevation)
+    weak = r.grounded & (r.tension < c * rg_len)         # the free reel-tension quadratic has no root
+    assert weak.sum() > 50
+    i = np.flatnonzero(weak)
+    for lean in ("taut", "toward_reel"):
+        # the UAV tilted (1.75 lean sigmas of the default noise): 1 deg from level away from the
+        # reel (a taut figure for these tensions) or 1 deg toward the reel (singular)
+        tilt = math.radians(1.0) if lean == "taut" else -math.radians(1.0)
+        beta = math.pi / 2 - tilt
+        alpha = math.pi / 2 - beta
+        az = r.azimuth[i]
+        q = np.stack([-np.sin(az) * math.sin(alpha / 2), np.cos(az) * math.sin(alpha / 2),
+                      np.zeros(i.size), np.full(i.size, math.cos(alpha / 2))], axis=1)
+        est = estimate("catenary", r.length[i], r.elevation[i], r.azimuth[i], q,
+                       tension=r.tension[i], floor_z=floor_z)
+        st = np.asarray(est.status)
+        assert ((st & Status.FALLBACK_STRAIGHT) == 0).all(), lean
+        err = np.linalg.norm(est.position - r.position[i], axis=1)
+        sd = np.sqrt(np.trace(est.covariance, axis1=1, axis2=2))
+        # never confidently wrong: every error within 5 sigma (3-D), most readings on the floor model
+        assert (err < 5.0 * sd + 1e-6).all(), (lean, float((err / sd).max()))
+        if lean == "toward_reel":
+            # the lean says nothing (singular): the reel tension alone gives the touchdown shape,
+            # exact on these noise-free tensions (before: straight fallback, up to 2.7 m off)
+            assert ((st & Status.GROUNDED) != 0).all()
+            assert err.max() < 1e-6
+        # and the scalar path agrees with the vector one
+        for j in range(0, i.size, max(1, i.size // 10)):
+            one = estimate("catenary", float(r.length[i][j]), float(r.elevation[i][j]),
+                           float(r.azimuth[i][j]), tuple(q[j]), tension=float(r.tension[i][j]),
+                           floor_z=floor_z)
+            np.testing.assert_allclose(one.position, est.position[j], atol=1e-9)

@@ -209,12 +209,22 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
     slack = usable & ~(k <= cm.K_MAX)
     st |= cm.flag(slack, cm.SLACK_TETHER)
     usable &= ~slack
-    fallback = ~bad & ~usable
+    # a reel tension too weak for any free catenary of this length, with a floor known, says the
+    # tether lies on the floor: the posterior (which models the grounded reel tension) decides,
+    # whatever the lean says (it may be singular, or a noisy taut figure that misses the floor)
+    rescue = np.zeros(n, dtype=bool)
+    if (floor_depth is not None and tension is not None
+            and math.isfinite(noise.weak_tension_rel)):
+        with np.errstate(invalid="ignore"):
+            rescue = (~bad & ~vertical & (s > 0.0) & (L > MIN_SHAPED_LENGTH_M) & ~m2
+                      & np.isfinite(tension) & (tension > 0.0)
+                      & np.isfinite(np.asarray(floor_depth, dtype=float)))
+    fallback = ~bad & ~usable & ~rescue
     st |= cm.flag(fallback, cm.FALLBACK_STRAIGHT)
     status |= st * ~bad
 
     k = np.where(usable, k, 0.0)
-    cs = np.where(usable, c, 1.0)
+    cs = np.where(usable | rescue, c, 1.0)
     x_h, z, w, q, g = catenary_xz_vec(L, cs, s, k)
     a = hs / rg
     inv_q = 1.0 / q
@@ -268,6 +278,7 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
             x1, z1, w1_, q1, _ = free_xz_vec(L, cs, s, k1)
             down |= m1 & (dip_vec(L, cs, s, k1, w1_, q1) > hf)
         hard |= shaped & (s > 0.0) & down
+        hard |= rescue
     hard |= post & ~(rel <= LOCAL_REL_MAX)
     if post.any() or hard.any():
         x_h, z, axx, axz, azz = (v.copy() for v in (x_h, z, axx, axz, azz))
@@ -300,7 +311,9 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
         with np.errstate(invalid="ignore"):
             root = np.sqrt(T_i * T_i - (ci * rg * Li) ** 2)
         seeds = np.stack([np.where(m1[i], h1[i], np.nan), ci * (si * rg * Li + root),
-                          ci * (si * rg * Li - root), hs[i]], axis=1)
+                          ci * (si * rg * Li - root), hs[i],
+                          np.where(T_i - rg * h_all[i] > 0.0, T_i - rg * h_all[i], np.nan)],
+                         axis=1)
         r = h_posterior_vec(Li, ci, si, beta[i], lean_on[i], T_i, h_all[i], *extra, seeds)
         x_h[i], z[i], axx[i], axz[i], azz[i] = r.x, r.z, r.axx, r.axz, r.azz
         # the posterior judges the reel tension itself (a tether on the floor pulls less than any
@@ -420,6 +433,11 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
         w1, w2 = 0.0, 1.0
     else:
         w1 = w2 = 0.0
+    if (not m2 and floor_depth is not None and math.isfinite(floor_depth) and tension is not None
+            and math.isfinite(tension) and tension > 0.0 and not vertical and s > 0.0
+            and L > MIN_SHAPED_LENGTH_M and math.isfinite(noise.weak_tension_rel)):
+        # a reel tension too weak for a free catenary, over a known floor: the posterior decides
+        return _via_vec(length, elevation, azimuth, quat, tension, params, noise, floor_depth)
     usable = m1 or m2
     if usable:
         h = w1 * h1 + w2 * h2
@@ -473,13 +491,20 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
             _, _, w1_, q1, _ = free_xz_scalar(L, c, s, k1)
             post = dip_scalar(L, c, s, k1, w1_, q1) > floor_depth
     if post:
-        fd = None if floor_depth is None else np.array([floor_depth])
-        with np.errstate(all="ignore"):
-            p_, c_, s_ = catenary_vec(np.array([length]), np.array([elevation]),
-                                      np.array([azimuth]),
-                                      None if quat is None else np.array([quat], dtype=float),
-                                      None if tension is None else np.array([tension]), params,
-                                      noise, fd)
-        return tuple(p_[0].tolist()), c_[0].tolist(), int(s_[0])
+        return _via_vec(length, elevation, azimuth, quat, tension, params, noise, floor_depth)
     cov = cm.assemble_cov_scalar(x_h, cph, sph, axx, axz, azz, noise.azimuth_rad ** 2)
     return (x_h * cph, x_h * sph, z), cov, st
+
+
+def _via_vec(length, elevation, azimuth, quat, tension, params: LocalizerParams,
+             noise: SensorNoise, floor_depth: float | None):
+    """One reading through :func:`catenary_vec` (the posterior over H), in the scalar result
+    form ``(pos tuple, cov nested list, status)``."""
+    fd = None if floor_depth is None else np.array([floor_depth])
+    with np.errstate(all="ignore"):
+        p_, c_, s_ = catenary_vec(np.array([length]), np.array([elevation]),
+                                  np.array([azimuth]),
+                                  None if quat is None else np.array([quat], dtype=float),
+                                  None if tension is None else np.array([tension]), params,
+                                  noise, fd)
+    return tuple(p_[0].tolist()), c_[0].tolist(), int(s_[0])

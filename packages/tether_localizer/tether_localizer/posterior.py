@@ -220,34 +220,48 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
            T0[:, None])
     hcol = h[:, None]
 
-    def ll_parts(u, t_on):
-        return _loglik_vec(np.exp(u), *col, t_on[:, None], hcol, rg, G, vb, vt, vl, vT, mu)
+    def parts(lean_on):
+        """The log-likelihood and Gauss-Newton step with the lean used where ``lean_on``."""
+        lcol = col[:5] + (lean_on[:, None], col[6])
 
-    def gn_step(ub, t_on, grid=False):
-        if grid:  # (M, K) points
-            return _gn_step_vec(ub, *col[:6], T0[:, None], t_on[:, None], hcol, rg, G, vb, vt,
-                                vl, vT, mu)
-        return _gn_step_vec(ub, L, c, s, t, beta, lean_ok, T0, t_on, h, rg, G, vb, vt, vl, vT,
-                            mu)
+        def ll_parts(u, t_on):
+            return _loglik_vec(np.exp(u), *lcol, t_on[:, None], hcol, rg, G, vb, vt, vl, vT, mu)
+
+        def gn_step(ub, t_on, grid=False):
+            if grid:  # (M, K) points
+                return _gn_step_vec(ub, *lcol[:6], T0[:, None], t_on[:, None], hcol, rg, G, vb,
+                                    vt, vl, vT, mu)
+            return _gn_step_vec(ub, L, c, s, t, beta, lean_on, T0, t_on, h, rg, G, vb, vt, vl,
+                                vT, mu)
+        return ll_parts, gn_step
 
     useeds = None
     if seeds is not None:
         with np.errstate(invalid="ignore", divide="ignore"):
             useeds = np.log(np.where(seeds > 0.0, seeds, np.nan))
+    ll_parts, gn_step = parts(lean_ok)
     u, ll, gr, ub, lo, hi = _solve_vec(ll_parts, gn_step, L, rg, Tf, m, useeds)
     # consistency of the reel tension with the lean: at the joint maximum both residuals must be
-    # small; where they are not (a 4-sigma disagreement), solve again without the reel tension
+    # small. Where they are not (a 4-sigma disagreement) one of them is wrong, and nothing tells
+    # which: the reel's sensor, or the lean of a UAV that is not in the hover balance (it
+    # manoeuvres, or wind pushes it). Each is solved alone, and the estimate is the even mixture
+    # of the two (mean and covariance matched), flagged ``bad_tension``: wide where they differ,
+    # never confidently wrong.
     both = Tf & lean_ok
     dropped = np.zeros(m, dtype=bool)
     if both.any():
         le_b, re_b, _ = ll_parts(ub[:, None], Tf)
         dropped = both & (-2.0 * (le_b[:, 0] + re_b[:, 0]) > CONSISTENT_CHI2)
-        if dropped.any():
-            T_on = Tf & ~dropped
-            u2, ll2, gr2, ub2, lo2, hi2 = _solve_vec(ll_parts, gn_step, L, rg, T_on, m, useeds)
-            d = dropped
-            u[d], ll[d], gr[d], ub[d], lo[d], hi[d] = u2[d], ll2[d], gr2[d], ub2[d], lo2[d], hi2[d]
-    return _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped, True)
+    joint = _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped, True)
+    if not dropped.any():
+        return joint
+    d = dropped
+    lean_alone = _summarize(*_solve_vec(ll_parts, gn_step, L, rg, Tf & ~d, m, useeds), L, c, s,
+                            h, rg, G, vl, vt, weak_rel, dropped, True)
+    reel_parts = parts(lean_ok & ~d)
+    reel_alone = _summarize(*_solve_vec(*reel_parts, L, rg, Tf, m, useeds), L, c, s, h, rg, G,
+                            vl, vt, weak_rel, dropped, True)
+    return _mixture(joint, lean_alone, reel_alone, d)
 
 
 def h_local_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float, vt: float,
@@ -334,6 +348,23 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
     return HPosterior(hb, xb, zb, axx, axz, azz, grb, dropped, su > weak_rel)
 
 
+
+
+def _mixture(joint: HPosterior, a: HPosterior, b: HPosterior, rows) -> HPosterior:
+    """``joint`` with the readings ``rows`` replaced by the even mixture of ``a`` and ``b``:
+    mean of the two estimates, covariance the mean of theirs plus the spread between them
+    (``(x_a - x_b)(x_a - x_b)^T / 4``); grounded when either is, weak when either is."""
+    out = {f: getattr(joint, f).copy() for f in HPosterior._fields}
+    dx = a.x - b.x
+    dz = a.z - b.z
+    mix = {"h": 0.5 * (a.h + b.h), "x": 0.5 * (a.x + b.x), "z": 0.5 * (a.z + b.z),
+           "axx": 0.5 * (a.axx + b.axx) + 0.25 * dx * dx,
+           "axz": 0.5 * (a.axz + b.axz) + 0.25 * dx * dz,
+           "azz": 0.5 * (a.azz + b.azz) + 0.25 * dz * dz,
+           "grounded": a.grounded | b.grounded, "weak": a.weak | b.weak}
+    for f, v in mix.items():
+        out[f][rows] = v[rows]
+    return HPosterior(**out)
 
 
 def _cells(u):
