@@ -45,12 +45,16 @@ def test_length_set_points_per_method_against_hand_values():
     # straight: the chord |p|
     t = np.array([0.5 / math.sqrt(2), -0.5 / math.sqrt(2), 0.5])
     assert model_arc_length("straight", t) == pytest.approx(math.sqrt(0.5), abs=1e-12)
-    # catenary: vertex at the reel through X = 1, Z = 0.5 (a = 1.07432018826 by Newton on
-    # a (cosh(1/a) - 1) = 0.5), S = sqrt(Z^2 + 2 a Z) = 1.15079111409
+    # catenary: the general catenary at H = 0.5 N through X = 1, Z = 0.5: a = H / (rho g) =
+    # 8.35547534 m, S = sqrt(Z^2 + (2 a sinh(X / 2a))^2) = 1.11856793
     t = np.array([1.0 / math.sqrt(2), -1.0 / math.sqrt(2), 0.5])
-    assert model_arc_length("catenary", t) == pytest.approx(1.150791114086, abs=1e-9)
+    assert model_arc_length("catenary", t) == pytest.approx(1.1185679320, abs=1e-9)
+    # a tighter design tension pays out less, towards the chord
+    assert math.hypot(1.0, 0.5) < model_arc_length("catenary", t, 5.0) < model_arc_length("catenary", t)
+    # the paper's rule applied to the target (kept as the `vertex` arc model): vertex at the reel
+    # through X = 1, Z = 0.5 (a = 1.07432018826 by Newton on a (cosh(1/a) - 1) = 0.5),
+    # S = sqrt(Z^2 + 2 a Z) = 1.15079111409
     assert vertex_arc_length(1.0, 0.5) == pytest.approx(math.sqrt(0.25 + 2 * 1.0743201882596 * 0.5), abs=1e-9)
-    assert model_arc_length("catenary", [1.0, 0.0, 0.0]) == pytest.approx(1.0)   # at reel height: the chord
     assert math.isnan(model_arc_length("paper", t))
     # paper: Eq. 18, S = a tan(theta) from the readings; build a hovering UAV for a = 2 m, theta = 0.5
     from tether_localizer import LocalizerParams, estimate

@@ -20,3 +20,9 @@ DEFAULT_SWEEP_N = (0.05, 0.1, 0.2, 0.25, 0.35, 0.5, 1.0, 2.0, 3.0)
 DEFAULT_KI = 0.4
 #: Speed limit of the set point between targets [m/s] (a jump yanks the tether).
 DEFAULT_MAX_RATE_M_S = 0.3
+#: Horizontal tension [N] of the catenary whose arc the ``catenary`` localizer's length-mode reel pays
+#: out in the ground-station setup (the general catenary through reel and target). Our choice, like
+#: the UGV setup's 0.5 N: a light tether that sags visibly but stays off the floor. The
+#: vertex-at-reel arc (the paper's rule applied to the target) leaves 0.009-0.54 N, where neither
+#: figure of the tension holds still enough for the loops to settle (see the README).
+DEFAULT_NAV_TENSION_N = 0.5

@@ -21,7 +21,8 @@ from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavParams
 from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SETUP,
-                                                 DEFAULT_SWEEP_N, DEFAULT_TENSION_N, SETUPS)
+                                                 DEFAULT_NAV_TENSION_N, DEFAULT_SWEEP_N, DEFAULT_TENSION_N,
+                                                 SETUPS)
 from marsupial.paper_experiment.grid import GridSpec, select_points
 from marsupial.paper_experiment.runner import (CATENARY_LEAN, METHODS, NAV_MODES, TRUTH, EstimateFn,
                                                SimFactory, TrialSettings, fly_grid)
@@ -71,6 +72,7 @@ class ExperimentConfig:
     park_margin_m: float = 0.15
     nav: str | None = None
     tether_nav: TetherNavParams = field(default_factory=lambda: TetherNavParams(
+        horizontal_tension=DEFAULT_NAV_TENSION_N,
         length_gains=PIDGains(kp=0.0, ki=0.4, out_min=-1.5, out_max=1.5),
         elevation_gains=PIDGains(kp=0.0, ki=0.4, out_min=-0.6, out_max=0.6),
         azimuth_gains=PIDGains(kp=0.0, ki=0.4, out_min=-0.6, out_max=0.6)))

@@ -8,12 +8,14 @@ localizer flies with the arc length *its own model* gives (the reel in LENGTH mo
   (:func:`tether_localizer.paper_correction` with the measured elevation and the lean angle of
   Eqs. 19-20), low-passed by the caller; at the model's fixed point this is the arc of the
   vertex-at-reel catenary through the UAV;
-* ``catenary`` (the general catenary): the arc of the catenary with its vertex at the reel through
-  the target, ``Z = a (cosh(X / a) - 1)`` solved for ``a``, ``S = sqrt(Z^2 + 2 a Z)``
-  (:func:`marsupial.navigation.tether_nav.vertex_arc_length`). This is our choice: it is the one
-  catenary through reel and target that leaves the tether horizontal at the reel, as the paper's
-  rule does, so a reel on the floor neither lifts the tether off the floor in front of it nor
-  lays extra tether on it.
+* ``catenary`` (the general catenary): the arc of the catenary through reel and target at the
+  horizontal tension ``DEFAULT_NAV_TENSION_N`` (0.5 N;
+  :func:`marsupial.navigation.tether_nav.desired_arc_length`, model ``general``). This is our
+  choice: the general model needs no vertex at the reel, so the reel keeps the tether off the floor
+  and under a tension both figures (lean and reel) can read. The paper's rule applied to the target
+  (the vertex-at-reel catenary, :func:`vertex_arc_length`, model ``vertex``) leaves 0.009-0.54 N
+  on this grid, part of the tether on the floor and the UAV never still; the loops then do not
+  settle (measured: README, "The paper's experiment").
 
 Pure numpy (``tether_localizer`` for Eq. 18); no ROS, no PyBullet.
 """
@@ -25,11 +27,12 @@ from typing import Any
 
 import numpy as np
 
-from marsupial.navigation.tether_nav import vertex_arc_length
+from marsupial.navigation.tether_nav import desired_arc_length, vertex_arc_length
+from marsupial.paper_experiment.defaults import DEFAULT_NAV_TENSION_N
 
 #: the arc model of :class:`~marsupial.navigation.tether_nav.TetherNavParams` each method flies on
-ARC_MODEL_FOR_METHOD: dict[str, str] = {"straight": "straight", "paper": "measured", "catenary": "vertex",
-                                        "truth": "vertex"}
+ARC_MODEL_FOR_METHOD: dict[str, str] = {"straight": "straight", "paper": "measured", "catenary": "general",
+                                        "truth": "general"}
 
 
 def lean_angle(quat_xyzw, azimuth: float) -> float:
@@ -72,15 +75,16 @@ def paper_arc_length_from_reading(elevation: float, azimuth: float, quat_xyzw, p
     return s if math.isfinite(s) and s > 0 else math.nan
 
 
-def model_arc_length(method: str, target_reel) -> float:
+def model_arc_length(method: str, target_reel, horizontal_tension: float = DEFAULT_NAV_TENSION_N) -> float:
     """Target-based arc length [m] of ``straight`` (the chord) and ``catenary`` / ``truth`` (the
-    vertex-at-reel catenary through the target); ``paper``'s is measured (NaN here)."""
+    general catenary through reel and target at ``horizontal_tension`` [N]); ``paper``'s is
+    measured (NaN here)."""
     p = np.asarray(target_reel, float).reshape(3)
     span, rise = math.hypot(p[0], p[1]), float(p[2])
     if method == "straight":
         return math.hypot(span, rise)
     if method in ("catenary", "truth"):
-        return vertex_arc_length(span, rise)
+        return desired_arc_length(p, "general", horizontal_tension)
     if method == "paper":
         return math.nan
     raise ValueError(f"unknown method {method!r}")

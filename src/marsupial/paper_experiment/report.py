@@ -39,8 +39,8 @@ def render_markdown(result: dict, command: str = "") -> str:
         f"- setup: **{setup.get('name', 'ugv')}** ("
         + ("the paper's: the reel fixed on the floor, no UGV; LENGTH-mode reel driven to each method's "
            "model arc length: straight = the chord |p|, paper = Eq. 18's S = a tan(θs) from its own "
-           "readings (low-passed 1 s), catenary = the arc of the vertex-at-reel catenary through the "
-           "target; targets 0.5-2 m above the reel" if station else
+           "readings (low-passed 1 s), catenary = the arc of the general catenary through reel and "
+           f"target at {cfg.get('tether_nav', {}).get('horizontal_tension', 0.5):g} N horizontal tension; targets 0.5-2 m above the reel" if station else
            f"the reel on the parked UGV {setup.get('reel_height_m', 0.45):g} m above the floor, "
            f"constant-tension reel at **{cfg['tension_n']:g} N**; targets 0.5-2 m above the floor")
         + f"); seed {cfg['seed']}",

@@ -295,7 +295,8 @@ class Flight:
                 # between the UAV's centre of mass, which its controller flies, and the tether end)
                 cmd = self.corrector.update(r.stamp, target_map, est_map)
                 if length_mode:
-                    length = measured_arc if self.method == "paper" else model_arc_length(self.method, target_reel)
+                    length = measured_arc if self.method == "paper" else model_arc_length(
+                        self.method, target_reel, self.tether_nav.params.horizontal_tension)
                     if length is not None and math.isfinite(length):
                         state["length_cmd"] = length
             else:
