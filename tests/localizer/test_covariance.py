@@ -43,8 +43,9 @@ def test_catenary_covariance_matches_finite_differences(span, rise, az, h, use_t
         q = tuple(lean_quaternion(x[3], az))
         return estimate("catenary", x[0], x[1], x[2], q, x[4] if use_t else None, noise=NOISE).position
 
-    sig = [NOISE.length_m, NOISE.elevation_rad, NOISE.azimuth_rad, NOISE.lean_rad,
-           NOISE.tension_n if use_t else 0.0]
+    # the azimuth of a direction measured to azimuth_rad across its vertical plane: / cos(theta)
+    sig = [NOISE.length_m, NOISE.elevation_rad, NOISE.azimuth_rad / math.cos(x0[1]),
+           NOISE.lean_rad, NOISE.tension_n if use_t else 0.0]
     args = (*x0[:3], tuple(r.quat[0]), x0[4] if use_t else None)
     est = estimate("catenary", *args, noise=NOISE_FO)
     assert est.status == 0
@@ -68,14 +69,14 @@ def test_paper_covariance_matches_finite_differences():
         return estimate("paper", 2.0, x[0], x[1], tuple(lean_quaternion(x[2], ph)), noise=NOISE).position
 
     est = estimate("paper", 2.0, th, ph, tuple(lean_quaternion(b, ph)), noise=NOISE)
-    fd = _fd_cov(f, [th, ph, b], [NOISE.elevation_rad, NOISE.azimuth_rad, NOISE.lean_rad])
+    fd = _fd_cov(f, [th, ph, b], [NOISE.elevation_rad, NOISE.azimuth_rad / math.cos(th), NOISE.lean_rad])
     np.testing.assert_allclose(est.covariance, fd, rtol=1e-4, atol=1e-12)
 
 
 def test_straight_covariance_matches_finite_differences():
     est = estimate("straight", 2.5, 0.7, -1.1, noise=NOISE)
     fd = _fd_cov(lambda x: estimate("straight", *x).position, [2.5, 0.7, -1.1],
-                 [NOISE.length_m, NOISE.elevation_rad, NOISE.azimuth_rad])
+                 [NOISE.length_m, NOISE.elevation_rad, NOISE.azimuth_rad / math.cos(0.7)])
     np.testing.assert_allclose(est.covariance, fd, rtol=1e-5, atol=1e-14)
 
 

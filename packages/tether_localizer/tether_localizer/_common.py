@@ -192,10 +192,26 @@ def lean_tension_scalar(beta: float, c: float, s: float, elevation: float, weigh
 # covariance of (X cos(phi), X sin(phi), Z)
 # --------------------------------------------------------------------------------------------
 
-def assemble_cov_vec(x_h, cph, sph, axx, axz, azz, var_phi: float) -> np.ndarray:
+def azimuth_var(azimuth_rad: float, c):
+    """Variance of the measured azimuth [rad^2] for a tether at elevation cosine ``c`` (float or
+    array): ``(azimuth_rad / cos(elevation))^2``.
+
+    ``SensorNoise.azimuth_rad`` is the angular noise of the tether's direction across its vertical
+    plane (the sensor and the tether's own out-of-plane swing); the azimuth of a steep direction
+    turns that into a larger angle, by ``1 / cos(elevation)`` (measured in ``make demo``: the
+    azimuth error grows from 0.5 deg below 50 deg of elevation to 3.7-5.5 deg above 60 deg).
+    ``c`` is floored at ``VERTICAL_COS`` so a vertical tether gives a finite, isotropic spread
+    (the span ``X ~ L c`` times this stays ``L azimuth_rad``)."""
+    if isinstance(c, np.ndarray):
+        return azimuth_rad * azimuth_rad / np.maximum(c * c, VERTICAL_COS * VERTICAL_COS)
+    return azimuth_rad * azimuth_rad / max(c * c, VERTICAL_COS * VERTICAL_COS)
+
+
+def assemble_cov_vec(x_h, cph, sph, axx, axz, azz, var_phi) -> np.ndarray:
     """(N, 3, 3) covariance of ``(X cos phi, X sin phi, Z)`` given the variances/covariance of
     the horizontal span ``X`` and rise ``Z`` [m^2] (``axx``, ``axz``, ``azz``) from inputs
-    independent of the azimuth, and the azimuth variance [rad^2]."""
+    independent of the azimuth, and the azimuth variance [rad^2] (float or (N,), see
+    :func:`azimuth_var`)."""
     n = x_h.shape[0]
     cov = np.empty((n, 3, 3))
     xp = x_h * x_h * var_phi

@@ -328,7 +328,7 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
     pos[:, 0] = x_h * cph
     pos[:, 1] = x_h * sph
     pos[:, 2] = z
-    cov = cm.assemble_cov_vec(x_h, cph, sph, axx, axz, azz, noise.azimuth_rad ** 2)
+    cov = cm.assemble_cov_vec(x_h, cph, sph, axx, axz, azz, cm.azimuth_var(noise.azimuth_rad, c))
 
     if fallback.any():
         idx = np.flatnonzero(fallback)
@@ -492,7 +492,7 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
             post = dip_scalar(L, c, s, k1, w1_, q1) > floor_depth
     if post:
         return _via_vec(length, elevation, azimuth, quat, tension, params, noise, floor_depth)
-    cov = cm.assemble_cov_scalar(x_h, cph, sph, axx, axz, azz, noise.azimuth_rad ** 2)
+    cov = cm.assemble_cov_scalar(x_h, cph, sph, axx, axz, azz, cm.azimuth_var(noise.azimuth_rad, c))
     return (x_h * cph, x_h * sph, z), cov, st
 
 

@@ -92,7 +92,7 @@ def paper_vec(length, elevation, azimuth, quat, params: LocalizerParams, noise: 
     axx = dx_t * dx_t * vt + dx_b * dx_b * vb
     azz = dz_t * dz_t * vt + dz_b * dz_b * vb
     axz = dx_t * dz_t * vt + dx_b * dz_b * vb
-    cov = cm.assemble_cov_vec(lx, cph, sph, axx, axz, azz, noise.azimuth_rad ** 2)
+    cov = cm.assemble_cov_vec(lx, cph, sph, axx, axz, azz, cm.azimuth_var(noise.azimuth_rad, cs))
     if not ok.all():
         pos[~ok] = np.nan
         cov[~ok] = np.nan
@@ -133,5 +133,6 @@ def paper_scalar(length, elevation, azimuth, quat, params: LocalizerParams, nois
     vb = noise.lean_rad ** 2
     cov = cm.assemble_cov_scalar(lx, cph, sph, dx_t * dx_t * vt + dx_b * dx_b * vb,
                                  dx_t * dz_t * vt + dx_b * dz_b * vb,
-                                 dz_t * dz_t * vt + dz_b * dz_b * vb, noise.azimuth_rad ** 2)
+                                 dz_t * dz_t * vt + dz_b * dz_b * vb,
+                                 cm.azimuth_var(noise.azimuth_rad, c))
     return (lx * cph, lx * sph, ly), cov, 0

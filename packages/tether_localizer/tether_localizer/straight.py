@@ -42,7 +42,7 @@ def straight_core_vec(L, c, s, cph, sph, noise: SensorNoise):
     axx = c * c * vl + z * z * vt
     azz = s * s * vl + x_h * x_h * vt
     axz = c * s * vl - z * x_h * vt
-    cov = cm.assemble_cov_vec(x_h, cph, sph, axx, axz, azz, noise.azimuth_rad ** 2)
+    cov = cm.assemble_cov_vec(x_h, cph, sph, axx, axz, azz, cm.azimuth_var(noise.azimuth_rad, c))
     return pos, cov
 
 
@@ -66,5 +66,5 @@ def straight_core_scalar(L, c, s, cph, sph, noise: SensorNoise):
     vt = noise.elevation_rad ** 2
     cov = cm.assemble_cov_scalar(x_h, cph, sph, c * c * vl + z * z * vt,
                                  c * s * vl - z * x_h * vt, s * s * vl + x_h * x_h * vt,
-                                 noise.azimuth_rad ** 2)
+                                 cm.azimuth_var(noise.azimuth_rad, c))
     return (x_h * cph, x_h * sph, z), cov

@@ -20,6 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from marsupial_core.transforms import quat_multiply
 
+from tether_localizer._common import azimuth_var
 from tether_localizer.params import LocalizerParams, SensorNoise
 
 
@@ -124,7 +125,8 @@ def add_noise(readings: SyntheticReadings, noise: SensorNoise,
               rng: np.random.Generator) -> SyntheticReadings:
     """A copy with Gaussian sensor noise of the given one-sigmas: length, elevation, azimuth,
     reel tension, and a small random world-frame rotation of the attitude (each axis
-    ``lean_rad``). Positions and true tensions stay the true ones."""
+    ``lean_rad``). The azimuth's sigma is ``azimuth_rad / cos(elevation)``
+    (:func:`~tether_localizer._common.azimuth_var`). Positions and true tensions stay the true ones."""
     n = len(readings)
     rot = rng.normal(0.0, noise.lean_rad, size=(n, 3))
     ang = np.linalg.norm(rot, axis=1)
@@ -134,7 +136,8 @@ def add_noise(readings: SyntheticReadings, noise: SensorNoise,
     return replace(readings,
                    length=readings.length + rng.normal(0.0, noise.length_m, n),
                    elevation=readings.elevation + rng.normal(0.0, noise.elevation_rad, n),
-                   azimuth=readings.azimuth + rng.normal(0.0, noise.azimuth_rad, n),
+                   azimuth=readings.azimuth + rng.normal(0.0, 1.0, n) * np.sqrt(
+                       azimuth_var(noise.azimuth_rad, np.cos(readings.elevation))),
                    tension=readings.tension + rng.normal(0.0, noise.tension_n, n),
                    quat=quat)
 
