@@ -87,10 +87,18 @@ def test_reel_tension_rescues_bad_attitude_and_bad_tension_falls_back_to_lean():
     est = estimate("catenary", L, th, ph, (0.0, 0.0, 0.0, 3.0), T)
     assert est.status == Status.BAD_QUATERNION  # a warning: the position is the catenary's
     np.testing.assert_allclose(est.position, exact, atol=1e-12)
-    for bad_t in (-1.0, math.inf, 0.0, 1e-3):
+    # a broken sensor (10 sigma below zero, infinite): bad_tension, the lean's figure is used
+    for bad_t in (-1.0, math.inf):
         est = estimate("catenary", L, th, ph, tuple(r.quat[0]), bad_t)
         assert est.status == Status.BAD_TENSION
         np.testing.assert_allclose(est.position, exact, atol=1e-12)
+    # about zero: a slack tether by the reel, a taut one by the lean; nothing tells which is wrong
+    # (the sensor, or a UAV out of the hover balance), so the estimate spans both, flagged
+    for weak_t in (0.0, 1e-3):
+        est = estimate("catenary", L, th, ph, tuple(r.quat[0]), weak_t)
+        assert est.status & Status.BAD_TENSION and not est.status & Status.FALLBACK_STRAIGHT
+        err = np.linalg.norm(est.position - exact)
+        assert err < 3.0 * math.sqrt(np.trace(est.covariance)), weak_t
     est = estimate("catenary", L, th, ph, tuple(r.quat[0]), math.nan)  # not measured
     assert est.status == 0
 

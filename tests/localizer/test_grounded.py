@@ -159,3 +159,31 @@ def test_reel_tension_too_weak_for_a_free_tether_goes_to_the_floor_model(floor_z
                            float(r.azimuth[i][j]), tuple(q[j]), tension=float(r.tension[i][j]),
                            floor_z=floor_z)
             np.testing.assert_allclose(one.position, est.position[j], atol=1e-9)
+
+
+@pytest.mark.parametrize("floor_z", [None, -0.45])
+@pytest.mark.parametrize("h", [0.01, 0.03, 0.06])
+def test_slack_tether_reel_near_zero_is_read_as_slack_not_straight(floor_z, h):
+    """The end of make demo's return: the reel reels in, its tension reads about zero (noise makes
+    it negative) and the UAV leans toward the reel as it brakes. The closed forms have nothing
+    (bad_tension, singular lean); the straight fallback put the UAV 0.5-0.76 m off at sd 0.2 m.
+    The posterior reads the near-zero tension as a sagging tether, with a covariance that holds
+    the truth. A tension far below zero is a broken sensor: bad_tension and the fallback."""
+    r = readings_from_geometry(0.9, 0.75, 0.3, h, floor_z=floor_z)
+    noise = SensorNoise()
+    alpha = -math.radians(2.0)                         # leaning toward the reel (braking)
+    az = float(r.azimuth[0])
+    q = (-math.sin(az) * math.sin(alpha / 2), math.cos(az) * math.sin(alpha / 2), 0.0,
+         math.cos(alpha / 2))
+    args = (float(r.length[0]), float(r.elevation[0]), az, q)
+    for t_read in (-0.01, 0.0, 0.02):
+        est = estimate("catenary", *args, tension=t_read, noise=noise, floor_z=floor_z)
+        assert not est.status & Status.FALLBACK_STRAIGHT, t_read
+        err = float(np.linalg.norm(np.asarray(est.position) - r.position[0]))
+        sd = math.sqrt(float(np.trace(np.asarray(est.covariance))))
+        assert err < 3.0 * sd, (t_read, err, sd)
+        vec = estimate("catenary", *(np.array([v]) for v in args[:3]), np.array([q]),
+                       tension=np.array([t_read]), noise=noise, floor_z=floor_z)
+        np.testing.assert_allclose(vec.position[0], est.position, atol=1e-12)
+    broken = estimate("catenary", *args, tension=-5.0, noise=noise, floor_z=floor_z)
+    assert broken.status & Status.BAD_TENSION and broken.status & Status.FALLBACK_STRAIGHT

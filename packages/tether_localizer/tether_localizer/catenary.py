@@ -38,9 +38,15 @@ lean, and where the tether would dip below a given floor (``floor_depth``: the t
 (:mod:`tether_localizer.posterior`): a local grid for a single weak peak on a free tether, the full
 search otherwise.
 
+A reel tension too weak for any free catenary of the length (at or below zero included, down to
+``RESCUE_SIGMAS`` of its noise: a slack tether) says the tension is small, and over a known floor
+that the tether lies on it; the closed form has no root for it, so the posterior decides. Where the
+lean and the reel tension disagree, the posterior reports both (their even mixture, ``bad_tension``).
+
 When no tension figure is usable (bad quaternion and no reel tension, singular or negative
-force balance, slack, vertical tether) the estimate falls back to ``straight`` with an extra
-isotropic variance ``(fallback_rel * L)^2`` and the ``fallback_straight`` flag.
+force balance, slack, vertical tether, a broken reel reading) the estimate falls back to
+``straight`` with an extra isotropic variance ``(fallback_rel * L)^2`` and the
+``fallback_straight`` flag.
 """
 
 from __future__ import annotations
@@ -72,6 +78,8 @@ LOCAL_REL_MAX = 0.5
 LEAN_SIGMAS = 1.0
 #: lean and reel tensions disagreeing by more than this chi-square go to the posterior [-]
 DISAGREE_CHI2 = 16.0
+#: a reel tension down to this many of its sigmas below zero still speaks for a slack tether [-]
+RESCUE_SIGMAS = 3.0
 
 
 def _nonlinear_scalar(L, c, s, k, rel, x0, z0, x_a, z_a, a, axx, axz, azz) -> bool:
@@ -209,16 +217,16 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
     slack = usable & ~(k <= cm.K_MAX)
     st |= cm.flag(slack, cm.SLACK_TETHER)
     usable &= ~slack
-    # a reel tension too weak for any free catenary of this length, with a floor known, says the
-    # tether lies on the floor: the posterior (which models the grounded reel tension) decides,
-    # whatever the lean says (it may be singular, or a noisy taut figure that misses the floor)
+    # a reel tension measured but of no use in closed form (too weak for any free catenary of this
+    # length, or at or below zero within RESCUE_SIGMAS of its noise: a slack tether) still says
+    # the tension is small, and over a known floor that the tether lies on it: the posterior,
+    # which models both, decides whatever the lean says (it may be singular, or a noisy taut
+    # figure). A reading far below zero is a broken sensor and stays ``bad_tension``.
     rescue = np.zeros(n, dtype=bool)
-    if (floor_depth is not None and tension is not None
-            and math.isfinite(noise.weak_tension_rel)):
+    if tension is not None and math.isfinite(noise.weak_tension_rel):
         with np.errstate(invalid="ignore"):
-            rescue = (~bad & ~vertical & (s > 0.0) & (L > MIN_SHAPED_LENGTH_M) & ~m2
-                      & np.isfinite(tension) & (tension > 0.0)
-                      & np.isfinite(np.asarray(floor_depth, dtype=float)))
+            rescue = (~bad & ~vertical & (L > MIN_SHAPED_LENGTH_M) & ~m2
+                      & (tension < c * rg * L) & (tension > -RESCUE_SIGMAS * noise.tension_n))
     fallback = ~bad & ~usable & ~rescue
     st |= cm.flag(fallback, cm.FALLBACK_STRAIGHT)
     status |= st * ~bad
@@ -278,8 +286,8 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
             x1, z1, w1_, q1, _ = free_xz_vec(L, cs, s, k1)
             down |= m1 & (dip_vec(L, cs, s, k1, w1_, q1) > hf)
         hard |= shaped & (s > 0.0) & down
-        hard |= rescue
     hard |= post & ~(rel <= LOCAL_REL_MAX)
+    hard |= rescue
     if post.any() or hard.any():
         x_h, z, axx, axz, azz = (v.copy() for v in (x_h, z, axx, axz, azz))
         # the lean speaks for H only where a hovering UAV can lean so: between the tether angle
@@ -433,10 +441,10 @@ def catenary_scalar(length, elevation, azimuth, quat, tension, params: Localizer
         w1, w2 = 0.0, 1.0
     else:
         w1 = w2 = 0.0
-    if (not m2 and floor_depth is not None and math.isfinite(floor_depth) and tension is not None
-            and math.isfinite(tension) and tension > 0.0 and not vertical and s > 0.0
+    if (not m2 and tension is not None and -RESCUE_SIGMAS * noise.tension_n < tension < c * rg * L
+            and not vertical
             and L > MIN_SHAPED_LENGTH_M and math.isfinite(noise.weak_tension_rel)):
-        # a reel tension too weak for a free catenary, over a known floor: the posterior decides
+        # a reel tension too weak for a free catenary (or slack): the posterior decides
         return _via_vec(length, elevation, azimuth, quat, tension, params, noise, floor_depth)
     usable = m1 or m2
     if usable:
