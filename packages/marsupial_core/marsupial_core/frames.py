@@ -16,6 +16,11 @@ centre) -> ``reel`` (the tether exit point, fixed on the carrier); ``uav`` (the 
   mission says otherwise; the carrier publishes the one in use on ``/ugv/reel_mount`` (latched).
   The floor is ``z = 0`` in ``base_link``, so in the reel frame it is at
   :func:`floor_z_in_reel` (negative: the reel is above the floor).
+- **Frame prefix** (several teams in one world): a node's ``frame_prefix`` parameter (as
+  robot_state_publisher has) prefixes every frame id it stamps: ``team1/`` gives ``team1/odom``,
+  ``team1/base_link``, ``team1/reel``, ``team1/uav``; ``map`` is shared and never prefixed. An empty
+  prefix gives today's names. :func:`prefixed` stamps, :func:`unprefixed` reads a received frame id
+  back (None when it belongs to another prefix).
 """
 
 from __future__ import annotations
@@ -29,7 +34,8 @@ from marsupial_core import transforms as tf
 
 __all__ = ["MAP", "ODOM", "BASE_LINK", "REEL", "UAV", "UAV_TETHER_ATTACHMENT", "DEFAULT_REEL_MOUNT_XYZ",
            "DEFAULT_REEL_MOUNT_RPY", "odom_in_map", "odom_in_map_from", "reel_mount", "reel_in_odom", "centre_from_attachment",
-           "attachment_from_centre", "floor_z_in_reel"]
+           "attachment_from_centre", "floor_z_in_reel", "SHARED_FRAMES", "normalize_prefix", "prefixed",
+           "unprefixed"]
 
 Array = NDArray[np.float64]
 
@@ -38,6 +44,9 @@ ODOM = "odom"
 BASE_LINK = "base_link"
 REEL = "reel"
 UAV = "uav"
+
+#: frames every team shares: never prefixed
+SHARED_FRAMES: frozenset[str] = frozenset({MAP})
 
 #: the UAV's tether attachment point in its body frame [m] (the point estimates and plans mean)
 UAV_TETHER_ATTACHMENT: tuple[float, float, float] = (0.0, 0.0, -0.05)
@@ -93,3 +102,42 @@ def floor_z_in_reel(mount_xyz: Sequence[float] = DEFAULT_REEL_MOUNT_XYZ) -> floa
     """Height of the floor in the reel frame [m]: ``-(reel height above base_link)``, with
     ``base_link`` on the ground (negative when the reel is above the floor)."""
     return -float(mount_xyz[2])
+
+
+def normalize_prefix(prefix: str) -> str:
+    """A frame prefix in its one form: ``""`` (none) or ``"name/"`` (``"team1"`` and ``"team1/"``
+    both give ``"team1/"``; leading slashes are dropped, as tf2 frame ids have none).
+
+    Raises:
+        ValueError: the prefix is not a string or holds whitespace.
+    """
+    if not isinstance(prefix, str):
+        raise ValueError(f"frame_prefix: expected a string, got {prefix!r}")
+    p = prefix.strip("/")
+    if any(c.isspace() for c in p):
+        raise ValueError(f"frame_prefix: no whitespace allowed, got {prefix!r}")
+    return f"{p}/" if p else ""
+
+
+def prefixed(frame: str, prefix: str = "") -> str:
+    """The frame id a node with ``frame_prefix`` = ``prefix`` stamps for ``frame``: ``prefix +
+    frame``, except for the shared frames (``map``) and an empty prefix (``frame`` unchanged)."""
+    p = normalize_prefix(prefix)
+    if not p or frame in SHARED_FRAMES or not frame or frame.startswith(p):
+        return frame
+    return p + frame
+
+
+def unprefixed(frame: str, prefix: str = "") -> str | None:
+    """The canonical name (``odom``, ``reel``, ...) of a received frame id, for a node whose
+    ``frame_prefix`` is ``prefix``: ``team1/odom`` -> ``odom`` under ``team1/``; a bare name
+    (``odom``) is taken as this node's own frame (it arrived on this team's topics); shared frames
+    stay as they are. Returns None for a frame of another prefix (``team2/odom`` under ``team1/``)."""
+    p = normalize_prefix(prefix)
+    if frame in SHARED_FRAMES:
+        return frame
+    if p and frame.startswith(p):
+        return frame[len(p):]
+    if "/" in frame.strip("/"):
+        return None
+    return frame

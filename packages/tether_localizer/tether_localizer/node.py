@@ -4,15 +4,21 @@ A thin adapter: the estimate is :func:`tether_localizer.estimate`, the compositi
 is :func:`ugv_carrier.composition.compose_position`. This module only pairs messages by stamp,
 converts them, and reports what went wrong on ``/diagnostics``.
 
+Topic names are relative (``tether/state``), so ``--ros-args -r __ns:=/team1`` moves all of them
+(``/diagnostics`` stays global, the ROS convention); the ``frame_prefix`` parameter prefixes the
+frame ids it stamps (``team1/reel``, ``team1/odom``). Shown here in the root namespace.
+
 Subscribes (all remappable; sensor-data QoS -- best effort, volatile, depth 20 -- which also
 matches reliable publishers):
   ``/tether/state`` (sensor_msgs/JointState: ``tether_length``, ``tether_elevation``,
   ``tether_azimuth`` by name; ``effort[0]`` = reel tension [N], NaN or absent = not measured),
   ``/uav/imu`` (sensor_msgs/Imu, orientation used), ``/ugv/odom`` (nav_msgs/Odometry),
   ``/ugv/reel_mount`` (geometry_msgs/PoseStamped, latched: overrides the ``reel_mount`` parameter).
-Publishes: ``/uav/pose_reel`` (frame ``reel``) and ``/uav/pose`` (frame of the odometry, ``odom``),
+Publishes (system default QoS, reliable: any subscriber connects, REP-2003):
+  ``/uav/pose_reel`` (frame ``reel``) and ``/uav/pose`` (frame of the odometry, ``odom``),
   both geometry_msgs/PoseWithCovarianceStamped stamped with the tether reading's stamp;
-  ``/diagnostics``.
+  ``/diagnostics`` (inputs, counters, and the health of both outputs: rate, last output age,
+  drops, flagged estimates, WARN/ERROR by the ``health_*`` thresholds).
 
 Pairing: each tether reading is matched to the IMU sample and the odometry nearest in stamp
 within ``max_skew`` [s]. A reading with no IMU match is dropped (counted); a reading with no
@@ -30,8 +36,14 @@ the sim's tether head reports it; no odometry needed; ``odom``: relative to a wo
 with ``odom`` -- a flight controller initialised on the carrier -- and rotated into the reel frame
 with the odometry and the mount), ``floor_z`` [m] (NaN, the default: minus the reel's height
 above ``base_link`` from the mount, ``base_link`` being on the ground; a number <= 0 overrides it),
-``use_floor`` (true; false: no floor, a free catenary only), ``diagnostics_period`` [s] (1.0),
-``use_sim_time``.
+``use_floor`` (true; false: no floor, a free catenary only), ``diagnostics_period`` [s] (1.0, in
+0.05..60), ``frame_prefix`` (""), ``health_warn_age`` / ``health_error_age`` [s] (1, 3),
+``health_min_rate`` [Hz] (0: off), ``health_max_drop_fraction`` (0.5), ``use_sim_time``.
+Every parameter has a descriptor (``ros2 param describe``: units, range, read-only) and is checked
+at start-up (a bad value: one line, exit 2). ``method``, ``max_skew``, ``stale_timeout``,
+``use_tension``, ``uav_weight``, ``tether_density``, ``gravity``, the ``noise_*`` and ``health_*``
+parameters can change at run time (checked; refused with the reason otherwise); the rest are
+read-only.
 
 Run alone in a team's stack (see src/marsupial/README_ros.md)::
 
@@ -48,20 +60,61 @@ import marsupial_ros.diagnostics as diag
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from marsupial_core import frames
+from marsupial_ros import params as rp
+from marsupial_ros.health import OutputHealth, worst
 from marsupial_ros.node_main import run_node
+from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_PUB, SENSOR_SUB
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from sensor_msgs.msg import Imu, JointState
 from ugv_carrier.mount import DEFAULT_REEL_TRANSLATION, ReelMount
 from ugv_carrier.pose import Pose3D
 
+from tether_localizer.estimate import METHODS
 from tether_localizer.params import LocalizerParams, SensorNoise
 # the pure core, re-exported for callers that took it from here
-from tether_localizer.pairing import (TETHER_NAMES, UNKNOWN_ROTATION_VARIANCE, Counters,  # noqa: F401
-                                      LocalizerCore, StampBuffer, TetherReading,
+from tether_localizer.pairing import (TETHER_NAMES, UNKNOWN_ROTATION_VARIANCE,  # noqa: F401
+                                      Counters, LocalizerCore, StampBuffer, TetherReading,
                                       parse_tether_state)
+
+_D, _P = SensorNoise(), LocalizerParams()
+PI = math.pi
+#: the node's parameters (see the module doc); ``dynamic`` ones can change at run time
+PARAMS: tuple[rp.Spec, ...] = (
+    rp.Spec("method", "catenary", "estimator: straight (chord), paper (closed form) or catenary (with tension)",
+            choices=tuple(METHODS), dynamic=True),
+    rp.Spec("max_skew", 0.05, "largest stamp difference of a tether reading and its IMU / odometry match [s]",
+            low=0.0, high=10.0, low_open=True, dynamic=True),
+    rp.Spec("stale_timeout", 0.5, "a reading older than this on the node's clock is dropped [s]",
+            low=0.0, high=60.0, low_open=True, dynamic=True),
+    rp.Spec("use_tension", True, "use the reel tension when measured (catenary)", dynamic=True),
+    rp.Spec("uav_weight", _P.uav_weight_n, "UAV weight G [N]", low=0.0, high=1000.0, low_open=True, dynamic=True),
+    rp.Spec("tether_density", _P.tether_density_kg_m, "tether linear density rho [kg/m]", low=0.0, high=10.0,
+            low_open=True, dynamic=True),
+    rp.Spec("gravity", _P.gravity_m_s2, "gravitational acceleration g [m/s^2]", low=0.0, high=100.0,
+            low_open=True, dynamic=True),
+    rp.Spec("noise_length", _D.length_m, "1-sigma reel length noise [m]", low=0.0, high=10.0, dynamic=True),
+    rp.Spec("noise_elevation", _D.elevation_rad, "1-sigma tether elevation noise [rad]", low=0.0, high=PI,
+            dynamic=True),
+    rp.Spec("noise_azimuth", _D.azimuth_rad, "1-sigma tether azimuth noise [rad]", low=0.0, high=PI, dynamic=True),
+    rp.Spec("noise_lean", _D.lean_rad, "1-sigma lean angle noise [rad]", low=0.0, high=PI, dynamic=True),
+    rp.Spec("noise_tension", _D.tension_n, "1-sigma reel tension noise [N]", low=0.0, high=1000.0, dynamic=True),
+    rp.Spec("reel_mount", [float(v) for v in DEFAULT_REEL_TRANSLATION],
+            "base_link -> reel: xyz [m], xyz + rpy [rad] or xyz + quaternion xyzw (/ugv/reel_mount overrides it)",
+            low=-100.0, high=100.0, lengths=(3, 6, 7)),
+    rp.Spec("imu_reference", "reel", "frame the IMU orientation is relative to: reel (level reel frame) or odom",
+            choices=("reel", "odom")),
+    rp.Spec("floor_z", math.nan, "floor height in the reel frame [m] (<= 0); NaN = from the reel mount",
+            low=-100.0, high=0.0, nan_ok=True),
+    rp.Spec("use_floor", True, "the tether may lie on the floor (false: a free catenary only)"),
+    rp.diagnostics_period(1.0),
+    rp.FRAME_PREFIX,
+    *rp.health_specs(warn_age=1.0, error_age=3.0),
+)
+#: counters of readings that gave no pose (summed into the outputs' drop count)
+_DROP_COUNTERS = ("unpaired_imu", "stale", "future", "too_old", "overflow")
 
 
 def _stamp_s(stamp) -> float:
@@ -73,47 +126,66 @@ class TetherLocalizerNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("tether_localizer", **kwargs)
-        d = SensorNoise()
-        p = LocalizerParams()
-        g = self.declare_parameter
-        method = g("method", "catenary").value
-        params = LocalizerParams(uav_weight_n=float(g("uav_weight", p.uav_weight_n).value),
-                                 tether_density_kg_m=float(g("tether_density", p.tether_density_kg_m).value),
-                                 gravity_m_s2=float(g("gravity", p.gravity_m_s2).value))
-        noise = SensorNoise(length_m=float(g("noise_length", d.length_m).value),
-                            elevation_rad=float(g("noise_elevation", d.elevation_rad).value),
-                            azimuth_rad=float(g("noise_azimuth", d.azimuth_rad).value),
-                            lean_rad=float(g("noise_lean", d.lean_rad).value),
-                            tension_n=float(g("noise_tension", d.tension_n).value),
-                            fallback_rel=d.fallback_rel)
-        mount = ReelMount.from_list(list(g("reel_mount", [float(v) for v in DEFAULT_REEL_TRANSLATION]).value))
-        self.core = LocalizerCore(method, float(g("max_skew", 0.05).value),
-                                  float(g("stale_timeout", 0.5).value), params, noise, mount,
-                                  imu_reference=g("imu_reference", "reel").value,
-                                  use_tension=bool(g("use_tension", True).value),
-                                  floor_z=(float(g("floor_z", math.nan).value)
-                                           if bool(g("use_floor", True).value) else None))
-        period = float(g("diagnostics_period", 1.0).value)
+        self.p = p = rp.declare(self, PARAMS, apply=self._apply)
+        self.prefix = frames.normalize_prefix(p["frame_prefix"])
+        try:
+            mount = ReelMount.from_list(list(p["reel_mount"]))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"parameter reel_mount: {exc}") from None
+        self.core = LocalizerCore(p["method"], p["max_skew"], p["stale_timeout"], self._physical(p),
+                                  self._noise(p), mount, imu_reference=p["imu_reference"],
+                                  use_tension=p["use_tension"],
+                                  floor_z=p["floor_z"] if p["use_floor"] else None)
+        self.core.odom_frame = self.frame(frames.ODOM)
+        thresholds = rp.thresholds_of(p)
+        now = self.now_s()
+        self.health = {"reel": OutputHealth("uav/pose_reel", thresholds, start=now),
+                       "odom": OutputHealth("uav/pose", thresholds, start=now)}
+        self._seen_drops = 0
+        self._seen_invalid = 0
 
-        # sensor-data profile (best effort, volatile) with a queue deep enough for a sim running
-        # faster than real time; best effort also matches reliable publishers
-        sensor = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20,
-                            reliability=ReliabilityPolicy.BEST_EFFORT,
-                            durability=DurabilityPolicy.VOLATILE)
-        self.create_subscription(JointState, "/tether/state", self.on_tether, sensor)
-        self.create_subscription(Imu, "/uav/imu", self.on_imu, sensor)
-        self.create_subscription(Odometry, "/ugv/odom", self.on_odom, sensor)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.create_subscription(PoseStamped, "/ugv/reel_mount", self.on_mount, latched)
-        self.pub_reel = self.create_publisher(PoseWithCovarianceStamped, "/uav/pose_reel", sensor)
-        self.pub_odom = self.create_publisher(PoseWithCovarianceStamped, "/uav/pose", sensor)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_timer(period, self.publish_diagnostics)
+        self.create_subscription(JointState, "tether/state", self.on_tether, SENSOR_SUB)
+        self.create_subscription(Imu, "uav/imu", self.on_imu, SENSOR_SUB)
+        self.create_subscription(Odometry, "ugv/odom", self.on_odom, SENSOR_SUB)
+        self.create_subscription(PoseStamped, "ugv/reel_mount", self.on_mount, LATCHED)
+        self.pub_reel = self.create_publisher(PoseWithCovarianceStamped, "uav/pose_reel", SENSOR_PUB)
+        self.pub_odom = self.create_publisher(PoseWithCovarianceStamped, "uav/pose", SENSOR_PUB)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+        self.create_timer(p["diagnostics_period"], self.publish_diagnostics)
         self.create_timer(min(0.1, self.core.stale_timeout / 2), self.flush)
         self.mount_source = "parameter"
-        self.get_logger().info(f"method {method}, imu_reference {self.core.imu_reference}, "
-                               f"reel mount {mount.translation.tolist()}")
+        self.get_logger().info(f"method {self.core.method}, imu_reference {self.core.imu_reference}, "
+                               f"reel mount {mount.translation.tolist()}"
+                               + (f", frame prefix {self.prefix}" if self.prefix else ""))
+
+    # ------------------------------------------------------------------ parameters
+    @staticmethod
+    def _physical(p) -> LocalizerParams:
+        return LocalizerParams(uav_weight_n=p["uav_weight"], tether_density_kg_m=p["tether_density"],
+                               gravity_m_s2=p["gravity"])
+
+    @staticmethod
+    def _noise(p) -> SensorNoise:
+        return SensorNoise(length_m=p["noise_length"], elevation_rad=p["noise_elevation"],
+                           azimuth_rad=p["noise_azimuth"], lean_rad=p["noise_lean"],
+                           tension_n=p["noise_tension"], fallback_rel=_D.fallback_rel)
+
+    def _apply(self, changes: dict) -> None:
+        """A run-time change (already range-checked): everything is built first, assigned last."""
+        p = {**self.p, **changes}
+        physical, noise, thresholds = self._physical(p), self._noise(p), rp.thresholds_of(p)
+        if p["method"] not in METHODS:
+            raise ValueError(f"parameter method: expected one of {list(METHODS)}, got {p['method']!r}")
+        core = self.core
+        core.method, core.max_skew, core.stale_timeout = p["method"], p["max_skew"], p["stale_timeout"]
+        core.use_tension, core.params, core.noise = p["use_tension"], physical, noise
+        for h in self.health.values():
+            h.thresholds = thresholds
+        self.get_logger().info(f"parameters changed: {changes}")
+
+    def frame(self, name: str) -> str:
+        """``name`` with this node's frame prefix (``map`` stays shared)."""
+        return frames.prefixed(name, self.prefix)
 
     def now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -126,7 +198,8 @@ class TetherLocalizerNode(Node):
                                          _stamp_s(st), int(st.sec) * 1_000_000_000 + int(st.nanosec))
         except ValueError as exc:
             self.core.counters.bad_message += 1
-            self.get_logger().warning(f"/tether/state: {exc}", throttle_duration_sec=5.0)
+            self.health["reel"].dropped(self.now_s(), "bad tether/state message")
+            self.get_logger().warning(f"tether/state: {exc}", throttle_duration_sec=5.0)
             return
         self.core.add_tether(reading, self.now_s())
         self.flush()
@@ -145,9 +218,9 @@ class TetherLocalizerNode(Node):
                                        pp.orientation.w), list(msg.pose.covariance))
         except ValueError as exc:
             self.core.counters.bad_message += 1
-            self.get_logger().warning(f"/ugv/odom: {exc}", throttle_duration_sec=5.0)
+            self.get_logger().warning(f"ugv/odom: {exc}", throttle_duration_sec=5.0)
             return
-        self.core.odom_frame = msg.header.frame_id or "odom"
+        self.core.odom_frame = msg.header.frame_id or self.frame(frames.ODOM)
         self.core.odom.push(_stamp_s(msg.header.stamp), pose, self.now_s())
         if self.core.pending:
             self.flush()
@@ -157,18 +230,30 @@ class TetherLocalizerNode(Node):
         try:
             self.core.mount = ReelMount([p.x, p.y, p.z], [q.x, q.y, q.z, q.w])
         except ValueError as exc:
-            self.get_logger().error(f"/ugv/reel_mount ignored: {exc}")
+            self.get_logger().error(f"ugv/reel_mount ignored: {exc}")
             return
         self.mount_source = "topic"
         self.get_logger().info(f"reel mount from topic: {self.core.mount.translation.tolist()}")
 
     # ------------------------------------------------------------------ outputs
+    def _count_drops(self, now: float) -> None:
+        """Feed the core's drop and invalid counters into the outputs' health."""
+        c = self.core.counters
+        drops = sum(int(getattr(c, n, 0)) for n in _DROP_COUNTERS)
+        if drops > self._seen_drops:
+            self.health["reel"].dropped(now, "unpaired, stale or out-of-window readings", drops - self._seen_drops)
+        if c.invalid > self._seen_invalid:
+            self.health["reel"].flagged(now, f"estimate not ok ({c.last_status})", c.invalid - self._seen_invalid)
+        self._seen_drops, self._seen_invalid = drops, c.invalid
+
     def flush(self) -> None:
-        for pose in self.core.process(self.now_s()):
+        now = self.now_s()
+        reel_frame = self.frame(frames.REEL)
+        for pose in self.core.process(now):
             msg = PoseWithCovarianceStamped()
             ns = pose["stamp_ns"] if pose["stamp_ns"] is not None else int(round(pose["stamp"] * 1e9))
             msg.header.stamp = Time(nanoseconds=ns).to_msg()
-            msg.header.frame_id = pose.get("odom_frame", "reel")
+            msg.header.frame_id = pose.get("odom_frame", reel_frame) if pose["frame"] != "reel" else reel_frame
             pos, q = pose["position"], pose["quaternion"]
             msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = map(float, pos)
             (msg.pose.pose.orientation.x, msg.pose.pose.orientation.y, msg.pose.pose.orientation.z,
@@ -177,7 +262,13 @@ class TetherLocalizerNode(Node):
             cov[:3, :3] = pose["cov_position"]
             cov[3, 3] = cov[4, 4] = cov[5, 5] = pose["rot_var"]
             msg.pose.covariance = [float(v) for v in cov.reshape(-1)]
-            (self.pub_reel if pose["frame"] == "reel" else self.pub_odom).publish(msg)
+            if pose["frame"] == "reel":
+                self.pub_reel.publish(msg)
+                self.health["reel"].published(now)
+            else:
+                self.pub_odom.publish(msg)
+                self.health["odom"].published(now)
+        self._count_drops(now)
 
     def publish_diagnostics(self) -> None:
         now = self.now_s()
@@ -185,13 +276,21 @@ class TetherLocalizerNode(Node):
         levels = {"ok": diag.OK, "warn": diag.WARN, "error": diag.ERROR}
         level = max(levels[lv] for _, lv, _ in rows)
         problems = [f"{n}: {m}" for n, lv, m in rows if lv != "ok"]
+        odom_ok = any(n == "odom" and lv == "ok" for n, lv, _ in rows)
+        out_level, out_message, out_values = worst(self.health["reel"].evaluate(now),
+                                                   self.health["odom"].evaluate(now, expected=odom_ok))
+        level = max(level, out_level)
+        if out_message:
+            problems.append(out_message)
         c = self.core.counters
         values = {"method": self.core.method, "readings": c.readings, "published_reel": c.published_reel,
                   "published_odom": c.published_odom, "dropped_unpaired_imu": c.unpaired_imu,
                   "dropped_stale": c.stale, "no_odom": c.no_odom, "invalid": c.invalid,
                   "bad_messages": c.bad_message, "last_status": c.last_status,
-                  "reel_mount_source": self.mount_source, "floor_z": self.core.floor_z}
+                  "reel_mount_source": self.mount_source, "floor_z": self.core.floor_z,
+                  "frame_prefix": self.prefix}
         values.update({f"input.{n}": m for n, _, m in rows})
+        values.update({f"output.{k}": v for k, v in out_values.items()})
         st = diag.status(f"{self.get_name()}: tether localizer", level,
                          "; ".join(problems) or "localizing", values, hardware_id="tether")
         self.pub_diag.publish(diag.diagnostic_array(self.get_clock().now().to_msg(), st))
