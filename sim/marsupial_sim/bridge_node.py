@@ -5,7 +5,13 @@ The node owns the simulation loop: it steps :class:`marsupial_sim.simulation.Mar
 publishes ``/clock`` every step and the sensors and ground truth at ``sensor_rate``, and applies
 the latest commands before each step. Sim time starts at 0; every message is stamped with it.
 
-Publishes (sensor-data QoS: best effort, depth 10, unless noted):
+Topic names are relative (``tether/state``): ``--ros-args -r __ns:=/team1`` moves all of them;
+``/clock`` and ``/diagnostics`` stay global. ``frame_prefix`` prefixes the frame ids the bridge
+stamps for the team (``team1/reel`` on ``tether/state``, ``team1/uav`` on ``uav/imu``); ground truth
+and the tether chain are in the shared ``map``. Every parameter has a descriptor (units, range,
+read-only: the sim is built once) and a bad value is one line and exit 2, never a traceback.
+
+Publishes (system default QoS: reliable, depth 10, so any subscriber connects (REP-2003)):
   ``/clock`` (rosgraph_msgs/Clock, reliable depth 10), ``/tether/state`` (sensor_msgs/JointState:
   ``tether_length`` [m], ``tether_elevation`` [rad], ``tether_azimuth`` [rad] in the reel frame;
   ``effort[0]`` = reel tension [N]), ``/uav/imu`` (sensor_msgs/Imu: orientation of the UAV body
@@ -32,7 +38,7 @@ Subscribes (reliable, depth 10):
   being published at the held time), False runs it. Parameter ``start_paused`` (false).
 
 Parameters: ``world`` (name or path), ``seed``, ``physics_rate`` [Hz] (240), ``control_rate`` [Hz]
-(the sim's default, 60: one step), ``sensor_rate`` [Hz] (half the control rate), ``speed`` (1.0), ``gui`` (false), ``duration`` [s sim]
+(the sim's default, 60: one step), ``sensor_rate`` [Hz] (0, the default: half the control rate), ``speed`` (1.0), ``gui`` (false), ``duration`` [s sim]
 (0 = run until stopped; otherwise the node exits 0 at that time), ``pause_at`` [s sim] (0 = never;
 otherwise the sim pauses itself at that time, as after a ``/sim/pause`` True), ``noise_length`` [m],
 ``noise_angle`` [rad], ``noise_tension`` [N], ``noise_attitude`` [rad] (defaults: the sim's),
@@ -41,11 +47,14 @@ otherwise the sim pauses itself at that time, as after a ``/sim/pause`` True), `
 ``tether_initial_length`` [m] (0 = the sim's default, 1.15 x the start distance), ``ugv_input``,
 ``cmd_timeout`` [s] (0.5), ``start_paused``, ``reel_tension_gain`` [m/s/N] (the sim's 0.2: the
 constant-tension winch's pay-out speed per newton above the set point; it reels in at
-``gain x set point`` at most when the tether goes slack).
+``gain x set point`` at most when the tether goes slack), ``tether_shape_rate`` [Hz] (5),
+``frame_prefix`` (""), ``health_warn_age`` / ``health_error_age`` [s sim] (1, 3: no sensor output
+for that long while running -> WARN / ERROR in ``/diagnostics``; a paused sim is never late).
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from dataclasses import replace
@@ -57,24 +66,62 @@ from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Path as PathMsg
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Bool, Float64
 
 from marsupial_core import frames, validate
-from marsupial_core.tether import TetherReading
+from marsupial_core.tether import TETHER_FRAME, TetherReading
 from marsupial_core.transforms import quat_to_matrix
 from marsupial_ros import diagnostics
+from marsupial_ros import params as rp
+from marsupial_ros.health import OutputHealth
+from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_PUB
 from marsupial_ros.messages import pose_stamped, tether_state_msg
 from marsupial_ros.node_main import run_node
 from marsupial_sim.bridge_loop import BridgeLoop
 from marsupial_sim.config import GustConfig, ReelConfig, SimConfig, UavConfig
 
-SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SENSOR_QOS = SENSOR_PUB
+_BASE = SimConfig()
+#: the bridge's parameters (all read-only: the sim is built once); units in the descriptions
+PARAMS: tuple[rp.Spec, ...] = (
+    rp.Spec("world", _BASE.world, "world: built-in name or YAML path"),
+    rp.Spec("seed", int(_BASE.seed), "seed of every noise source", low=0, high=2**32 - 1),
+    rp.Spec("physics_rate", float(_BASE.physics_hz), "physics step rate [Hz]", low=1.0, high=100000.0),
+    rp.Spec("control_rate", float(_BASE.control_hz), "control rate, one sim step [Hz] (divides physics_rate)",
+            low=1.0, high=10000.0),
+    rp.Spec("sensor_rate", 0.0, "sensor publication rate [Hz] (divides control_rate); 0 = half the control rate",
+            low=0.0, high=10000.0),
+    rp.Spec("speed", 1.0, "sim time per wall time [-]; 0 = as fast as possible", low=0.0, high=1e6),
+    rp.Spec("gui", False, "open the PyBullet GUI"),
+    rp.Spec("duration", 0.0, "the node exits 0 at this sim time [s]; 0 = run until stopped", low=0.0, high=1e7),
+    rp.Spec("pause_at", 0.0, "the sim pauses itself at this sim time [s]; 0 = never", low=0.0, high=1e7),
+    rp.Spec("noise_length", _BASE.noise.reel_encoder_noise_m, "reel encoder noise std [m]", low=0.0, high=10.0),
+    rp.Spec("noise_angle", _BASE.noise.angle_noise_rad, "tether angle noise std [rad]", low=0.0, high=math.pi),
+    rp.Spec("noise_tension", _BASE.noise.tension_noise_n, "reel tension noise std [N]", low=0.0, high=1000.0),
+    rp.Spec("noise_attitude", _BASE.noise.imu_attitude_noise_rad, "IMU attitude noise std [rad]", low=0.0,
+            high=math.pi),
+    rp.Spec("wind_mean", [0.0, 0.0, 0.0], "mean wind in map [m/s]", low=-100.0, high=100.0, lengths=(3,)),
+    rp.Spec("wind_turbulence", 0.0, "wind turbulence std [m/s]", low=0.0, high=100.0),
+    rp.Spec("reel_mount", [*frames.DEFAULT_REEL_MOUNT_XYZ, *frames.DEFAULT_REEL_MOUNT_RPY],
+            "base_link -> reel: xyz [m] or xyz + rpy [rad]", low=-100.0, high=100.0, lengths=(3, 6)),
+    rp.Spec("reel_tension_gain", ReelConfig().tension_gain_m_s_per_n,
+            "constant-tension winch pay-out speed per newton [m/s/N]", low=0.0, high=100.0, low_open=True),
+    rp.Spec("uav_start", [float(v) for v in UavConfig().start_offset_reel_m],
+            "UAV start offset from the reel, reel frame [m]", low=-1000.0, high=1000.0, lengths=(3,)),
+    rp.Spec("tether_initial_length", 0.0, "initial paid-out length [m]; 0 = 1.15 x the start distance",
+            low=0.0, high=10000.0),
+    rp.Spec("ugv_input", "wheel_cmd", "UGV command topic: wheel_cmd (carrier node) or cmd_vel",
+            choices=("wheel_cmd", "cmd_vel")),
+    rp.Spec("cmd_timeout", 0.5, "a UGV command older than this stops the UGV [s sim]", low=0.0, high=60.0,
+            low_open=True),
+    rp.Spec("start_paused", False, "start paused (sim/pause False runs it)"),
+    rp.Spec("tether_shape_rate", 5.0, "rate of sim/tether [Hz]", low=0.0, high=10000.0, low_open=True),
+    rp.FRAME_PREFIX,
+    *rp.health_specs(warn_age=1.0, error_age=3.0),
+)
 #: ground-truth topics ``/sim/ground_truth/<key>``
 GROUND_TRUTH_KEYS = ("ugv", "reel", "uav", "tether_end")
 
@@ -132,16 +179,15 @@ class SimBridge(Node):
     def __init__(self, **kwargs) -> None:
         # the bridge IS the clock: it never runs on sim time itself
         super().__init__("sim_bridge", **kwargs)
-        decl = {}
+        decl = rp.declare(self, PARAMS)
+        self.prefix = frames.normalize_prefix(decl["frame_prefix"])
 
         def get(name, default):
-            if name not in decl:
-                decl[name] = self.declare_parameter(name, default).value
             return decl[name]
 
         self.cfg = build_config(get)
         speed = float(get("speed", 1.0))
-        self.sensor_rate = float(get("sensor_rate", self.cfg.control_hz / 2.0))
+        self.sensor_rate = float(get("sensor_rate", 0.0)) or self.cfg.control_hz / 2.0
         duration = float(get("duration", 0.0))
         pause_at = float(get("pause_at", 0.0))
         cmd_timeout = float(get("cmd_timeout", 0.5))
@@ -174,22 +220,23 @@ class SimBridge(Node):
                                duration=duration, pause_at=pause_at, cmd_timeout=cmd_timeout, paused=paused)
 
         self.pub_clock = self.create_publisher(Clock, "/clock", RELIABLE)
-        self.pub_tether = self.create_publisher(JointState, "/tether/state", SENSOR_QOS)
-        self.pub_imu = self.create_publisher(Imu, "/uav/imu", SENSOR_QOS)
-        self.pub_wheels = self.create_publisher(JointState, "/ugv/wheel_states", SENSOR_QOS)
-        self.pub_gt = {k: self.create_publisher(PoseStamped, f"/sim/ground_truth/{k}", SENSOR_QOS)
+        self.pub_tether = self.create_publisher(JointState, "tether/state", SENSOR_QOS)
+        self.pub_imu = self.create_publisher(Imu, "uav/imu", SENSOR_QOS)
+        self.pub_wheels = self.create_publisher(JointState, "ugv/wheel_states", SENSOR_QOS)
+        self.pub_gt = {k: self.create_publisher(PoseStamped, f"sim/ground_truth/{k}", SENSOR_QOS)
                        for k in GROUND_TRUTH_KEYS}
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
-        self.pub_tether_shape = self.create_publisher(PathMsg, "/sim/tether", SENSOR_QOS)
+        self.pub_tether_shape = self.create_publisher(PathMsg, "sim/tether", SENSOR_QOS)
         self.counts: dict[str, int] = {}
+        self.sensor_health = OutputHealth("tether/state", rp.thresholds_of(decl), start=0.0)
         if self.ugv_input == "wheel_cmd":
-            self.create_subscription(JointState, "/ugv/wheel_cmd", self.on_wheel_cmd, RELIABLE)
+            self.create_subscription(JointState, "ugv/wheel_cmd", self.on_wheel_cmd, RELIABLE)
         else:
-            self.create_subscription(Twist, "/ugv/cmd_vel", self.on_cmd_vel, RELIABLE)
-        self.create_subscription(Float64, "/tether/length_cmd", self.on_length_cmd, RELIABLE)
-        self.create_subscription(Float64, "/tether/tension_cmd", self.on_tension_cmd, RELIABLE)
-        self.create_subscription(PoseStamped, "/uav/cmd", self.on_uav_cmd, RELIABLE)
-        self.create_subscription(Bool, "/sim/pause", self.on_pause, LATCHED)
+            self.create_subscription(Twist, "ugv/cmd_vel", self.on_cmd_vel, RELIABLE)
+        self.create_subscription(Float64, "tether/length_cmd", self.on_length_cmd, RELIABLE)
+        self.create_subscription(Float64, "tether/tension_cmd", self.on_tension_cmd, RELIABLE)
+        self.create_subscription(PoseStamped, "uav/cmd", self.on_uav_cmd, RELIABLE)
+        self.create_subscription(Bool, "sim/pause", self.on_pause, LATCHED)
         self.rejected_cmds = 0
         self.get_logger().info(
             f"world {self.cfg.world}, {self.cfg.control_hz:g} Hz steps, sensors {self.sensor_rate:g} Hz, "
@@ -207,7 +254,7 @@ class SimBridge(Node):
             left, right = float(msg.velocity[il]), float(msg.velocity[ir])
         except (ValueError, IndexError):
             self.rejected_cmds += 1
-            self.get_logger().warning("/ugv/wheel_cmd needs velocity for left_wheel and right_wheel",
+            self.get_logger().warning("ugv/wheel_cmd needs velocity for left_wheel and right_wheel",
                                       throttle_duration_sec=5.0)
             return
         u = self.cfg.ugv
@@ -228,14 +275,14 @@ class SimBridge(Node):
     def on_uav_cmd(self, msg) -> None:
         p = msg.pose.position
         pos = np.array([p.x, p.y, p.z], dtype=float)
-        frame = msg.header.frame_id or frames.MAP
+        frame = frames.unprefixed(msg.header.frame_id or frames.MAP, self.prefix)
         if frame == frames.ODOM:
             t0, q0 = self.odom_origin
             pos = t0 + quat_to_matrix(q0) @ pos
         elif frame != frames.MAP:
             self.rejected_cmds += 1
-            self.get_logger().warning(f"/uav/cmd in frame {frame!r} rejected: use map or odom",
-                                      throttle_duration_sec=5.0)
+            self.get_logger().warning(f"uav/cmd in frame {msg.header.frame_id!r} rejected: use map or "
+                                      f"{frames.prefixed(frames.ODOM, self.prefix)}", throttle_duration_sec=5.0)
             return
         self.sim.set_uav_setpoint(pos)
 
@@ -251,8 +298,11 @@ class SimBridge(Node):
         return Time(nanoseconds=int(round(self.sim.time * 1e9))).to_msg()
 
     def _pub(self, pub, topic: str, msg) -> None:
+        """Publish and count under the resolved name (``/team1/tether/state`` in a namespace;
+        ``topic`` is the name in the root namespace, for the reader)."""
         pub.publish(msg)
-        self.counts[topic] = self.counts.get(topic, 0) + 1
+        name = pub.topic_name
+        self.counts[name] = self.counts.get(name, 0) + 1
 
     def publish_clock(self) -> None:
         self._pub(self.pub_clock, "/clock", Clock(clock=self._stamp()))
@@ -261,10 +311,12 @@ class SimBridge(Node):
         stamp = self._stamp()
         s = self.sim.read_sensors()
         reading = TetherReading(s.tether_length, s.tether_elevation, s.tether_azimuth, s.tension)
-        self._pub(self.pub_tether, "/tether/state", tether_state_msg(reading, stamp))
+        self._pub(self.pub_tether, "/tether/state",
+                  tether_state_msg(reading, stamp, frames.prefixed(TETHER_FRAME, self.prefix)))
+        self.sensor_health.published(self.sim.time)
         imu = Imu()
         imu.header.stamp = stamp
-        imu.header.frame_id = frames.UAV
+        imu.header.frame_id = frames.prefixed(frames.UAV, self.prefix)
         (imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w) = s.imu_orientation
         (imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z) = s.imu_angular_velocity
         var_a = self.cfg.noise.imu_attitude_noise_rad ** 2
@@ -302,9 +354,11 @@ class SimBridge(Node):
                   "reel_mode": self.sim.reel_mode, "reel_length": f"{self.sim.reel_length:.3f}",
                   "rejected_commands": self.rejected_cmds}
         values.update({f"published.{k}": v for k, v in sorted(self.counts.items())})
-        st = diagnostics.status("sim_bridge: simulation", diagnostics.OK,
-                                "paused" if self.loop.paused else f"running x{rtf:.2f}", values,
-                                hardware_id="pybullet")
+        # sim time: a paused sim is never late
+        level, why, out = self.sensor_health.evaluate(self.sim.time, expected=not self.loop.paused)
+        values.update({f"output.{k}": v for k, v in out.items()})
+        message = "paused" if self.loop.paused else f"running x{rtf:.2f}" + (f"; {why}" if why else "")
+        st = diagnostics.status("sim_bridge: simulation", level, message, values, hardware_id="pybullet")
         self.pub_diag.publish(diagnostics.diagnostic_array(self._stamp(), st))
 
     # ------------------------------------------------------------------ loop

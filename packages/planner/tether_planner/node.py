@@ -20,27 +20,63 @@ Parameters
     ``straight``); ``reel_offset`` (float[3] m, [0, 0, 0.45]); ``path_step`` (float m, 0.25: spacing
     of published poses, 0 = vertices only); ``map_to_odom`` (float[3] ``x, y, yaw``, [0, 0, 0]: pose of
     ``odom`` in the world file's ``map`` frame); ``frame_id`` (str, ``odom``: frame of published paths).
-Goals in frame ``map`` are used as they are; any other frame is taken as ``odom``.
+``frame_prefix`` (str, ""): prefixes ``frame_id`` (``team1/odom``); ``map`` stays shared.
+Every parameter has a descriptor (units, range or choices, read-only); ``planner``, ``time_budget``,
+``mode``, ``path_step`` can change at run time (checked; refused with the reason otherwise), the
+rest are read-only. Topic names are relative (``uav/goal``): a namespace moves all of them;
+``/diagnostics`` is global. Estimates are subscribed with the sensor-data profile.
+Goals in frame ``map`` are used as they are; ``odom`` (with or without this node's prefix) is taken
+as ``odom``; a goal in another team's frame (``team2/odom``) is refused with a diagnostic.
 """
 
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
-from marsupial_core import transforms as tf
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from marsupial_core import frames
+from marsupial_core import transforms as tf
+from marsupial_ros import params as rp
+from marsupial_ros.health import OutputHealth
+from marsupial_ros.node_main import run_node
+from marsupial_ros.qos import PLANS, RELIABLE, SENSOR_SUB
 from nav_msgs.msg import Odometry, Path
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from tether_planner.world import WorldFileError, load_world
 from tether_planner.checker import TeamChecker, TeamModel, TetherOptions, UavModel, UgvModel
-from tether_planner.planning import PlanRequest, densify, plan
+from tether_planner.ompl_setup import PLANNER_NAMES, PROBLEM_KINDS
+from tether_planner.planning import MODES, PlanRequest, densify, plan
+
+#: the node's parameters (units in the descriptions); ``dynamic`` ones can change at run time
+PARAMS: tuple[rp.Spec, ...] = (
+    rp.Spec("world", "cluttered", "world name or YAML path (frame map)"),
+    rp.Spec("planner", "RRTConnect", "OMPL planner", choices=tuple(PLANNER_NAMES), dynamic=True),
+    rp.Spec("time_budget", 1.0, "planning time per goal [s]", low=0.0, high=3600.0, low_open=True, dynamic=True),
+    rp.Spec("mode", "tether-aware", "tether-aware, or baseline (tether checked after planning)",
+            choices=tuple(MODES), dynamic=True),
+    rp.Spec("kind", "marsupial", "what is planned: marsupial (UGV + UAV) or uav (UAV only)",
+            choices=tuple(PROBLEM_KINDS)),
+    rp.Spec("clearance", 0.05, "clearance to obstacles of the robots and the tether [m]", low=0.0, high=10.0),
+    rp.Spec("max_tether_length", 10.0, "longest tether the reel pays out [m]", low=0.0, high=1000.0,
+            low_open=True),
+    rp.Spec("slack", 0.05, "tether length above the straight chord [-]", low=0.0, high=10.0),
+    rp.Spec("tether_model", "catenary", "tether shape checked: catenary or straight",
+            choices=("catenary", "straight")),
+    rp.Spec("reel_offset", [0.0, 0.0, 0.45], "reel exit in base_link, xyz [m]", low=-100.0, high=100.0,
+            lengths=(3,)),
+    rp.Spec("path_step", 0.25, "spacing of the published poses [m]; 0 = vertices only", low=0.0, high=100.0,
+            dynamic=True),
+    rp.Spec("map_to_odom", [0.0, 0.0, 0.0], "pose of odom in the world's map: x [m], y [m], yaw [rad]",
+            low=-1e6, high=1e6, lengths=(3,)),
+    rp.Spec("frame_id", frames.ODOM, "frame of the published paths: odom or map (frame_prefix is added to odom)",
+            choices=(frames.ODOM, frames.MAP)),
+    rp.FRAME_PREFIX,
+)
 
 
 def _yaw_of(q) -> float:
@@ -56,31 +92,29 @@ class PlannerNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("planner", **kwargs)
-        self.world_name = self.declare_parameter("world", "cluttered").value
-        self.planner_name = self.declare_parameter("planner", "RRTConnect").value
-        self.time_budget = float(self.declare_parameter("time_budget", 1.0).value)
-        self.mode = self.declare_parameter("mode", "tether-aware").value
-        self.kind = self.declare_parameter("kind", "marsupial").value
-        clearance = float(self.declare_parameter("clearance", 0.05).value)
-        max_len = float(self.declare_parameter("max_tether_length", 10.0).value)
-        slack = float(self.declare_parameter("slack", 0.05).value)
-        tmodel = self.declare_parameter("tether_model", "catenary").value
-        reel = [float(v) for v in self.declare_parameter("reel_offset", [0.0, 0.0, 0.45]).value]
-        self.path_step = float(self.declare_parameter("path_step", 0.25).value)
-        self.map_to_odom = np.array([float(v) for v in self.declare_parameter("map_to_odom", [0.0, 0.0, 0.0]).value])
-        self.frame_id = self.declare_parameter("frame_id", "odom").value
-        reliable = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
-                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.uav_path_pub = self.create_publisher(Path, "/uav/path", reliable)
-        self.ugv_path_pub = self.create_publisher(Path, "/ugv/path", reliable)
-        self.schedule_pub = self.create_publisher(Float64MultiArray, "/tether/length_schedule", reliable)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.p = p = rp.declare(self, PARAMS, apply=self._apply)
+        self.prefix = frames.normalize_prefix(p["frame_prefix"])
+        self.world_name = p["world"]
+        self.planner_name = p["planner"]
+        self.time_budget = p["time_budget"]
+        self.mode = p["mode"]
+        self.kind = p["kind"]
+        clearance, max_len, slack, tmodel = p["clearance"], p["max_tether_length"], p["slack"], p["tether_model"]
+        reel = list(p["reel_offset"])
+        self.path_step = p["path_step"]
+        self.map_to_odom = np.array(p["map_to_odom"], dtype=float)
+        self.frame_id = frames.prefixed(p["frame_id"], self.prefix)
+        # event-driven outputs: counted and aged, never judged by a rate
+        self.health = OutputHealth("uav/path", start=self.get_clock().now().nanoseconds * 1e-9)
+        self.uav_path_pub = self.create_publisher(Path, "uav/path", PLANS)
+        self.ugv_path_pub = self.create_publisher(Path, "ugv/path", PLANS)
+        self.schedule_pub = self.create_publisher(Float64MultiArray, "tether/length_schedule", PLANS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self.uav_pose: tuple[float, float, float] | None = None
         self.ugv_pose: tuple[float, float, float] | None = None
-        self.create_subscription(PoseStamped, "/uav/goal", self._on_goal,
-                                 QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE))
-        self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self._on_uav_pose, qos_profile_sensor_data)
-        self.create_subscription(Odometry, "/ugv/odom", self._on_odom, qos_profile_sensor_data)
+        self.create_subscription(PoseStamped, "uav/goal", self._on_goal, RELIABLE)
+        self.create_subscription(PoseWithCovarianceStamped, "uav/pose", self._on_uav_pose, SENSOR_SUB)
+        self.create_subscription(Odometry, "ugv/odom", self._on_odom, SENSOR_SUB)
         self.world = None
         self.model = None
         try:
@@ -93,6 +127,13 @@ class PlannerNode(Node):
         except (WorldFileError, ValueError) as exc:
             self.get_logger().error(f"planner not ready: {exc}")
             self._diagnose(DiagnosticStatus.ERROR, f"configuration error: {exc}", {})
+
+    def _apply(self, changes: dict) -> None:
+        """A run-time change (already checked): the next goal uses it."""
+        p = {**self.p, **changes}
+        self.planner_name, self.time_budget, self.mode, self.path_step = (
+            p["planner"], p["time_budget"], p["mode"], p["path_step"])
+        self.get_logger().info(f"parameters changed: {changes}")
 
     # --- inputs ------------------------------------------------------------------------------
     def _odom_to_map(self, x: float, y: float, yaw: float) -> tuple[float, float, float]:
@@ -109,7 +150,12 @@ class PlannerNode(Node):
 
     def _on_goal(self, msg: PoseStamped) -> None:
         p = msg.pose.position
-        if msg.header.frame_id == "map":
+        frame = frames.unprefixed(msg.header.frame_id or frames.ODOM, self.prefix)
+        if frame is None:
+            self._diagnose(DiagnosticStatus.ERROR, f"goal in frame {msg.header.frame_id!r} refused: not this "
+                           f"team's (frame_prefix {self.prefix!r})", {})
+            return
+        if frame == frames.MAP:
             goal = (p.x, p.y, p.z)
         else:
             gx, gy, _ = self._odom_to_map(p.x, p.y, 0.0)
@@ -139,7 +185,7 @@ class PlannerNode(Node):
 
     # --- outputs -----------------------------------------------------------------------------
     def _to_frame(self, x: float, y: float, yaw: float) -> tuple[float, float, float]:
-        if self.frame_id == "map":
+        if self.frame_id == frames.MAP:
             return x, y, yaw
         return tf.se2_compose(tf.se2_invert(self.map_to_odom), (x, y, yaw))
 
@@ -167,11 +213,14 @@ class PlannerNode(Node):
         self.uav_path_pub.publish(uav_path)
         self.ugv_path_pub.publish(ugv_path)
         self.schedule_pub.publish(sched)
+        self.health.published(self.get_clock().now().nanoseconds * 1e-9)
 
     def _diagnose(self, level: int, message: str, values: dict[str, str]) -> None:
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         st = DiagnosticStatus(level=level, name="planner", message=message, hardware_id="tether_planner")
+        _, _, out = self.health.evaluate(self.get_clock().now().nanoseconds * 1e-9, expected=False)
+        values = {**values, **{f"output.{k}": v for k, v in out.items()}}
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         arr.status.append(st)
         self.diag_pub.publish(arr)
@@ -179,20 +228,10 @@ class PlannerNode(Node):
             self.get_logger().warning(message)
 
 
-def main(args=None) -> None:
-    """Console script ``marsupial-planner``: spin the node (Jazzy pattern)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlannerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+def main(args: list[str] | None = None) -> int:
+    """Console script ``marsupial-planner`` (Jazzy pattern; a bad parameter: one line, exit 2)."""
+    return run_node(PlannerNode, args, prog="marsupial-planner")
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,13 +1,17 @@
 """ROS 2 node of the UGV carrier: cmd_vel -> wheel commands, wheel encoders -> /ugv/odom.
 
 A thin adapter over the pure cores (:mod:`ugv_carrier.diff_drive`, :mod:`ugv_carrier.odometry`,
-:mod:`ugv_carrier.mount`). Topics (all remappable) and QoS:
+:mod:`ugv_carrier.mount`). Topic names are relative (``ugv/odom``): ``--ros-args -r __ns:=/team1`` moves all of them;
+``frame_prefix`` prefixes ``odom_frame`` and ``base_frame`` (``team1/odom``). Every parameter has a
+descriptor (units, range, read-only); the speed / acceleration limits, ``cmd_timeout``,
+``encoder_timeout`` and the ``health_*`` thresholds can change at run time. Topics (all remappable,
+shown in the root namespace) and QoS:
 
 | topic | type | dir | QoS |
 |---|---|---|---|
 | ``/ugv/cmd_vel`` | geometry_msgs/Twist (``linear.x`` [m/s], ``angular.z`` [rad/s]) | sub | reliable, depth 10 |
 | ``/ugv/wheel_states`` | sensor_msgs/JointState, ``position`` = wheel angle [rad] | sub | sensor data (best effort) |
-| ``/ugv/odom`` | nav_msgs/Odometry, ``odom`` -> ``base_link`` | pub | reliable, depth 10 |
+| ``/ugv/odom`` | nav_msgs/Odometry, ``odom`` -> ``base_link`` | pub | system default (reliable), depth 10 |
 | ``/ugv/wheel_cmd`` | sensor_msgs/JointState, ``velocity`` [rad/s] | pub | reliable, depth 10 |
 | ``/ugv/reel_mount`` | geometry_msgs/PoseStamped, frame ``base_link`` | pub | reliable, transient local, depth 1 |
 | ``/diagnostics`` | diagnostic_msgs/DiagnosticArray | pub | reliable, depth 10 |
@@ -33,11 +37,13 @@ from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 
 from marsupial_core import frames
+from marsupial_ros import params as rp
+from marsupial_ros.health import OutputHealth
+from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_PUB, SENSOR_SUB
 from ugv_carrier.diff_drive import CommandStatus, DiffDriveController, DiffDriveLimits
 from ugv_carrier.mount import ReelMount
 from ugv_carrier.odometry import (DiffDriveParams, OdometryNoise, OdometryOptions, OdomStatus,
@@ -47,35 +53,51 @@ __all__ = ["UgvCarrierNode", "main"]
 
 _LOG = logging.getLogger(__name__)
 
-RELIABLE_10 = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RELIABLE_10 = RELIABLE
 
-#: Parameter defaults (name -> value); units in the README and the core dataclasses.
-_DEFAULTS: dict[str, Any] = {
-    "wheel_radius": DiffDriveParams().wheel_radius,           # [m]
-    "track_width": DiffDriveParams().track_width,             # [m]
-    "left_wheel_joint": "left_wheel",
-    "right_wheel_joint": "right_wheel",
-    "odom_frame": frames.ODOM,
-    "base_frame": frames.BASE_LINK,
-    "k_left": OdometryNoise().k_left,                         # [m^2/m]
-    "k_right": OdometryNoise().k_right,                       # [m^2/m]
-    "sigma_z": OdometryNoise().sigma_z,                       # [m]
-    "sigma_roll_pitch": OdometryNoise().sigma_roll_pitch,     # [rad]
-    "max_wheel_rate_check": OdometryOptions().max_wheel_rate,  # [rad/s] encoder jump bound
-    "max_linear_speed": DiffDriveLimits().max_linear_speed,   # [m/s]
-    "max_angular_speed": DiffDriveLimits().max_angular_speed,  # [rad/s]
-    "max_linear_accel": DiffDriveLimits().max_linear_accel,   # [m/s^2]
-    "max_angular_accel": DiffDriveLimits().max_angular_accel,  # [rad/s^2]
-    "max_wheel_speed": DiffDriveLimits().max_wheel_speed,     # [rad/s]
-    "cmd_timeout": DiffDriveLimits().cmd_timeout,             # [s]
-    "hard_stop_on_timeout": False,
-    "control_rate": 20.0,                                     # [Hz] wheel_cmd publication
-    "encoder_timeout": 0.5,                                   # [s] stale wheel_states
-    "diagnostics_rate": 2.0,                                  # [Hz]
-    "reel_mount": [*frames.DEFAULT_REEL_MOUNT_XYZ, *frames.DEFAULT_REEL_MOUNT_RPY],  # [m, m, m, rad, rad, rad] or xyz+quat
-}
+_O, _N, _L, _DP = OdometryOptions(), OdometryNoise(), DiffDriveLimits(), DiffDriveParams()
+#: the node's parameters (units in the descriptions); ``dynamic`` ones can change at run time
+PARAMS: tuple[rp.Spec, ...] = (
+    rp.Spec("wheel_radius", _DP.wheel_radius, "wheel radius [m]", low=0.0, high=10.0, low_open=True),
+    rp.Spec("track_width", _DP.track_width, "effective track width of the diff drive [m]", low=0.0, high=100.0,
+            low_open=True),
+    rp.Spec("left_wheel_joint", "left_wheel", "joint name of the left wheel in wheel_states / wheel_cmd"),
+    rp.Spec("right_wheel_joint", "right_wheel", "joint name of the right wheel in wheel_states / wheel_cmd"),
+    rp.Spec("odom_frame", frames.ODOM, "frame of ugv/odom (frame_prefix is added)"),
+    rp.Spec("base_frame", frames.BASE_LINK, "child frame of ugv/odom and frame of ugv/reel_mount (frame_prefix "
+            "is added)"),
+    rp.Spec("k_left", _N.k_left, "left wheel distance noise [m^2/m]", low=0.0, high=10.0),
+    rp.Spec("k_right", _N.k_right, "right wheel distance noise [m^2/m]", low=0.0, high=10.0),
+    rp.Spec("sigma_z", _N.sigma_z, "1-sigma height noise of the planar odometry [m]", low=0.0, high=100.0),
+    rp.Spec("sigma_roll_pitch", _N.sigma_roll_pitch, "1-sigma roll / pitch of the planar odometry [rad]", low=0.0,
+            high=math.pi),
+    rp.Spec("max_wheel_rate_check", _O.max_wheel_rate, "encoder jump bound: faster wheel rates are rejected [rad/s]",
+            low=0.0, high=10000.0, low_open=True),
+    rp.Spec("max_linear_speed", _L.max_linear_speed, "speed limit [m/s]", low=0.0, high=100.0, low_open=True,
+            dynamic=True),
+    rp.Spec("max_angular_speed", _L.max_angular_speed, "yaw rate limit [rad/s]", low=0.0, high=100.0,
+            low_open=True, dynamic=True),
+    rp.Spec("max_linear_accel", _L.max_linear_accel, "acceleration limit [m/s^2]", low=0.0, high=100.0,
+            low_open=True, dynamic=True),
+    rp.Spec("max_angular_accel", _L.max_angular_accel, "yaw acceleration limit [rad/s^2]", low=0.0, high=1000.0,
+            low_open=True, dynamic=True),
+    rp.Spec("max_wheel_speed", _L.max_wheel_speed, "wheel speed limit [rad/s]", low=0.0, high=10000.0,
+            low_open=True, dynamic=True),
+    rp.Spec("cmd_timeout", _L.cmd_timeout, "a cmd_vel older than this stops the base [s]", low=0.0, high=60.0,
+            low_open=True, dynamic=True),
+    rp.Spec("hard_stop_on_timeout", False, "stop at once on a command timeout (else ramp down)", dynamic=True),
+    rp.Spec("control_rate", 20.0, "rate of ugv/wheel_cmd [Hz]", low=0.1, high=1000.0),
+    rp.Spec("encoder_timeout", 0.5, "wheel_states older than this: odometry stale [s]", low=0.0, high=60.0,
+            low_open=True, dynamic=True),
+    rp.Spec("diagnostics_rate", 2.0, "rate of /diagnostics [Hz]", low=0.0167, high=20.0),
+    rp.Spec("reel_mount", [*frames.DEFAULT_REEL_MOUNT_XYZ, *frames.DEFAULT_REEL_MOUNT_RPY],
+            "base_link -> reel: xyz [m] (+ rpy [rad] or quaternion xyzw), published latched on ugv/reel_mount",
+            low=-100.0, high=100.0, lengths=(3, 6, 7)),
+    rp.FRAME_PREFIX,
+    *rp.health_specs(warn_age=1.0, error_age=3.0),
+)
+#: Parameter defaults (name -> value), kept for callers that read them from here
+_DEFAULTS: dict[str, Any] = {s.name: s.default for s in PARAMS}
 
 
 def _level(name: str) -> bytes:
@@ -87,38 +109,31 @@ class UgvCarrierNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("ugv_carrier", **kwargs)
-        p = {name: self.declare_parameter(name, default).value for name, default in _DEFAULTS.items()}
+        self.p = p = rp.declare(self, PARAMS, apply=self._apply)
+        self.prefix = frames.normalize_prefix(p["frame_prefix"])
         # Core objects validate their own fields and raise ValueError naming the field.
         self.params = DiffDriveParams(wheel_radius=float(p["wheel_radius"]), track_width=float(p["track_width"]))
         noise = OdometryNoise(k_left=float(p["k_left"]), k_right=float(p["k_right"]),
                               sigma_z=float(p["sigma_z"]), sigma_roll_pitch=float(p["sigma_roll_pitch"]))
         self.odometry = WheelOdometry(self.params, noise,
                                       OdometryOptions(max_wheel_rate=float(p["max_wheel_rate_check"])))
-        limits = DiffDriveLimits(
-            max_linear_speed=float(p["max_linear_speed"]), max_angular_speed=float(p["max_angular_speed"]),
-            max_linear_accel=float(p["max_linear_accel"]), max_angular_accel=float(p["max_angular_accel"]),
-            max_wheel_speed=float(p["max_wheel_speed"]), cmd_timeout=float(p["cmd_timeout"]),
-            hard_stop_on_timeout=bool(p["hard_stop_on_timeout"]))
-        self.controller = DiffDriveController(self.params, limits)
+        self.controller = DiffDriveController(self.params, self._limits(p))
         try:
             self.mount = ReelMount.from_list(list(p["reel_mount"]))
         except (TypeError, ValueError) as exc:
             raise ValueError(f"parameter reel_mount: {exc}") from exc
-        for name in ("control_rate", "encoder_timeout", "diagnostics_rate"):
-            v = float(p[name])
-            if not (math.isfinite(v) and v > 0.0):
-                raise ValueError(f"parameter {name} must be > 0, got {p[name]!r}")
         self.joint_names = (str(p["left_wheel_joint"]), str(p["right_wheel_joint"]))
-        self.odom_frame, self.base_frame = str(p["odom_frame"]), str(p["base_frame"])
+        self.odom_frame = frames.prefixed(str(p["odom_frame"]), self.prefix)
+        self.base_frame = frames.prefixed(str(p["base_frame"]), self.prefix)
         self.encoder_timeout = float(p["encoder_timeout"])
+        self.odom_health = OutputHealth("ugv/odom", rp.thresholds_of(p), start=self._now_s())
 
-        self.odom_pub = self.create_publisher(Odometry, "/ugv/odom", RELIABLE_10)
-        self.wheel_pub = self.create_publisher(JointState, "/ugv/wheel_cmd", RELIABLE_10)
-        self.mount_pub = self.create_publisher(PoseStamped, "/ugv/reel_mount", LATCHED)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE_10)
-        self.create_subscription(Twist, "/ugv/cmd_vel", self._on_cmd_vel, RELIABLE_10)
-        self.create_subscription(JointState, "/ugv/wheel_states", self._on_wheel_states,
-                                 qos_profile_sensor_data)
+        self.odom_pub = self.create_publisher(Odometry, "ugv/odom", SENSOR_PUB)
+        self.wheel_pub = self.create_publisher(JointState, "ugv/wheel_cmd", RELIABLE)
+        self.mount_pub = self.create_publisher(PoseStamped, "ugv/reel_mount", LATCHED)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+        self.create_subscription(Twist, "ugv/cmd_vel", self._on_cmd_vel, RELIABLE)
+        self.create_subscription(JointState, "ugv/wheel_states", self._on_wheel_states, SENSOR_SUB)
         self.create_timer(1.0 / float(p["control_rate"]), self._on_control)
         self.create_timer(1.0 / float(p["diagnostics_rate"]), self._on_diagnostics)
 
@@ -135,6 +150,24 @@ class UgvCarrierNode(Node):
         self.get_logger().info(
             f"ugv_carrier up: wheel radius {self.params.wheel_radius} m, track {self.params.track_width} m, "
             f"reel mount {self.mount.translation.tolist()} m")
+
+    # ---------------------------------------------------------------- parameters
+    @staticmethod
+    def _limits(p) -> DiffDriveLimits:
+        return DiffDriveLimits(
+            max_linear_speed=float(p["max_linear_speed"]), max_angular_speed=float(p["max_angular_speed"]),
+            max_linear_accel=float(p["max_linear_accel"]), max_angular_accel=float(p["max_angular_accel"]),
+            max_wheel_speed=float(p["max_wheel_speed"]), cmd_timeout=float(p["cmd_timeout"]),
+            hard_stop_on_timeout=bool(p["hard_stop_on_timeout"]))
+
+    def _apply(self, changes: dict) -> None:
+        """A run-time change (already range-checked): built first, assigned last."""
+        p = {**self.p, **changes}
+        limits, thresholds = self._limits(p), rp.thresholds_of(p)
+        self.controller.limits = limits
+        self.encoder_timeout = float(p["encoder_timeout"])
+        self.odom_health.thresholds = thresholds
+        self.get_logger().info(f"parameters changed: {changes}")
 
     # ---------------------------------------------------------------- helpers
     def _now_s(self) -> float:
@@ -176,6 +209,7 @@ class UgvCarrierNode(Node):
             self._recent_malformed += 1
             self._malformed_reason = (f"JointState lacks positions for {list(self.joint_names)} "
                                       f"(names {list(msg.name)}): {exc}")
+            self.odom_health.dropped(now, "malformed wheel_states")
             return
         stamp = msg.header.stamp
         if stamp.sec == 0 and stamp.nanosec == 0:
@@ -183,6 +217,7 @@ class UgvCarrierNode(Node):
         st = self.odometry.update(stamp.sec + stamp.nanosec * 1e-9, left, right)
         self._last_odom_status = st.status
         if st.status not in (OdomStatus.OK, OdomStatus.INITIALIZED):
+            self.odom_health.dropped(now, f"encoder reading rejected: {st.status.value}")
             return
         out = Odometry()
         out.header.stamp = stamp
@@ -198,6 +233,7 @@ class UgvCarrierNode(Node):
         out.twist.twist.angular.z = float(st.w)
         out.twist.covariance = [float(v) for v in st.twist_covariance_6x6().reshape(-1)]
         self.odom_pub.publish(out)
+        self.odom_health.published(now)
 
     def _on_control(self) -> None:
         cmd = self.controller.step(self._now_s())
@@ -212,7 +248,7 @@ class UgvCarrierNode(Node):
         now = self._now_s()
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
-        arr.status = [self._diag_cmd(now), self._diag_encoders(now), self._diag_odometry()]
+        arr.status = [self._diag_cmd(now), self._diag_encoders(now), self._diag_odometry(now)]
         self.diag_pub.publish(arr)
 
     # ------------------------------------------------------------ diagnostics
@@ -258,18 +294,25 @@ class UgvCarrierNode(Node):
             return self._status(name, "WARN", f"some messages malformed: {self._malformed_reason}", values)
         return self._status(name, "OK", "ok", values)
 
-    def _diag_odometry(self) -> DiagnosticStatus:
+    def _diag_odometry(self, now: float) -> DiagnosticStatus:
         st = self.odometry.state()
+        # odometry is expected once the encoders have spoken (before that: STALE below)
+        h_level, h_message, h_values = self.odom_health.evaluate(now, expected=self._last_encoder_rx is not None)
         values = {"status": st.status.value, "rejected": st.rejected, "x": f"{st.x:.3f}", "y": f"{st.y:.3f}",
                   "yaw": f"{st.yaw:.4f}", "distance_m": f"{st.distance:.3f}",
                   "sigma_x": f"{math.sqrt(max(st.covariance[0, 0], 0.0)):.4f}",
                   "sigma_y": f"{math.sqrt(max(st.covariance[1, 1], 0.0)):.4f}",
                   "sigma_yaw": f"{math.sqrt(max(st.covariance[2, 2], 0.0)):.4f}"}
+        values.update({f"output.{k}": v for k, v in h_values.items()})
         name = "ugv_carrier: odometry"
         if st.status is OdomStatus.NO_DATA:
             return self._status(name, "STALE", "no encoder reading yet", values)
+        if h_level >= 2:
+            return self._status(name, "ERROR", h_message, values)
         if not st.valid:
             return self._status(name, "WARN", f"last reading rejected: {st.status.value}", values)
+        if h_level == 1:
+            return self._status(name, "WARN", h_message, values)
         return self._status(name, "OK", "ok", values)
 
 
