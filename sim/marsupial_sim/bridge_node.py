@@ -358,7 +358,7 @@ class SimBridge(Node):
         level, why, out = self.sensor_health.evaluate(self.sim.time, expected=not self.loop.paused)
         values.update({f"output.{k}": v for k, v in out.items()})
         message = "paused" if self.loop.paused else f"running x{rtf:.2f}" + (f"; {why}" if why else "")
-        st = diagnostics.status("sim_bridge: simulation", level, message, values, hardware_id="pybullet")
+        st = diagnostics.status(diagnostics.qualified("sim_bridge: simulation", self.get_namespace()), level, message, values, hardware_id="pybullet")
         self.pub_diag.publish(diagnostics.diagnostic_array(self._stamp(), st))
 
     # ------------------------------------------------------------------ loop

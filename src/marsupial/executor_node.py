@@ -16,7 +16,11 @@ or ``odom``: each planned goal, once per attempt), ``/tether/length_cmd`` / ``/t
 (Float64 [m] / [N]), ``/diagnostics`` (status ``mission_executor: mission``; ERROR with the
 reason when planning failed, and exit code 3).
 
-Parameters: ``mission`` (built-in name or path; required), ``rate`` [Hz] (20), ``use_sim_time``.
+Parameters: ``mission`` (built-in name or path; required), ``rate`` [Hz] (20, in 0.1..1000),
+``frame_prefix`` ("": prefixes the ``odom`` frame of its set points and goals; ``map`` is shared),
+``use_sim_time``; all read-only, with descriptors. Topic names are relative (a namespace moves
+them; ``/diagnostics`` is global, and the planner status it follows is the one of its own
+namespace: ``planner``, or ``team1/planner`` in ``/team1``).
 """
 
 from __future__ import annotations
@@ -27,21 +31,27 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64
 
 from marsupial_core import frames
 from marsupial_core.world import load_world
 from marsupial_ros import diagnostics
+from marsupial_ros import params as rp
+from marsupial_ros.health import OutputHealth
+from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_SUB
 from marsupial_ros.messages import pose_stamped, xyz_of, xyzw_of
 from marsupial_ros.node_main import run_node
 
 from marsupial.mission import load_mission
 from marsupial.mission_executor import HOLD_TOPIC, MissionExecutor
 
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: diagnostic status name of the executor
+#: the node's parameters (read-only)
+PARAMS: tuple[rp.Spec, ...] = (
+    rp.Spec("mission", "", "mission file: built-in name or path (required)"),
+    rp.Spec("rate", 20.0, "command rate [Hz]", low=0.1, high=1000.0),
+    rp.FRAME_PREFIX,
+)
+#: diagnostic status name of the executor (in the root namespace)
 STATUS_NAME = "mission_executor: mission"
 
 
@@ -53,24 +63,30 @@ class MissionExecutorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("mission_executor", **kwargs)
-        name = self.declare_parameter("mission", "").value
+        p = rp.declare(self, PARAMS)
+        name = p["mission"]
         if not name:
             raise ValueError("parameter 'mission' is required")
+        self.prefix = frames.normalize_prefix(p["frame_prefix"])
+        self.odom_frame = frames.prefixed(frames.ODOM, self.prefix)
+        self.status_name = diagnostics.qualified(STATUS_NAME, self.get_namespace())
+        self.planner_status = diagnostics.qualified("planner", self.get_namespace())
         mission = load_mission(name)
-        rate = float(self.declare_parameter("rate", 20.0).value)
+        rate = p["rate"]
         self.core = MissionExecutor(mission, load_world(mission.world))
-        self.create_subscription(Odometry, "/ugv/odom", self.on_odom, qos_profile_sensor_data)
-        self.create_subscription(PoseStamped, "/ugv/reel_mount", self.on_reel_mount, LATCHED)
+        self.health = OutputHealth("commands", start=self.now())
+        self.create_subscription(Odometry, "ugv/odom", self.on_odom, SENSOR_SUB)
+        self.create_subscription(PoseStamped, "ugv/reel_mount", self.on_reel_mount, LATCHED)
         if mission.uses_navigation:
-            self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self.on_pose, qos_profile_sensor_data)
-        self.pub_cmd_vel = self.create_publisher(Twist, "/ugv/cmd_vel", RELIABLE)
-        self.pub_uav = self.create_publisher(PoseStamped, "/uav/cmd", RELIABLE)
-        self.pub_hold = self.create_publisher(PoseStamped, HOLD_TOPIC, RELIABLE)
-        self.pub_goal = self.create_publisher(PoseStamped, "/uav/goal", RELIABLE)
-        self.pub_len = self.create_publisher(Float64, "/tether/length_cmd", RELIABLE)
-        self.pub_ten = self.create_publisher(Float64, "/tether/tension_cmd", RELIABLE)
+            self.create_subscription(PoseWithCovarianceStamped, "uav/pose", self.on_pose, SENSOR_SUB)
+        self.pub_cmd_vel = self.create_publisher(Twist, "ugv/cmd_vel", RELIABLE)
+        self.pub_uav = self.create_publisher(PoseStamped, "uav/cmd", RELIABLE)
+        self.pub_hold = self.create_publisher(PoseStamped, HOLD_TOPIC.lstrip("/"), RELIABLE)
+        self.pub_goal = self.create_publisher(PoseStamped, "uav/goal", RELIABLE)
+        self.pub_len = self.create_publisher(Float64, "tether/length_cmd", RELIABLE)
+        self.pub_ten = self.create_publisher(Float64, "tether/tension_cmd", RELIABLE)
         self.create_timer(1.0 / rate, self.tick)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self.create_subscription(DiagnosticArray, "/diagnostics", self.on_diagnostics, 50)
         self.create_timer(1.0, self.publish_diagnostics)
         self.get_logger().info(f"mission {mission.name}: {len(self.core.route_odom)} waypoints, "
@@ -110,7 +126,7 @@ class MissionExecutorNode(Node):
 
     def on_diagnostics(self, msg) -> None:
         for st in msg.status:
-            if st.name == "planner":
+            if st.name == self.planner_status:
                 ok = diagnostics.level_of(st) == diagnostics.OK
                 line = self.core.on_planner_status(self.now(), ok, st.message)
                 # one call site per severity: rclpy refuses a call site that changes severity
@@ -132,20 +148,26 @@ class MissionExecutorNode(Node):
         if out.tension_cmd is not None:
             self.pub_ten.publish(Float64(data=out.tension_cmd))
         if out.hold is not None:
-            self.pub_hold.publish(pose_stamped(out.hold, frames.ODOM, stamp))
+            self.pub_hold.publish(pose_stamped(out.hold, self.odom_frame, stamp))
         if out.goal is not None:
-            self.pub_goal.publish(pose_stamped(out.goal[0], out.goal[1], stamp))
+            self.pub_goal.publish(pose_stamped(out.goal[0], frames.prefixed(out.goal[1], self.prefix), stamp))
         if out.uav_cmd is not None:
-            self.pub_uav.publish(pose_stamped(out.uav_cmd, frames.ODOM, stamp))
+            self.pub_uav.publish(pose_stamped(out.uav_cmd, self.odom_frame, stamp))
         if out.length_cmd is not None:
             self.pub_len.publish(Float64(data=out.length_cmd))
+        if any(v is not None for v in (out.cmd_vel, out.hold, out.uav_cmd, out.length_cmd, out.tension_cmd)):
+            self.health.published(self.now())
         if out.failed:
             self.get_logger().error(f"mission failed: {self.core.failure}")
             self.publish_diagnostics()
 
     def publish_diagnostics(self) -> None:
-        level, message, values = self.core.status(self.now())
-        st = diagnostics.status(STATUS_NAME, level, message, values, hardware_id="mission")
+        now = self.now()
+        level, message, values = self.core.status(now)
+        # reported, not judged: during a planned goal the executor rightly sends nothing for a while
+        _, _, h_values = self.health.evaluate(now, expected=False)
+        values = {**values, **{f"output.{k}": v for k, v in h_values.items()}}
+        st = diagnostics.status(self.status_name, level, message, values, hardware_id="mission")
         self.pub_diag.publish(diagnostics.diagnostic_array(self.get_clock().now().to_msg(), st))
 
     def close(self) -> None:

@@ -13,8 +13,14 @@ the ROS graph every ``discovery_period`` wall seconds, with a QoS that matches t
   carrier (``/sim/ground_truth/ugv``) composed with the inverse odometry at the same stamp (what a
   perfect global localizer would publish); ``reel -> uav`` from the estimate ``/uav/pose_reel``.
 
-Parameters: ``output`` (bag folder, must not exist), ``topics`` (string list; empty = all),
-``exclude`` (string list), ``discovery_period`` [s] (0.5), ``flush_period`` [s] (1.0),
+Several teams (namespaces ``/team1``, ``/team2`` with frame prefixes ``team1/``, ``team2/``) in one
+recording: every topic is recorded under its full name; the transforms above are derived per team
+(``/team1/ugv/odom`` pairs with ``/team1/sim/ground_truth/ugv``), and the child frames take the prefix
+of the parent frame the message carries (``team1/base_link -> team1/reel``, ``team1/reel ->
+team1/uav``), so ``/tf`` holds one tree per team under the shared ``map``.
+
+Parameters (descriptors, read-only): ``output`` (bag folder, must not exist), ``topics`` (string list;
+empty = all), ``exclude`` (string list), ``discovery_period`` [s] (0.5), ``flush_period`` [s] (1.0),
 ``tf_pair_tolerance`` [s] (0.005: odometry and ground truth are paired by stamp for ``map -> odom``).
 On SIGINT/SIGTERM the bag is closed properly (the signal only sets a flag; no write is cut short); per-topic counts go into ``metadata.yaml``
 ``custom_data``.
@@ -33,12 +39,44 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from marsupial_core import frames
 from marsupial_ros import diagnostics
+from marsupial_ros import params as rp
+from marsupial_ros.qos import RELIABLE
 from marsupial_ros.node_main import run_node
 
 from marsupial.recording import BagWriter, Transform, deserialize, np_quat, np_vec, serialize_tf, stamp_ns
 from marsupial.tf_pairing import MapOdomPairing
 
 _DEFAULT_EXCLUDE = ("/parameter_events",)
+#: the node's parameters (read-only)
+PARAMS: tuple[rp.Spec, ...] = (
+    rp.Spec("output", "", "bag folder to create (must not exist; required)"),
+    rp.Spec("topics", [""], "topics to record (full names); empty = all", kind="strings"),
+    rp.Spec("exclude", list(_DEFAULT_EXCLUDE), "topics not to record (full names)", kind="strings"),
+    rp.Spec("discovery_period", 0.5, "period of the topic discovery [s, wall]", low=0.05, high=60.0),
+    rp.Spec("flush_period", 1.0, "period of the bag flushes [s, wall]", low=0.05, high=600.0),
+    rp.Spec("tf_pair_tolerance", 0.005, "largest stamp difference of odometry and ground truth for map -> odom [s]",
+            low=0.0, high=10.0, low_open=True),
+)
+#: the carrier's ground truth, relative to a team's namespace
+GT_UGV = "sim/ground_truth/ugv"
+
+
+def team_of(topic: str, relative: str | None = None) -> str:
+    """The namespace (``/`` or ``/team1/``) of ``topic``: what precedes ``relative`` when the topic
+    ends with it, else what precedes the topic's last two name parts (``/team1/ugv/odom`` ->
+    ``/team1/``)."""
+    if relative and topic.endswith("/" + relative):
+        return topic[: len(topic) - len(relative)]
+    parts = topic.strip("/").split("/")
+    return "/" + "".join(f"{p}/" for p in parts[:-2])
+
+
+def sibling_frame(parent: str, canonical_parent: str, child: str) -> str:
+    """``child`` with the prefix ``parent`` carries (``team1/base_link``, ``base_link``, ``team1/reel``
+    -> ``team1/reel``); ``child`` alone when ``parent`` is not a prefixed ``canonical_parent``."""
+    if parent.endswith(canonical_parent):
+        return parent[: len(parent) - len(canonical_parent)] + child
+    return child
 
 
 def _msg_class(msgtype: str):
@@ -51,21 +89,22 @@ class RecorderNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("mission_recorder", **kwargs)
-        output = self.declare_parameter("output", "").value
+        p = rp.declare(self, PARAMS)
+        output = p["output"]
         if not output:
             raise ValueError("parameter 'output' (bag folder) is required")
-        self.only = [t for t in list(self.declare_parameter("topics", [""]).value or []) if t]
-        self.exclude = set(self.declare_parameter("exclude", list(_DEFAULT_EXCLUDE)).value or [])
-        period = float(self.declare_parameter("discovery_period", 0.5).value)
-        flush = float(self.declare_parameter("flush_period", 1.0).value)
+        self.only = [t for t in p["topics"] if t]
+        self.exclude = set(t for t in p["exclude"] if t)
+        period, flush = p["discovery_period"], p["flush_period"]
         self.writer = BagWriter(output, flush_period=flush)
         self.writer.add_topic("/tf", "tf2_msgs/msg/TFMessage")
         self.writer.add_topic("/tf_static", "tf2_msgs/msg/TFMessage", transient_local=True)
         self.subs: dict[str, object] = {}
-        self.pairing = MapOdomPairing(int(1e9 * float(self.declare_parameter("tf_pair_tolerance", 0.005).value)))
+        self.pair_tolerance_ns = int(1e9 * p["tf_pair_tolerance"])
+        self.pairings: dict[str, MapOdomPairing] = {}   # one per team namespace
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(period, self.discover, clock=self.steady)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self.create_timer(1.0, self.publish_diagnostics, clock=self.steady)
         self.discover()
 
@@ -112,26 +151,35 @@ class RecorderNode(Node):
     def _write_tf(self, topic: str, now: int, parent: str, child: str, stamp: int, p, q) -> None:
         self.writer.write(topic, now, serialize_tf([Transform(parent, child, stamp, tuple(p), tuple(q))]))
 
+    def pairing(self, team: str) -> MapOdomPairing:
+        """The ``map -> odom`` pairing of one team namespace."""
+        if team not in self.pairings:
+            self.pairings[team] = MapOdomPairing(self.pair_tolerance_ns)
+        return self.pairings[team]
+
     def derive_tf(self, topic: str, msgtype: str, raw: bytes, now: int) -> None:
         pair = None
         if msgtype == "nav_msgs/msg/Odometry" and topic.endswith("odom"):
             msg = deserialize(raw, msgtype)
             t = stamp_ns(msg.header)
             p, q = np_vec(msg.pose.pose.position), np_quat(msg.pose.pose.orientation)
-            parent, child = msg.header.frame_id or frames.ODOM, msg.child_frame_id or frames.BASE_LINK
+            parent = msg.header.frame_id or frames.ODOM
+            child = msg.child_frame_id or sibling_frame(parent, frames.ODOM, frames.BASE_LINK)
             self._write_tf("/tf", now, parent, child, t, p, q)
-            pair = self.pairing.add_odom(t, p, q, parent)
-        elif topic == "/sim/ground_truth/ugv":
+            pair = self.pairing(team_of(topic, "ugv/odom")).add_odom(t, p, q, parent)
+        elif topic.endswith("/" + GT_UGV) and msgtype == "geometry_msgs/msg/PoseStamped":
             msg = deserialize(raw, msgtype)
-            pair = self.pairing.add_ground_truth(stamp_ns(msg.header), np_vec(msg.pose.position),
-                                                 np_quat(msg.pose.orientation))
+            pair = self.pairing(team_of(topic, GT_UGV)).add_ground_truth(
+                stamp_ns(msg.header), np_vec(msg.pose.position), np_quat(msg.pose.orientation))
         elif topic.endswith("reel_mount") and msgtype == "geometry_msgs/msg/PoseStamped":
             msg = deserialize(raw, msgtype)
-            self._write_tf("/tf_static", now, msg.header.frame_id or frames.BASE_LINK, frames.REEL,
+            parent = msg.header.frame_id or frames.BASE_LINK
+            self._write_tf("/tf_static", now, parent, sibling_frame(parent, frames.BASE_LINK, frames.REEL),
                            stamp_ns(msg.header), np_vec(msg.pose.position), np_quat(msg.pose.orientation))
         elif topic.endswith("pose_reel") and msgtype == "geometry_msgs/msg/PoseWithCovarianceStamped":
             msg = deserialize(raw, msgtype)
-            self._write_tf("/tf", now, msg.header.frame_id or frames.REEL, frames.UAV, stamp_ns(msg.header),
+            parent = msg.header.frame_id or frames.REEL
+            self._write_tf("/tf", now, parent, sibling_frame(parent, frames.REEL, frames.UAV), stamp_ns(msg.header),
                            np_vec(msg.pose.pose.position), np_quat(msg.pose.pose.orientation))
         if pair is not None:
             t, parent, mp, mq = pair
@@ -141,7 +189,7 @@ class RecorderNode(Node):
         n = sum(self.writer.counts.values())
         values = {"output": str(self.writer.path)}
         values.update({f"recorded.{t}": c for t, c in sorted(self.writer.counts.items())})
-        st = diagnostics.status("mission_recorder: bag", diagnostics.OK,
+        st = diagnostics.status(diagnostics.qualified("mission_recorder: bag", self.get_namespace()), diagnostics.OK,
                                 f"{n} messages, {len(self.writer.counts)} topics", values, hardware_id="rosbag2")
         self.pub_diag.publish(diagnostics.diagnostic_array(self.get_clock().now().to_msg(), st))
 

@@ -6,7 +6,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-__all__ = ["OK", "WARN", "ERROR", "STALE", "status", "diagnostic_array", "level_of"]
+__all__ = ["OK", "WARN", "ERROR", "STALE", "status", "diagnostic_array", "level_of", "qualified"]
 
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
 
@@ -30,3 +30,10 @@ def level_of(st) -> int:
     """The level of a received DiagnosticStatus as an int (rclpy gives ``bytes``)."""
     lv = st.level
     return lv[0] if isinstance(lv, (bytes, bytearray)) else int(lv)
+
+
+def qualified(name: str, namespace: str = "/") -> str:
+    """A status name that says which team it is from: ``name`` in the root namespace (as today),
+    ``team1/name`` in ``/team1`` (every team's nodes share the global ``/diagnostics``)."""
+    ns = (namespace or "/").strip("/")
+    return f"{ns}/{name}" if ns else name

@@ -40,6 +40,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from marsupial_core import frames
 from marsupial_core import transforms as tf
 from marsupial_ros import params as rp
+from marsupial_ros.diagnostics import qualified
 from marsupial_ros.health import OutputHealth
 from marsupial_ros.node_main import run_node
 from marsupial_ros.qos import PLANS, RELIABLE, SENSOR_SUB
@@ -218,7 +219,8 @@ class PlannerNode(Node):
     def _diagnose(self, level: int, message: str, values: dict[str, str]) -> None:
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
-        st = DiagnosticStatus(level=level, name="planner", message=message, hardware_id="tether_planner")
+        st = DiagnosticStatus(level=level, name=qualified("planner", self.get_namespace()), message=message,
+                              hardware_id="tether_planner")
         _, _, out = self.health.evaluate(self.get_clock().now().nanoseconds * 1e-9, expected=False)
         values = {**values, **{f"output.{k}": v for k, v in out.items()}}
         st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]

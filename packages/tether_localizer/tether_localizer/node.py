@@ -291,7 +291,7 @@ class TetherLocalizerNode(Node):
                   "frame_prefix": self.prefix}
         values.update({f"input.{n}": m for n, _, m in rows})
         values.update({f"output.{k}": v for k, v in out_values.items()})
-        st = diag.status(f"{self.get_name()}: tether localizer", level,
+        st = diag.status(diag.qualified(f"{self.get_name()}: tether localizer", self.get_namespace()), level,
                          "; ".join(problems) or "localizing", values, hardware_id="tether")
         self.pub_diag.publish(diag.diagnostic_array(self.get_clock().now().to_msg(), st))
 

@@ -42,6 +42,7 @@ from sensor_msgs.msg import JointState
 
 from marsupial_core import frames
 from marsupial_ros import params as rp
+from marsupial_ros.diagnostics import qualified
 from marsupial_ros.health import OutputHealth
 from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_PUB, SENSOR_SUB
 from ugv_carrier.diff_drive import CommandStatus, DiffDriveController, DiffDriveLimits
@@ -252,9 +253,9 @@ class UgvCarrierNode(Node):
         self.diag_pub.publish(arr)
 
     # ------------------------------------------------------------ diagnostics
-    @staticmethod
-    def _status(name: str, level: str, message: str, values: dict[str, Any]) -> DiagnosticStatus:
+    def _status(self, name: str, level: str, message: str, values: dict[str, Any]) -> DiagnosticStatus:
         s = DiagnosticStatus()
+        name = qualified(name, self.get_namespace())
         s.name, s.hardware_id, s.level, s.message = name, "ugv", _level(level), message
         s.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         return s

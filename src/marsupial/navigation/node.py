@@ -29,6 +29,12 @@ Parameters
     ``/uav/pose`` before use, [0, 0, 0]; ``[0, 0, 0.05]`` turns the sim's tether attachment point
     into the UAV centre that ``/uav/cmd`` commands).
 
+Every parameter has a descriptor (units, range or choices) and is read-only (the controller is built
+once); a bad value is one line and exit 2. ``frame_prefix`` ("") prefixes the ``odom`` frame of its
+set points; a goal in ``reel`` / ``odom`` with or without this node's prefix is taken as this
+team's; a goal in another team's frame is refused with a diagnostic. Topic names are relative (a
+namespace moves them; ``/diagnostics`` is global).
+
 Run alone: ``python -m marsupial.navigation.node --ros-args -p mode:=position -p world:=studio``.
 """
 
@@ -42,12 +48,14 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64, Float64MultiArray
 
 from marsupial_core import frames
 from marsupial_core import transforms as tf
 from marsupial_ros import diagnostics
+from marsupial_ros import params as rp
+from marsupial_ros.health import OutputHealth
+from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_SUB
 from marsupial_ros.messages import pose_stamped, xyz_of, xyzw_of
 from marsupial_ros.node_main import run_node
 
@@ -57,7 +65,39 @@ from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
 from marsupial.navigation.tether_nav import TetherNavParams
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_V3 = dict(low=-1e6, high=1e6, lengths=(3,))
+#: the node's parameters (read-only; units in the descriptions)
+PARAMS: tuple[rp.Spec, ...] = (
+    rp.Spec("mode", "position", "position (set point corrector) or tether (tether-space loops)",
+            choices=("position", "tether")),
+    rp.Spec("control_rate", 20.0, "control rate [Hz]", low=0.1, high=1000.0),
+    rp.Spec("ki", 0.8, "integral gain of the set point corrector [1/s]", low=0.0, high=100.0),
+    rp.Spec("kp", 0.0, "proportional gain of the set point corrector [-]", low=0.0, high=100.0),
+    rp.Spec("max_correction", 1.5, "largest correction of the set point [m]", low=0.0, high=100.0),
+    rp.Spec("world", "", "world name or path for the set point bounds; empty = none"),
+    rp.Spec("map_to_odom", [0.0, 0.0, 0.0], "pose of odom in map: x [m], y [m], yaw [rad]", **_V3),
+    rp.Spec("margin", 0.1, "margin inside the world bounds [m]", low=0.0, high=100.0),
+    rp.Spec("reel_mount", list(frames.DEFAULT_REEL_MOUNT_XYZ), "reel in base_link, xyz [m] (ugv/reel_mount "
+            "overrides it)", low=-100.0, high=100.0, lengths=(3,)),
+    rp.Spec("command_reel", True, "command the reel length (tether/length_cmd)"),
+    rp.Spec("length_slack", 0.05, "tether length above the chord [-]", low=0.0, high=10.0),
+    rp.Spec("horizontal_tension", 1.0, "horizontal tension set point (tether mode) [N]", low=0.0, high=1000.0),
+    rp.Spec("stale_timeout", 0.5, "an estimate older than this is not followed [s]", low=0.0, high=60.0,
+            low_open=True),
+    rp.Spec("max_estimate_sigma", 0.3, "an estimate with a larger position sigma is not followed [m]", low=0.0,
+            high=1000.0, low_open=True),
+    rp.Spec("ki_length", 0.6, "integral gain of the length loop (tether mode) [1/s]", low=0.0, high=100.0),
+    rp.Spec("ki_elevation", 0.6, "integral gain of the elevation loop (tether mode) [1/s]", low=0.0, high=100.0),
+    rp.Spec("ki_azimuth", 0.6, "integral gain of the azimuth loop (tether mode) [1/s]", low=0.0, high=100.0),
+    rp.Spec("lookahead", 0.5, "pure pursuit lookahead of the UGV path [m]", low=0.0, high=100.0, low_open=True),
+    rp.Spec("max_linear", 0.3, "UGV speed limit [m/s]", low=0.0, high=100.0, low_open=True),
+    rp.Spec("max_angular", 0.8, "UGV yaw rate limit [rad/s]", low=0.0, high=100.0, low_open=True),
+    rp.Spec("cruise_speed", 0.4, "UAV speed along a planned path [m/s]", low=0.0, high=100.0, low_open=True),
+    rp.Spec("max_rate", 0.0, "set point rate limit [m/s]; 0 = none", low=0.0, high=1000.0),
+    rp.Spec("estimate_offset", [0.0, 0.0, 0.0], "added to uav/pose before use, xyz [m]", low=-100.0, high=100.0,
+            lengths=(3,)),
+    rp.FRAME_PREFIX,
+)
 
 
 def _bounds_in_odom(world: str, map_to_odom: list[float]) -> tuple[tuple, tuple] | tuple[None, None]:
@@ -81,50 +121,51 @@ class NavigationNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("navigation", **kwargs)
-        g = self.declare_parameter
-        bounds = _bounds_in_odom(str(g("world", "").value), list(g("map_to_odom", [0.0, 0.0, 0.0]).value))
+        v = rp.declare(self, PARAMS)
+        self.prefix = frames.normalize_prefix(v["frame_prefix"])
+        self.odom_frame = frames.prefixed(frames.ODOM, self.prefix)
+        try:
+            bounds = _bounds_in_odom(v["world"], list(v["map_to_odom"]))
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"parameter world: {exc}") from None
         corrector = SetpointCorrectorParams(
-            kp=float(g("kp", 0.0).value), ki=float(g("ki", 0.8).value),
-            max_correction=float(g("max_correction", 1.5).value),
-            bounds_min=bounds[0], bounds_max=bounds[1], margin=float(g("margin", 0.1).value),
-            max_rate=(float(g("max_rate", 0.0).value) or None))
+            kp=v["kp"], ki=v["ki"], max_correction=v["max_correction"],
+            bounds_min=bounds[0], bounds_max=bounds[1], margin=v["margin"], max_rate=(v["max_rate"] or None))
         # /uav/pose is the tether's attachment point on the UAV; /uav/cmd is the UAV's centre
-        self.estimate_offset = np.array([float(v) for v in g("estimate_offset", [0.0, 0.0, 0.0]).value])
+        self.estimate_offset = np.array(v["estimate_offset"], dtype=float)
 
         def loop(name: str, limit: float) -> PIDGains:
-            return PIDGains(kp=0.0, ki=float(g(f"ki_{name}", 0.6).value), out_min=-limit, out_max=limit)
+            return PIDGains(kp=0.0, ki=v[f"ki_{name}"], out_min=-limit, out_max=limit)
 
-        tension = float(g("horizontal_tension", 1.0).value)
+        tension = v["horizontal_tension"]
         params = NavControllerParams(
-            mode=str(g("mode", "position").value), corrector=corrector,
+            mode=v["mode"], corrector=corrector,
             tether_nav=TetherNavParams(length_gains=loop("length", 1.0), elevation_gains=loop("elevation", 0.6),
                                        azimuth_gains=loop("azimuth", 0.6), horizontal_tension=tension),
-            pursuit=PurePursuitParams(lookahead=float(g("lookahead", 0.5).value),
-                                      max_linear=float(g("max_linear", 0.3).value),
-                                      max_angular=float(g("max_angular", 0.8).value)),
-            uav_path=UavPathParams(cruise_speed=float(g("cruise_speed", 0.4).value)),
-            reel_mount_xyz=tuple(float(v) for v in g("reel_mount", list(frames.DEFAULT_REEL_MOUNT_XYZ)).value),
-            command_reel=bool(g("command_reel", True).value),
-            length_slack=float(g("length_slack", 0.05).value), horizontal_tension=tension,
-            stale_timeout=float(g("stale_timeout", 0.5).value),
-            max_estimate_sigma=float(g("max_estimate_sigma", 0.3).value))
+            pursuit=PurePursuitParams(lookahead=v["lookahead"], max_linear=v["max_linear"],
+                                      max_angular=v["max_angular"]),
+            uav_path=UavPathParams(cruise_speed=v["cruise_speed"]),
+            reel_mount_xyz=tuple(v["reel_mount"]), command_reel=v["command_reel"],
+            length_slack=v["length_slack"], horizontal_tension=tension,
+            stale_timeout=v["stale_timeout"], max_estimate_sigma=v["max_estimate_sigma"])
         self.ctl = NavigationController(params)
-        rate = float(g("control_rate", 20.0).value)
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self.cmd_pub = self.create_publisher(PoseStamped, "/uav/cmd", reliable)
-        self.len_pub = self.create_publisher(Float64, "/tether/length_cmd", reliable)
-        self.vel_pub = self.create_publisher(Twist, "/ugv/cmd_vel", reliable)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(PoseWithCovarianceStamped, "/uav/pose", self._on_pose, qos_profile_sensor_data)
-        self.create_subscription(PoseWithCovarianceStamped, "/uav/pose_reel", self._on_pose_reel,
-                                 qos_profile_sensor_data)
-        self.create_subscription(Odometry, "/ugv/odom", self._on_odom, qos_profile_sensor_data)
-        self.create_subscription(PoseStamped, "/uav/goal", self._on_goal, reliable)
-        self.create_subscription(Path, "/uav/path", self._on_uav_path, reliable)
-        self.create_subscription(Path, "/ugv/path", self._on_ugv_path, reliable)
-        self.create_subscription(Float64MultiArray, "/tether/length_schedule", self._on_schedule, reliable)
+        rate = v["control_rate"]
+        reliable = RELIABLE
+        self.health = OutputHealth("uav/cmd", start=self._now())
+        self.cmd_pub = self.create_publisher(PoseStamped, "uav/cmd", reliable)
+        self.len_pub = self.create_publisher(Float64, "tether/length_cmd", reliable)
+        self.vel_pub = self.create_publisher(Twist, "ugv/cmd_vel", reliable)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+        self.create_subscription(PoseWithCovarianceStamped, "uav/pose", self._on_pose, SENSOR_SUB)
+        self.create_subscription(PoseWithCovarianceStamped, "uav/pose_reel", self._on_pose_reel, SENSOR_SUB)
+        self.create_subscription(Odometry, "ugv/odom", self._on_odom, SENSOR_SUB)
+        self.create_subscription(PoseStamped, "uav/goal", self._on_goal, reliable)
+        # volatile reliable: matches the planner's latched paths and any other reliable publisher
+        self.create_subscription(Path, "uav/path", self._on_uav_path, reliable)
+        self.create_subscription(Path, "ugv/path", self._on_ugv_path, reliable)
+        self.create_subscription(Float64MultiArray, "tether/length_schedule", self._on_schedule, reliable)
         # the carrier's latched mount wins over the parameter
-        self.create_subscription(PoseStamped, "/ugv/reel_mount", self._on_reel_mount, LATCHED)
+        self.create_subscription(PoseStamped, "ugv/reel_mount", self._on_reel_mount, LATCHED)
         self.create_timer(1.0 / rate, self._tick)
         self._last_diag = -math.inf
         self._last_level = -1
@@ -158,8 +199,13 @@ class NavigationNode(Node):
 
     def _on_goal(self, msg) -> None:
         p = msg.pose.position
+        frame = frames.unprefixed(msg.header.frame_id or frames.ODOM, self.prefix)
+        if frame is None:
+            self._diagnose(diagnostics.ERROR, f"goal rejected: frame {msg.header.frame_id!r} is not this team's "
+                           f"(frame_prefix {self.prefix!r})", {})
+            return
         try:
-            self.ctl.on_goal((p.x, p.y, p.z), frames.REEL if msg.header.frame_id == frames.REEL else frames.ODOM)
+            self.ctl.on_goal((p.x, p.y, p.z), frames.REEL if frame == frames.REEL else frames.ODOM)
         except ValueError as exc:
             self._diagnose(diagnostics.ERROR, f"goal rejected: {exc}", {})
 
@@ -193,7 +239,8 @@ class NavigationNode(Node):
         out = self.ctl.step(now)
         stamp = self.get_clock().now().to_msg()
         if out.uav_setpoint is not None:
-            self.cmd_pub.publish(pose_stamped(out.uav_setpoint, frames.ODOM, stamp))
+            self.cmd_pub.publish(pose_stamped(out.uav_setpoint, self.odom_frame, stamp))
+            self.health.published(now)
         if out.length_cmd is not None and math.isfinite(out.length_cmd):
             self.len_pub.publish(Float64(data=float(out.length_cmd)))
         if out.ugv_cmd is not None:
@@ -205,7 +252,10 @@ class NavigationNode(Node):
             self._last_level, self._last_diag = out.level, now
 
     def _diagnose(self, level: int, message: str, values: dict) -> None:
-        st = diagnostics.status("navigation", level, message, values, hardware_id="marsupial_navigation")
+        _, _, out = self.health.evaluate(self._now(), expected=False)   # reported, judged by the controller
+        values = {**values, **{f"output.{k}": v for k, v in out.items()}}
+        st = diagnostics.status(diagnostics.qualified("navigation", self.get_namespace()), level, message, values,
+                                hardware_id="marsupial_navigation")
         self.diag_pub.publish(diagnostics.diagnostic_array(self.get_clock().now().to_msg(), st))
 
 
