@@ -166,20 +166,29 @@ def _pose_cov(msg) -> tuple[np.ndarray, np.ndarray]:
     return np_vec(msg.pose.pose.position), c
 
 
-def load_recording(bag: Path | str) -> Recording:
-    """Read the analysis streams of a mission bag."""
+def load_recording(bag: Path | str, namespace: str = "/") -> Recording:
+    """Read the analysis streams of a mission bag; ``namespace`` (``/team1``) picks one team of a
+    recording of several (its topics ``/team1/uav/pose``, ...; ``/clock`` and ``/diagnostics`` are
+    shared, the team's statuses there are named ``team1/...``)."""
+    names = {frames.team_topic(t, namespace): t for t in TOPICS}
+    team = "/" + (namespace or "").strip("/")
+    status_prefix = "" if team == "/" else team.strip("/") + "/"
     rec = Recording(counts=topic_counts(bag))
-    for topic, _, _, msg in read_messages(bag, TOPICS):
+    for full, _, _, msg in read_messages(bag, list(names)):
+        topic = names.get(full, full)
         if topic == "/clock":
             rec.last_clock_ns = max(rec.last_clock_ns, int(msg.clock.sec) * 1_000_000_000 + int(msg.clock.nanosec))
             continue
         if topic == "/diagnostics":
             for st in msg.status:
+                if not st.name.startswith(status_prefix) or (not status_prefix and "/" in st.name.split(":")[0]):
+                    continue   # another team's status
+                name = st.name[len(status_prefix):]
                 values = {kv.key: kv.value for kv in st.values}
-                if st.name.startswith("sim_bridge"):
+                if name.startswith("sim_bridge"):
                     rec.published = {k[len("published."):]: int(v) for k, v in values.items()
                                      if k.startswith("published.")}
-                elif "tether localizer" in st.name:
+                elif "tether localizer" in name:
                     rec.localizer_diag = values
             continue
         if topic == "/ugv/reel_mount":
@@ -372,13 +381,14 @@ def in_loop(rec: Recording, fallback_mount_xyz=None) -> InLoopErrors:
 
 
 def evaluate(bag: Path | str, params=None, noise=None, methods: tuple[str, ...] | None = None,
-             in_loop_method: str | None = None, settle_time: float = 0.0) -> dict[str, Any]:
+             in_loop_method: str | None = None, settle_time: float = 0.0, namespace: str = "/") -> dict[str, Any]:
     """Evaluate a mission bag; returns the JSON-ready ``localization`` / ``drops`` / ``odometry``
     sections of ``summary.json``. With ``settle_time`` [s] > 0 the localization section also has
-    ``settled``: the same statistics over readings stamped at or after that time."""
+    ``settled``: the same statistics over readings stamped at or after that time. ``namespace``
+    picks one team of a several-team recording (:func:`load_recording`)."""
     from tether_localizer import METHODS
 
-    rec = load_recording(bag)
+    rec = load_recording(bag, namespace)
     methods = tuple(methods or METHODS)
     off = offline(rec, methods, params, noise)
     result = _summary(rec, off, methods, in_loop_method, 0)

@@ -35,7 +35,7 @@ from marsupial_core import transforms as tf
 __all__ = ["MAP", "ODOM", "BASE_LINK", "REEL", "UAV", "UAV_TETHER_ATTACHMENT", "DEFAULT_REEL_MOUNT_XYZ",
            "DEFAULT_REEL_MOUNT_RPY", "odom_in_map", "odom_in_map_from", "reel_mount", "reel_in_odom", "centre_from_attachment",
            "attachment_from_centre", "floor_z_in_reel", "SHARED_FRAMES", "normalize_prefix", "prefixed",
-           "unprefixed"]
+           "unprefixed", "canonical", "team_topic", "GLOBAL_TOPICS"]
 
 Array = NDArray[np.float64]
 
@@ -141,3 +141,23 @@ def unprefixed(frame: str, prefix: str = "") -> str | None:
     if "/" in frame.strip("/"):
         return None
     return frame
+
+
+def canonical(frame: str) -> str:
+    """A frame id without any prefix (``team1/odom`` -> ``odom``; ``odom`` and ``map`` unchanged)."""
+    return frame.strip("/").rsplit("/", 1)[-1]
+
+
+#: topics every team shares (absolute, never namespaced)
+GLOBAL_TOPICS: frozenset[str] = frozenset({"/clock", "/diagnostics", "/tf", "/tf_static", "/parameter_events",
+                                           "/rosout"})
+
+
+def team_topic(topic: str, namespace: str = "/") -> str:
+    """The full name of ``topic`` (given in the root namespace, ``/uav/pose``) for the team in
+    ``namespace`` (``/team1`` -> ``/team1/uav/pose``); the shared topics (``/clock``,
+    ``/diagnostics``) stay as they are, and the root namespace changes nothing."""
+    ns = "/" + (namespace or "").strip("/")
+    if ns == "/" or topic in GLOBAL_TOPICS:
+        return topic
+    return ns + "/" + topic.lstrip("/")

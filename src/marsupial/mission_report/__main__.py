@@ -12,6 +12,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m marsupial.mission_report",
                                      description="Write report.md and report.html into mission output folders.")
     parser.add_argument("folders", nargs="+", help="mission output folder(s)")
+    parser.add_argument("--namespace", default="/", help="the team to report on in a several-team recording "
+                        "(e.g. /team1; default: the root namespace)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     from pathlib import Path
@@ -24,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{f}: not a folder", file=sys.stderr)
             rc = 2
             continue
-        print(write_report(f))
+        print(write_report(f, namespace=args.namespace))
     return rc
 
 

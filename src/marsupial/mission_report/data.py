@@ -77,6 +77,7 @@ class MissionData:
         planned: every planned path, ``(key, frame_id, (M, 3) points)``, in recording order.
         bag: the recording folder (None if none was found).
         problems: things missing or broken, for the report.
+        namespace: the team's namespace the topics were read under (``/`` = the root).
     """
 
     folder: Path
@@ -99,6 +100,7 @@ class MissionData:
     bag: Path | None = None
     topic_counts: dict = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
+    namespace: str = "/"
 
 
 def _stamp(msg, fallback_ns: int) -> float:
@@ -134,14 +136,20 @@ def _find_bag(folder: Path) -> Path | None:
     return found[0].parent if found else None
 
 
-def load_mission(folder: Path | str, topics: dict[str, str] | None = None) -> MissionData:
+def load_mission(folder: Path | str, topics: dict[str, str] | None = None, namespace: str = "/") -> MissionData:
     """Read ``folder`` (summary.json and the recording in ``folder/bag``) into :class:`MissionData`.
 
+    ``namespace`` (``/team1``) picks one team of a several-team recording: its topics are read
+    under that namespace (``/team1/uav/pose``); ``topics`` overrides single names (full names).
     Never raises for a broken or partial folder: problems are listed in ``data.problems``.
     """
+    from marsupial_core.frames import team_topic
+
     folder = Path(folder)
-    names = dict(TOPICS, **(topics or {}))
+    names = {k: team_topic(v, namespace) for k, v in TOPICS.items()}
+    names.update(topics or {})
     data = MissionData(folder=folder)
+    data.namespace = "/" + (namespace or "").strip("/")
     summary_path = folder / "summary.json"
     if summary_path.exists():
         try:

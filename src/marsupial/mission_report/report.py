@@ -60,7 +60,7 @@ class Analysis:
         self.rec = None
         if data.bag is not None:
             try:
-                self.rec = evaluation.load_recording(data.bag)
+                self.rec = evaluation.load_recording(data.bag, getattr(data, "namespace", "/"))
             except Exception as exc:  # a truncated recording: MissionData has what could be read
                 self.notes.append(f"recording not analysed: {type(exc).__name__}: {exc}")
         mount = evaluation.reel_mount_of(self.rec, self.mission_mount_xyz) if self.rec is not None else \
@@ -257,7 +257,7 @@ def plot_map(an: Analysis, path: Path) -> Path:
     styles = {"ugv_path": ":", "uav_path": "-."}
     labelled: set[str] = set()
     for name, frame, p in getattr(d, "planned", []):
-        if frame == "odom":   # the planner publishes in odom: place it with the start-time alignment
+        if frames.canonical(frame) == frames.ODOM:   # the planner publishes in (team1/)odom: place it with the start-time alignment
             p = an.odom_to_map(p)
         ax.plot(p[:, 0], p[:, 1], ls=styles[name], color="tab:gray", lw=1.6, zorder=5,
                 label=None if name in labelled else f"planned {name.replace('_', ' ')}")
@@ -375,19 +375,20 @@ def _headline(an: Analysis, stats: dict) -> str:
     return "; ".join(parts) + "."
 
 
-def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS) -> Path:
+def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS, namespace: str = "/") -> Path:
     """Write ``report.md``, ``report.html`` and the report PNGs into the mission folder.
 
     Args:
         out_dir: a mission output folder (``bag/`` recording and ``summary.json``).
         methods: estimators re-run offline on the recorded tether stream.
+        namespace: the team to report on in a several-team recording (``/team1``; ``/`` = the root).
 
     Returns:
         Path of ``report.md``. A folder with missing parts still gets a report that lists what
         is missing.
     """
     out = Path(out_dir)
-    data = load_mission(out)
+    data = load_mission(out, namespace=namespace)
     an = Analysis(data, methods)
     stats = an.stats()
     figs = {
