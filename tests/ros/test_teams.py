@@ -40,7 +40,8 @@ def _exe(name: str) -> str:
 
 def localizer_cmd(team: str) -> list[str]:
     return [_exe("marsupial-tether-localizer"), "--ros-args", "-r", f"__ns:=/{team}",
-            "-p", f"frame_prefix:={team}", "-p", "method:=straight", "-p", "diagnostics_period:=0.2"]
+            "-p", f"frame_prefix:={team}", "-p", "method:=straight", "-p", "diagnostics_period:=0.2",
+            "-p", "health_warn_age:=0.5", "-p", "health_error_age:=1"]
 
 
 class _Client:
@@ -90,6 +91,16 @@ def client(ros_env):
         c.close()
 
 
+def _reading(node, length: float):
+    from sensor_msgs.msg import JointState
+
+    js = JointState()
+    js.header.stamp = node.get_clock().now().to_msg()
+    js.name = ["tether_length", "tether_elevation", "tether_azimuth"]
+    js.position = [length, ELEVATION, AZIMUTH]
+    return js
+
+
 def test_two_localizers_in_two_namespaces_each_hear_only_their_team(ros_env, client, tmp_path: Path) -> None:
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseWithCovarianceStamped
@@ -100,7 +111,7 @@ def test_two_localizers_in_two_namespaces_each_hear_only_their_team(ros_env, cli
     pubs = {t: node.create_publisher(JointState, f"/{t}/tether/state", qos_profile_sensor_data) for t in LENGTHS}
     poses: dict[str, list[tuple[float, str]]] = {t: [] for t in LENGTHS}
     root: list[int] = []
-    statuses: set[str] = set()
+    statuses: dict[str, tuple[int, str, dict[str, str]]] = {}
     for t in LENGTHS:
         # the default profile (reliable, volatile, depth 10): what a user writes first
         node.create_subscription(PoseWithCovarianceStamped, f"/{t}/uav/pose_reel",
@@ -108,31 +119,39 @@ def test_two_localizers_in_two_namespaces_each_hear_only_their_team(ros_env, cli
                                      (float(np.linalg.norm([m.pose.pose.position.x, m.pose.pose.position.y,
                                                             m.pose.pose.position.z])), m.header.frame_id)), 10)
     node.create_subscription(PoseWithCovarianceStamped, "/uav/pose_reel", lambda m: root.append(1), 10)
-    node.create_subscription(DiagnosticArray, "/diagnostics",
-                             lambda m: statuses.update(st.name for st in m.status), 10)
+    from marsupial_ros.diagnostics import level_of
+    node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: statuses.update(
+        {st.name: (level_of(st), st.message, {kv.key: kv.value for kv in st.values}) for st in m.status}), 10)
+    names = {t: f"{t}/tether_localizer: tether localizer" for t in LENGTHS}
 
     def publish() -> None:
-        stamp = node.get_clock().now().to_msg()
         for t, length in LENGTHS.items():
-            js = JointState()
-            js.header.stamp = stamp
-            js.name = ["tether_length", "tether_elevation", "tether_azimuth"]
-            js.position = [length, ELEVATION, AZIMUTH]
-            pubs[t].publish(js)
+            pubs[t].publish(_reading(node, length))
 
     with Supervisor(tmp_path, StopTimeouts(sigint=8, sigterm=3, sigkill=2)) as sup:
         procs = {t: sup.start(f"localizer_{t}", localizer_cmd(t), env=ros_env) for t in LENGTHS}
         ok = client.spin_until(lambda: all(len(poses[t]) >= 10 for t in LENGTHS), timeout=60, every=publish)
         assert ok, {t: p.log_tail() for t, p in procs.items()}
-        client.spin_until(lambda: {"team1/tether_localizer: tether localizer",
-                                   "team2/tether_localizer: tether localizer"} <= statuses, timeout=10, every=publish)
+        # no odometry here: WARN for that input, nothing about the output
+        healthy = lambda n: n in statuses and statuses[n][0] <= 1 and "uav/pose_reel" not in statuses[n][1]  # noqa: E731
+        assert client.spin_until(lambda: all(healthy(n) for n in names.values()), timeout=10, every=publish), statuses
+        for t, n in names.items():
+            values = statuses[n][2]
+            assert int(values["output.uav/pose_reel.published"]) >= 1 and float(values["output.uav/pose_reel.rate_hz"]) > 0
+            assert values["frame_prefix"] == f"{t}/"
+        # health from outputs: team2 stops getting readings, its localizer says so (ERROR), team1 stays OK
+        team1_only = lambda: pubs["team1"].publish(_reading(node, LENGTHS["team1"]))  # noqa: E731
+        assert client.spin_until(lambda: statuses[names["team2"]][0] == 2
+                                 and "uav/pose_reel: no output" in statuses[names["team2"]][1],
+                                 timeout=20, every=team1_only), statuses[names["team2"]]
+        client.spin_until(lambda: False, timeout=0.5, every=team1_only)
+        assert healthy(names["team1"]), statuses[names["team1"]]
     for t, length in LENGTHS.items():
         norms = np.array([n for n, _ in poses[t]])
         # straight: the UAV is the tether's length from the reel; never the other team's length
         np.testing.assert_allclose(norms, length, atol=1e-6)
         assert {f for _, f in poses[t]} == {f"{t}/reel"}
     assert not root, "a namespaced localizer published in the root namespace"
-    assert {"team1/tether_localizer: tether localizer", "team2/tether_localizer: tether localizer"} <= statuses
 
 
 def test_carrier_with_namespace_and_prefix_seen_from_outside(ros_env, client, tmp_path: Path) -> None:

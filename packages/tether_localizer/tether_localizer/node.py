@@ -143,6 +143,7 @@ class TetherLocalizerNode(Node):
                        "odom": OutputHealth("uav/pose", thresholds, start=now)}
         self._seen_drops = 0
         self._seen_invalid = 0
+        self.bad_quaternions = 0
 
         self.create_subscription(JointState, "tether/state", self.on_tether, SENSOR_SUB)
         self.create_subscription(Imu, "uav/imu", self.on_imu, SENSOR_SUB)
@@ -206,6 +207,11 @@ class TetherLocalizerNode(Node):
 
     def on_imu(self, msg) -> None:
         o = msg.orientation
+        norm = math.sqrt(o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w)
+        if not (math.isfinite(norm) and abs(norm - 1.0) <= 0.01):
+            # flagged on /diagnostics; what the estimate does with it is the core's call
+            self.bad_quaternions += 1
+            self.health["reel"].flagged(self.now_s(), f"uav/imu orientation is not a unit quaternion (norm {norm:.3g})")
         self.core.imu.push(_stamp_s(msg.header.stamp), (o.x, o.y, o.z, o.w), self.now_s())
         if self.core.pending:
             self.flush()
@@ -288,7 +294,7 @@ class TetherLocalizerNode(Node):
                   "dropped_stale": c.stale, "no_odom": c.no_odom, "invalid": c.invalid,
                   "bad_messages": c.bad_message, "last_status": c.last_status,
                   "reel_mount_source": self.mount_source, "floor_z": self.core.floor_z,
-                  "frame_prefix": self.prefix}
+                  "frame_prefix": self.prefix, "imu_bad_quaternions": self.bad_quaternions}
         values.update({f"input.{n}": m for n, _, m in rows})
         values.update({f"output.{k}": v for k, v in out_values.items()})
         st = diag.status(diag.qualified(f"{self.get_name()}: tether localizer", self.get_namespace()), level,
