@@ -268,3 +268,34 @@ def test_bad_start_up_values_are_one_line_and_exit_2(ros_env, exe, arg, words) -
     assert "Traceback" not in out, out
     line = [ln for ln in out.splitlines() if words[0] in ln]
     assert line and all(w in line[0] for w in words), out
+
+
+def test_sim_bridge_in_a_namespace_publishes_the_team_under_it(ros_env, client, tmp_path: Path) -> None:
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseStamped
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, JointState
+
+    node = client.node
+    got: dict[str, set[str]] = {"tether": set(), "imu": set(), "gt": set()}
+    clock: list[int] = []
+    diag: dict[str, dict[str, str]] = {}
+    # default (reliable) profiles throughout: REP-2003 publishers let them connect
+    node.create_subscription(JointState, "/team1/tether/state", lambda m: got["tether"].add(m.header.frame_id), 10)
+    node.create_subscription(Imu, "/team1/uav/imu", lambda m: got["imu"].add(m.header.frame_id), 10)
+    node.create_subscription(PoseStamped, "/team1/sim/ground_truth/ugv", lambda m: got["gt"].add(m.header.frame_id),
+                             10)
+    node.create_subscription(Clock, "/clock", lambda m: clock.append(1), 10)
+    node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diag.update(
+        {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}), 10)
+    cmd = [_exe("marsupial-sim-bridge"), "--ros-args", "-r", "__ns:=/team1", "-p", "frame_prefix:=team1",
+           "-p", "speed:=2.0", "-p", "ugv_input:=cmd_vel"]
+    with Supervisor(tmp_path, StopTimeouts(sigint=8, sigterm=3, sigkill=2)) as sup:
+        proc = sup.start("sim", cmd, env=ros_env)
+        ok = client.spin_until(lambda: all(got.values()) and clock and "team1/sim_bridge: simulation" in diag,
+                               timeout=90)
+        assert ok, (got, len(clock), sorted(diag), proc.log_tail())
+    assert got == {"tether": {"team1/reel"}, "imu": {"team1/uav"}, "gt": {"map"}}
+    values = diag["team1/sim_bridge: simulation"]
+    assert int(values["published./team1/tether/state"]) > 0 and int(values["published./clock"]) > 0
+    assert "output.tether/state.rate_hz" in values
