@@ -101,3 +101,14 @@ def test_recording_of_two_teams(ros_env: dict[str, str], tmp_path: Path) -> None
         t, q = evaluation.odom_in_map(r)
         assert abs(t[0] - off) < 1e-6
     assert not evaluation.load_recording(bag).odom   # the root namespace has no team here
+
+    # and the mission report's reader (one team at a time)
+    from marsupial.mission_report.data import load_mission
+    from marsupial.mission_report.report import write_report
+
+    for team in OFFSETS:
+        data = load_mission(tmp_path, namespace=f"/{team}")
+        assert data.namespace == f"/{team}" and len(data.odom) > 20 and len(data.gt_ugv) > 20
+        assert np.allclose(data.pose_reel.v[:, 0], OFFSETS[team])
+    report = write_report(tmp_path, namespace="/team2")
+    assert report.exists() and "report" in report.read_text().lower()
