@@ -255,13 +255,13 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
     joint = _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped, True)
     if not dropped.any():
         return joint
-    d = dropped
-    lean_alone = _summarize(*_solve_vec(ll_parts, gn_step, L, rg, Tf & ~d, m, useeds), L, c, s,
-                            h, rg, G, vl, vt, weak_rel, dropped, True)
-    reel_parts = parts(lean_ok & ~d)
-    reel_alone = _summarize(*_solve_vec(*reel_parts, L, rg, Tf, m, useeds), L, c, s, h, rg, G,
-                            vl, vt, weak_rel, dropped, True)
-    return _mixture(joint, lean_alone, reel_alone, d)
+    i = np.flatnonzero(dropped)
+    sub = (L[i], c[i], s[i], beta[i])
+    rest = (h[i], rg, G, vb, vt, vl, vT, mu, weak_rel)
+    sd = None if seeds is None else seeds[i]
+    lean_alone = h_posterior_vec(*sub, lean_ok[i], np.full(i.size, np.nan), *rest, seeds=sd)
+    reel_alone = h_posterior_vec(*sub, np.zeros(i.size, dtype=bool), T[i], *rest, seeds=sd)
+    return _mixture(joint, lean_alone, reel_alone, i)
 
 
 def h_local_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float, vt: float,
@@ -350,10 +350,11 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
 
 
 
-def _mixture(joint: HPosterior, a: HPosterior, b: HPosterior, rows) -> HPosterior:
-    """``joint`` with the readings ``rows`` replaced by the even mixture of ``a`` and ``b``:
-    mean of the two estimates, covariance the mean of theirs plus the spread between them
-    (``(x_a - x_b)(x_a - x_b)^T / 4``); grounded when either is, weak when either is."""
+def _mixture(joint: HPosterior, a: HPosterior, b: HPosterior, rows: np.ndarray) -> HPosterior:
+    """``joint`` with the readings at indices ``rows`` replaced by the even mixture of ``a`` and
+    ``b`` (results for those readings only): mean of the two estimates, covariance the mean of
+    theirs plus the spread between them (``(x_a - x_b)(x_a - x_b)^T / 4``); grounded when either
+    is, weak when either is."""
     out = {f: getattr(joint, f).copy() for f in HPosterior._fields}
     dx = a.x - b.x
     dz = a.z - b.z
@@ -363,7 +364,7 @@ def _mixture(joint: HPosterior, a: HPosterior, b: HPosterior, rows) -> HPosterio
            "azz": 0.5 * (a.azz + b.azz) + 0.25 * dz * dz,
            "grounded": a.grounded | b.grounded, "weak": a.weak | b.weak}
     for f, v in mix.items():
-        out[f][rows] = v[rows]
+        out[f][rows] = v
     return HPosterior(**out)
 
 
