@@ -500,10 +500,14 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
     return summary
 
 
-def default_out_dir(mission: Mission) -> Path:
-    """``missions_out/<name>-<UTC time>`` in the current folder."""
+def default_out_dir(mission: Mission, root: Path | str = "missions_out") -> Path:
+    """``<root>/<safe name>-<UTC time>`` (root: ``missions_out`` in the current folder). The
+    mission's name is made one safe path component (:func:`marsupial.mission.safe_folder_name`),
+    so the folder is always under ``root``."""
+    from marsupial.mission import safe_folder_name
+
     stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
-    return Path("missions_out") / f"{mission.name}-{stamp}"
+    return Path(root) / f"{safe_folder_name(mission.name)}-{stamp}"
 
 
 __all__ = ["MissionFailed", "RunOptions", "RunResult", "default_out_dir", "node_commands", "run_mission",

@@ -19,8 +19,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from marsupial_core import validate
 from marsupial_core.frames import DEFAULT_REEL_MOUNT_RPY, DEFAULT_REEL_MOUNT_XYZ
 
@@ -30,12 +28,24 @@ TETHER_MODES = ("length", "tension")
 PLAN_KINDS = ("marsupial", "uav")
 
 
+#: bounds that are not a single field's: the longest mission [s of sim time], seeds (the sim's
+#: generator takes 32 bits), coordinates [m], wind [m/s], list lengths
+MAX_DURATION = 86400.0
+MAX_SEED = 2**32 - 1
+MAX_COORD = 1e4
+MAX_WIND = 30.0
+MAX_ITEMS = 10_000
+MAX_NAME_CHARS = 200
+MAX_DESCRIPTION_CHARS = 10_000
+
+
 class MissionError(ValueError):
     """A mission file that cannot be run; the message names the file and the offending field."""
 
 
 def spec(default: Any = MISSING, *, unit: str = "", doc: str = "", check: str | None = None,
-         choices: tuple[str, ...] | None = None, yaml_key: str | None = None) -> Any:
+         choices: tuple[str, ...] | None = None, yaml_key: str | None = None,
+         low: float | None = None, high: float | None = None) -> Any:
     """A dataclass field of the mission schema.
 
     Args:
@@ -45,8 +55,11 @@ def spec(default: Any = MISSING, *, unit: str = "", doc: str = "", check: str | 
         check: ``"positive"`` (> 0), ``"nonneg"`` (>= 0) or ``"name"`` (non-empty string).
         choices: allowed strings.
         yaml_key: the key in the file when it differs from the field's name.
+        low: a number must be ``>= low`` (besides ``check``).
+        high: a number must be ``<= high``; for a vector, each ``|component| <= high``.
     """
-    meta = {"unit": unit, "doc": doc, "check": check, "choices": choices, "yaml_key": yaml_key}
+    meta = {"unit": unit, "doc": doc, "check": check, "choices": choices, "yaml_key": yaml_key,
+            "low": low, "high": high}
     return field(metadata=meta) if default is MISSING else field(default=default, metadata=meta)
 
 
@@ -58,10 +71,10 @@ def _default(cls: type, name: str) -> Any:
 class SimSettings:
     """Simulation rates [Hz]: physics, control (one sim step, one /clock tick), sensors."""
 
-    physics_rate: float = spec(240.0, unit="Hz", check="positive", doc="physics steps per simulated second")
-    control_rate: float = spec(60.0, unit="Hz", check="positive",
+    physics_rate: float = spec(240.0, unit="Hz", check="positive", low=1.0, high=10000.0, doc="physics steps per simulated second")
+    control_rate: float = spec(60.0, unit="Hz", check="positive", low=1.0, high=2000.0,
                                doc="sim step = UAV control period = /clock rate; must divide physics_rate")
-    sensor_rate: float = spec(30.0, unit="Hz", check="positive",
+    sensor_rate: float = spec(30.0, unit="Hz", check="positive", low=1.0, high=1000.0,
                               doc="tether / IMU / wheel / ground-truth publish rate; must divide control_rate")
 
 
@@ -69,18 +82,18 @@ class SimSettings:
 class NoiseSettings:
     """1-sigma sensor noise of the sim (the localizer's own model is in ``localizer``)."""
 
-    length: float = spec(0.001, unit="m", check="nonneg", doc="reel encoder")
-    angle: float = spec(0.005, unit="rad", check="nonneg", doc="tether elevation and azimuth")
-    tension: float = spec(0.02, unit="N", check="nonneg", doc="reel tension")
-    attitude: float = spec(0.0035, unit="rad", check="nonneg", doc="IMU orientation, per axis")
+    length: float = spec(0.001, unit="m", check="nonneg", high=1.0, doc="reel encoder")
+    angle: float = spec(0.005, unit="rad", check="nonneg", high=0.5, doc="tether elevation and azimuth")
+    tension: float = spec(0.02, unit="N", check="nonneg", high=10.0, doc="reel tension")
+    attitude: float = spec(0.0035, unit="rad", check="nonneg", high=0.5, doc="IMU orientation, per axis")
 
 
 @dataclass(frozen=True)
 class WindSettings:
     """Gusts on the UAV (default: none)."""
 
-    mean: tuple[float, float, float] = spec((0.0, 0.0, 0.0), unit="m/s", doc="steady wind in map")
-    turbulence: float = spec(0.0, unit="m/s", check="nonneg", doc="turbulence std per axis")
+    mean: tuple[float, float, float] = spec((0.0, 0.0, 0.0), unit="m/s", high=MAX_WIND, doc="steady wind in map")
+    turbulence: float = spec(0.0, unit="m/s", check="nonneg", high=20.0, doc="turbulence std per axis")
 
     @property
     def enabled(self) -> bool:
@@ -95,21 +108,21 @@ class LocalizerSettings:
     sim's figures, about 5 with these, the library's defaults)."""
 
     method: str = spec("catenary", choices=METHODS, doc="estimator in the loop")
-    max_skew: float = spec(0.05, unit="s", check="positive", doc="max stamp difference when pairing tether and IMU")
-    stale_timeout: float = spec(0.5, unit="s", check="positive", doc="input older than this: diagnostic, no pose")
-    noise_length: float = spec(0.02, unit="m", check="positive", doc="1-sigma of the localizer's model: length")
-    noise_angle: float = spec(0.02, unit="rad", check="positive",
+    max_skew: float = spec(0.05, unit="s", check="positive", high=1.0, doc="max stamp difference when pairing tether and IMU")
+    stale_timeout: float = spec(0.5, unit="s", check="positive", high=10.0, doc="input older than this: diagnostic, no pose")
+    noise_length: float = spec(0.02, unit="m", check="positive", low=1e-6, high=10.0, doc="1-sigma of the localizer's model: length")
+    noise_angle: float = spec(0.02, unit="rad", check="positive", low=1e-6, high=1.0,
                               doc="1-sigma of the localizer's model: tether elevation and azimuth")
-    noise_lean: float = spec(0.01, unit="rad", check="positive", doc="1-sigma of the localizer's model: lean angle")
-    noise_tension: float = spec(0.1, unit="N", check="positive", doc="1-sigma of the localizer's model: reel tension")
+    noise_lean: float = spec(0.01, unit="rad", check="positive", low=1e-6, high=1.0, doc="1-sigma of the localizer's model: lean angle")
+    noise_tension: float = spec(0.1, unit="N", check="positive", low=1e-6, high=100.0, doc="1-sigma of the localizer's model: reel tension")
 
 
 @dataclass(frozen=True)
 class ReelMountSettings:
     """``base_link`` -> ``reel`` transform (the carrier publishes it on ``/ugv/reel_mount``)."""
 
-    xyz: tuple[float, float, float] = spec(DEFAULT_REEL_MOUNT_XYZ, unit="m", doc="reel exit point in base_link")
-    rpy: tuple[float, float, float] = spec(DEFAULT_REEL_MOUNT_RPY, unit="rad", doc="reel orientation in base_link")
+    xyz: tuple[float, float, float] = spec(DEFAULT_REEL_MOUNT_XYZ, unit="m", high=5.0, doc="reel exit point in base_link")
+    rpy: tuple[float, float, float] = spec(DEFAULT_REEL_MOUNT_RPY, unit="rad", high=6.3, doc="reel orientation in base_link")
 
 
 @dataclass(frozen=True)
@@ -118,8 +131,8 @@ class UgvSettings:
 
     route: tuple[tuple[float, float], ...] = spec(
         (), unit="m", doc="waypoints `{x, y}` in map, driven in order (empty: stay)")
-    max_speed: float = spec(0.2, unit="m/s", check="positive", doc="forward speed limit")
-    max_turn_rate: float = spec(0.8, unit="rad/s", check="positive", doc="yaw rate limit")
+    max_speed: float = spec(0.2, unit="m/s", check="positive", high=5.0, doc="forward speed limit")
+    max_turn_rate: float = spec(0.8, unit="rad/s", check="positive", high=10.0, doc="yaw rate limit")
 
 
 @dataclass(frozen=True)
@@ -128,7 +141,7 @@ class UavTarget:
 
     t: float = spec(unit="s", check="nonneg",
                     doc="start; strictly increasing, the first at 0; held until the next target's or goal's t")
-    position: tuple[float, float, float] = spec(unit="m", doc="set point (the UAV's centre); z > 0 in reel")
+    position: tuple[float, float, float] = spec(unit="m", high=MAX_COORD, doc="set point (the UAV's centre); z > 0 in reel")
     frame: str = spec("reel", choices=TARGET_FRAMES, doc="reel moves with the carrier")
 
 
@@ -138,7 +151,7 @@ class UavGoal:
 
     t: float = spec(unit="s", check="positive",
                     doc="when the goal is sent to the planner; strictly increasing, never a target's t")
-    position: tuple[float, float, float] = spec(unit="m", doc="goal; reel: relative to the reel when sent")
+    position: tuple[float, float, float] = spec(unit="m", high=MAX_COORD, doc="goal; reel: relative to the reel when sent")
     frame: str = spec("map", choices=TARGET_FRAMES, doc="frame of the position")
 
 
@@ -149,7 +162,7 @@ class UavSettings:
 
     closed_loop: bool = spec(False, doc="fly closed on /uav/pose (navigation node) instead of the sim's "
                                         "controller on ground truth; forced true with goals")
-    max_speed: float = spec(0.3, unit="m/s", check="positive",
+    max_speed: float = spec(0.3, unit="m/s", check="positive", high=10.0,
                             doc="the set point moves toward a new target at most this fast (no jumps)")
 
 
@@ -160,22 +173,22 @@ class PlannerSettings:
     planner: str = spec("RRTConnect", check="name", doc="OMPL planner by name (see tether_planner)")
     kind: str = spec("marsupial", choices=PLAN_KINDS,
                      doc="marsupial: UGV and UAV planned (no ugv.route); uav: UGV parked while a goal is active")
-    time_budget: float = spec(1.0, unit="s wall", check="positive", doc="per attempt")
-    max_tether_length: float = spec(6.0, unit="m", check="positive", doc="the sim's spool holds 6 m")
-    slack: float = spec(0.05, check="nonneg", doc="planned tether slack fraction (length schedule)")
-    clearance: float = spec(0.05, unit="m", check="nonneg", doc="from obstacles")
-    retries: int = spec(2, check="nonneg", doc="re-plans after a failed attempt")
-    answer_timeout: float = spec(30.0, unit="s", check="positive", doc="no answer from the planner by then: failure")
+    time_budget: float = spec(1.0, unit="s wall", check="positive", high=3600.0, doc="per attempt")
+    max_tether_length: float = spec(6.0, unit="m", check="positive", high=1000.0, doc="the sim's spool holds 6 m")
+    slack: float = spec(0.05, check="nonneg", high=1.0, doc="planned tether slack fraction (length schedule)")
+    clearance: float = spec(0.05, unit="m", check="nonneg", high=2.0, doc="from obstacles")
+    retries: int = spec(2, check="nonneg", high=100, doc="re-plans after a failed attempt")
+    answer_timeout: float = spec(30.0, unit="s", check="positive", high=3600.0, doc="no answer from the planner by then: failure")
 
 
 @dataclass(frozen=True)
 class NavigationSettings:
     """The navigation node (closed loop / goals)."""
 
-    ki: float = spec(0.4, unit="1/s", check="nonneg", doc="set-point correction integral gain")
-    cruise_speed: float = spec(0.25, unit="m/s", check="positive", doc="carrot speed along /uav/path")
-    lookahead: float = spec(0.5, unit="m", check="positive", doc="UGV pure-pursuit look-ahead")
-    goal_tolerance: float = spec(0.3, unit="m", check="positive", doc="the UAV reached a goal within this (summary)")
+    ki: float = spec(0.4, unit="1/s", check="nonneg", high=10.0, doc="set-point correction integral gain")
+    cruise_speed: float = spec(0.25, unit="m/s", check="positive", high=5.0, doc="carrot speed along /uav/path")
+    lookahead: float = spec(0.5, unit="m", check="positive", high=10.0, doc="UGV pure-pursuit look-ahead")
+    goal_tolerance: float = spec(0.3, unit="m", check="positive", high=10.0, doc="the UAV reached a goal within this (summary)")
 
 
 @dataclass(frozen=True)
@@ -185,10 +198,10 @@ class TetherSettings:
     mode: str = spec("length", choices=TETHER_MODES,
                      doc="length: /tether/length_cmd = |reel -> attachment at target| (1 + slack) + extra; "
                          "tension: /tether/tension_cmd = tension (constant-tension winch)")
-    slack: float = spec(0.0, check="nonneg", doc="length mode: fraction")
-    extra: float = spec(0.0, unit="m", doc="length mode: added length")
-    tension: float = spec(0.5, unit="N", check="positive", doc="tension mode: set point")
-    winch_gain: float = spec(0.0, unit="m/s/N", check="nonneg",
+    slack: float = spec(0.0, check="nonneg", high=1.0, doc="length mode: fraction")
+    extra: float = spec(0.0, unit="m", low=-10.0, high=10.0, doc="length mode: added length")
+    tension: float = spec(0.5, unit="N", check="positive", low=0.01, high=20.0, doc="tension mode: set point")
+    winch_gain: float = spec(0.0, unit="m/s/N", check="nonneg", high=10.0,
                              doc="tension mode: pay-out speed per newton above the set point (0 = the sim's 0.2)")
 
 
@@ -196,8 +209,8 @@ class TetherSettings:
 class Limits:
     """Launcher bounds in wall-clock seconds."""
 
-    startup_timeout: float = spec(60.0, unit="s wall", check="positive", doc="for every node to come up")
-    wall_timeout: float = spec(0.0, unit="s wall", check="nonneg", doc="for the whole run; 0 = automatic")
+    startup_timeout: float = spec(60.0, unit="s wall", check="positive", high=3600.0, doc="for every node to come up")
+    wall_timeout: float = spec(0.0, unit="s wall", check="nonneg", high=1e6, doc="for the whole run; 0 = automatic")
 
 
 #: the mapping sections of a mission file and their dataclasses, in the docs' order
@@ -214,10 +227,10 @@ class Mission:
 
     name: str = spec(check="name", doc="short identifier")
     world: str = spec(doc="built-in world name or a path to a world YAML (relative to the mission file)")
-    duration: float = spec(unit="s", check="positive", doc="the mission ends then")
+    duration: float = spec(unit="s", check="positive", high=MAX_DURATION, doc="the mission ends then")
     targets: tuple[UavTarget, ...] = spec(yaml_key="uav.targets")
     description: str = spec("", doc="free text")
-    seed: int = spec(0, check="nonneg", doc="sensor-noise seed of the sim")
+    seed: int = spec(0, check="nonneg", high=MAX_SEED, doc="sensor-noise seed of the sim")
     settle_time: float = spec(2.0, unit="s", check="nonneg",
                               doc="summary.json also gives statistics after this time (start-up excluded)")
     sim: SimSettings = field(default_factory=SimSettings)
@@ -274,28 +287,57 @@ def _mapping(value: Any, where: str, known, required=()) -> dict:
 
 
 def _value(value: Any, where: str, f: Field) -> Any:
-    """``value`` checked against the field's type (from its default or annotation) and metadata."""
+    """``value`` checked against the field's type (from its default or annotation) and metadata
+    (``check``, ``choices``, ``low``/``high`` bounds)."""
     md = f.metadata
     check = md.get("check")
     if md.get("choices"):
         return validate.choice(value, where, md["choices"], error=MissionError)
     kind = type(f.default) if f.default is not MISSING else {"float": float, "int": int, "str": str,
                                                               "bool": bool}.get(str(f.type), tuple)
+    low, high, unit = md.get("low"), md.get("high"), md.get("unit") or ""
     if kind is bool:
         return validate.boolean(value, where, error=MissionError)
     if kind is int:
-        return validate.integer(value, where, nonneg=check == "nonneg", error=MissionError)
+        out = validate.integer(value, where, nonneg=check == "nonneg", error=MissionError)
+        _check_range(out, where, low, high, unit)
+        return out
     if kind is float:
-        return validate.number(value, where, positive=check == "positive", nonneg=check == "nonneg",
-                               error=MissionError)
+        out = validate.number(value, where, positive=check == "positive", nonneg=check == "nonneg",
+                              error=MissionError)
+        _check_range(out, where, low, high, unit)
+        return out
     if kind is str:
         if check == "name":
             if not isinstance(value, str) or not value.strip():
                 raise MissionError(f"{where}: expected a non-empty name, got {value!r}")
+            if len(value) > MAX_NAME_CHARS:
+                raise MissionError(f"{where}: at most {MAX_NAME_CHARS} characters, got {len(value)}")
             return value
-        return validate.string("" if value is None else value, where, required=False, error=MissionError)
+        out = validate.string("" if value is None else value, where, required=False, error=MissionError)
+        if len(out) > MAX_DESCRIPTION_CHARS:
+            raise MissionError(f"{where}: at most {MAX_DESCRIPTION_CHARS} characters, got {len(out)}")
+        return out
     n = len(f.default) if f.default is not MISSING else 3
-    return validate.vector(value, where, n, error=MissionError)
+    vec = validate.vector(value, where, n, error=MissionError)
+    if high is not None:
+        for i, x in enumerate(vec):
+            if abs(x) > high:
+                raise MissionError(f"{where}[{i}]: expected a number in [-{high:g}, {high:g}]"
+                                   f"{' ' + unit if unit else ''}, got {x!r}")
+    return vec
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def _check_range(value: float, where: str, low: float | None, high: float | None, unit: str) -> None:
+    u = f" {unit}" if unit else ""
+    if low is not None and value < low:
+        raise MissionError(f"{where}: expected a number >= {_fmt(low)}{u}, got {value!r}")
+    if high is not None and value > high:
+        raise MissionError(f"{where}: expected a number <= {_fmt(high)}{u}, got {value!r}")
 
 
 def _section(raw: Any, where: str, cls: type, skip: tuple[str, ...] = ()) -> tuple[dict[str, Any], dict]:
@@ -377,6 +419,8 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     route_raw = raw_sections["ugv"].get("route", []) or []
     if not isinstance(route_raw, list):
         raise MissionError(f"{s}ugv.route: expected a list of {{x, y}} waypoints")
+    if len(route_raw) > MAX_ITEMS:
+        raise MissionError(f"{s}ugv.route: at most {MAX_ITEMS} waypoints, got {len(route_raw)}")
     route = []
     for i, wp in enumerate(route_raw):
         where = f"{s}ugv.route[{i}]"
@@ -391,6 +435,9 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                          for k in UavSettings.__dataclass_fields__ if k in uav_raw})
     if not isinstance(uav_raw["targets"], list) or not uav_raw["targets"]:
         raise MissionError(f"{s}uav.targets: expected a non-empty list")
+    for key in ("targets", "goals"):
+        if isinstance(uav_raw.get(key), list) and len(uav_raw[key]) > MAX_ITEMS:
+            raise MissionError(f"{s}uav.{key}: at most {MAX_ITEMS}, got {len(uav_raw[key])}")
     targets = _items(uav_raw["targets"], f"{s}uav.targets", UavTarget, "{t, position, frame} targets")
     for i, tg in enumerate(targets):
         where = f"{s}uav.targets[{i}]"
@@ -417,6 +464,15 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
         if g.frame == "reel" and g.position[2] <= 0.0:
             raise MissionError(f"{where}.position[2]: a reel-frame goal must be above the reel (> 0), got {g.position[2]}")
     planner = PlannerSettings(**sections["planner"])
+    from tether_planner.ompl_setup import PLANNER_NAMES
+
+    if planner.planner not in PLANNER_NAMES:
+        raise MissionError(f"{s}planner.planner: unknown planner {planner.planner!r}; known: "
+                           f"{', '.join(PLANNER_NAMES)}")
+    spool = spool_capacity()
+    if planner.max_tether_length > spool:
+        raise MissionError(f"{s}planner.max_tether_length: {planner.max_tether_length:g} m is more than the "
+                           f"sim's spool holds ({spool:g} m)")
     if goals and route and planner.kind != "uav":
         raise MissionError(f"{s}ugv.route: cannot be combined with uav.goals when planner.kind is "
                            f"{planner.kind!r} (the planner moves the UGV); leave the route empty, or plan "
@@ -435,12 +491,117 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                     raise MissionError(f"{s}uav.{kind}[{i}].position: {list(tgt.position)} is outside world "
                                        f"{w.name!r} bounds {list(lo)}..{list(hi)}")
 
+    tether = TetherSettings(**sections["tether"])
+    mount = ReelMountSettings(**sections["reel_mount"])
+    _check_reach(s, targets, goals, route, tether, mount, planner, spool,
+                 w if check_world else None)
+
     return Mission(world=world, **top, sim=sim, noise=NoiseSettings(**sections["noise"]),
                    wind=WindSettings(**sections["wind"]), localizer=LocalizerSettings(**sections["localizer"]),
-                   reel_mount=ReelMountSettings(**sections["reel_mount"]), ugv=ugv, targets=tuple(targets),
-                   tether=TetherSettings(**sections["tether"]), limits=Limits(**sections["limits"]), source=source,
+                   reel_mount=mount, ugv=ugv, targets=tuple(targets),
+                   tether=tether, limits=Limits(**sections["limits"]), source=source,
                    goals=tuple(goals), closed_loop=bool(uav.closed_loop or goals), uav_max_speed=uav.max_speed,
                    planner=planner, navigation=NavigationSettings(**sections["navigation"]))
+
+
+def spool_capacity() -> float:
+    """The longest tether the sim's reel pays out [m] (its spool capacity)."""
+    from marsupial_sim.config import SimConfig
+
+    return float(SimConfig().tether.max_length_m)
+
+
+def _check_reach(s: str, targets, goals, route, tether: TetherSettings, mount: ReelMountSettings,
+                 planner: PlannerSettings, spool: float, world) -> None:
+    """Targets and goals the tether can reach, and inside the world: what would otherwise fail
+    only at run time (a target 30 m out on a 6 m spool, a reel-frame target outside the room).
+
+    A reel-frame point is checked exactly (the commanded length of the length mode included);
+    a map/odom point of a mission without planned goals against the UGV's route (its start and
+    waypoints: the reel is somewhere on it); a planned goal only by its height above the reel
+    (the planner may move the UGV anywhere) against ``planner.max_tether_length``."""
+    import numpy as np
+
+    from marsupial_core import frames
+    from marsupial_core import transforms as tf
+
+    def length_for(p_reel) -> tuple[float, float]:
+        chord = float(np.linalg.norm(frames.attachment_from_centre(np.asarray(p_reel, dtype=float))))
+        if tether.mode == "length":
+            return chord, chord * (1.0 + tether.slack) + tether.extra
+        return chord, chord
+
+    start = world.ugv_start.as_tuple() if world is not None else (0.0, 0.0, 0.0)
+    base_start = frames.odom_in_map(start)
+    m_tq = frames.reel_mount(mount.xyz, mount.rpy)
+    reel_start = tf.compose(*base_start, *m_tq)
+    stays = not route and not goals   # the UGV never moves: every point's map position is known
+    path_xy = [np.array(start[:2])] + [np.array(wp, dtype=float) for wp in route]
+    reel_z = float(mount.xyz[2])
+    mount_xy = float(np.hypot(mount.xyz[0], mount.xyz[1]))
+
+    def best_chord_on_route(p_map) -> float:
+        p = np.asarray(p_map, dtype=float)
+        d_xy = min(_dist_to_segment(p[:2], a, b) for a, b in zip(path_xy, path_xy[1:] + path_xy[-1:]))
+        return float(np.hypot(max(0.0, d_xy - mount_xy), p[2] - reel_z)) - float(
+            np.linalg.norm(frames.UAV_TETHER_ATTACHMENT))
+
+    def in_world(p_map, where: str, what: str) -> None:
+        if world is None:
+            return
+        lo, hi = world.bounds_min, world.bounds_max
+        if not all(lo[k] <= p_map[k] <= hi[k] for k in range(3)):
+            raise MissionError(f"{where}.position: {what} at map {[round(float(v), 3) for v in p_map]}, outside "
+                               f"world {world.name!r} bounds {list(lo)}..{list(hi)}")
+
+    for i, tg in enumerate(targets):
+        where = f"{s}uav.targets[{i}]"
+        if tg.frame == "reel":
+            chord, cmd = length_for(tg.position)
+            if cmd > spool or chord > spool:
+                raise MissionError(f"{where}.position: out of tether reach: {chord:.2f} m from the reel"
+                                   + (f" (commanded length {cmd:.2f} m)" if tether.mode == "length" else "")
+                                   + f", the sim's spool holds {spool:g} m")
+            if stays or i == 0:
+                in_world(tf.transform_point(*reel_start, np.asarray(tg.position)), where,
+                         "with the UGV at its start" if i == 0 else "with the UGV parked")
+            continue
+        p_map = np.asarray(tg.position, dtype=float)
+        if tg.frame == "odom":
+            p_map = tf.transform_point(*base_start, p_map)
+            in_world(p_map, where, "the odom-frame target")
+        if goals:
+            continue   # the planner moves the UGV: where it stands is not known here
+        best = best_chord_on_route(p_map)
+        if best > spool:
+            raise MissionError(f"{where}.position: out of tether reach: at least {best:.2f} m from the reel "
+                               f"anywhere on the UGV's route, the sim's spool holds {spool:g} m")
+    for i, g in enumerate(goals):
+        where = f"{s}uav.goals[{i}]"
+        reach = planner.max_tether_length
+        if g.frame == "reel":
+            chord, _ = length_for(g.position)
+            if chord > reach:
+                raise MissionError(f"{where}.position: out of tether reach: {chord:.2f} m from the reel, "
+                                   f"planner.max_tether_length is {reach:g} m")
+            continue
+        p_map = np.asarray(g.position, dtype=float)
+        if g.frame == "odom":
+            p_map = tf.transform_point(*base_start, p_map)
+            in_world(p_map, where, "the odom-frame goal")
+        rise = float(p_map[2]) - reel_z - float(np.linalg.norm(frames.UAV_TETHER_ATTACHMENT))
+        if rise > reach:
+            raise MissionError(f"{where}.position: out of tether reach: {rise:.2f} m above the reel, "
+                               f"planner.max_tether_length is {reach:g} m")
+
+
+def _dist_to_segment(p, a, b) -> float:
+    import numpy as np
+
+    ab = b - a
+    n2 = float(ab @ ab)
+    t = 0.0 if n2 == 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / n2))
+    return float(np.linalg.norm(p - (a + t * ab)))
 
 
 # --------------------------------------------------------------------------- the docs table
@@ -462,7 +623,14 @@ def _allowed(f: Field) -> str:
     md = f.metadata
     if md.get("choices"):
         return " \\| ".join(md["choices"])
-    return {"positive": "> 0", "nonneg": ">= 0", "name": "non-empty"}.get(md.get("check") or "", "")
+    low, high = md.get("low"), md.get("high")
+    parts = [{"positive": "> 0", "nonneg": ">= 0", "name": "non-empty"}.get(md.get("check") or "", "")]
+    if low is not None:
+        parts = [f">= {_fmt(low)}"]
+    if high is not None:
+        vector = f.default is MISSING and "tuple" in str(f.type) or isinstance(f.default, tuple)
+        parts.append(f"\\|each\\| <= {_fmt(high)}" if vector else f"<= {_fmt(high)}")
+    return ", ".join(p for p in parts if p)
 
 
 def schema_rows() -> list[tuple[str, str, str, str, str]]:
@@ -513,21 +681,46 @@ def load_mission(name_or_path: str | Path, check_world: bool = True) -> Mission:
         source = str(path)
         base_dir = path.parent
         try:
-            text = path.read_text()
+            if path.is_file() and path.stat().st_size > validate.MAX_YAML_BYTES:
+                raise MissionError(f"{source}: {path.stat().st_size} bytes; a mission file over "
+                                   f"{validate.MAX_YAML_BYTES} bytes is refused")
+            text = path.read_bytes()
         except OSError as exc:
-            raise MissionError(f"{source}: cannot read: {exc.strerror}") from exc
+            raise MissionError(f"{source}: cannot read: {exc.strerror or exc}") from exc
     else:
         resource = resources.files("marsupial") / "missions" / f"{name_or_path}.yaml"
         if not resource.is_file():
             raise MissionError(f"unknown mission {str(name_or_path)!r}; built-in: {builtin_mission_names()}")
         source = f"{name_or_path}.yaml"
         base_dir = None
-        text = resource.read_text()
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise MissionError(f"{source}: not valid YAML: {exc}") from exc
+        text = resource.read_bytes()
+    data = validate.load_yaml(text, source, error=MissionError)
     return parse_mission(data, source, base_dir, check_world=check_world)
+
+
+def read_mission_text(name_or_path: str | Path) -> str:
+    """The text of a mission file (by path or built-in name), as :func:`load_mission` reads it
+    (UTF-8). Raises MissionError."""
+    path = Path(name_or_path)
+    try:
+        if path.suffix in (".yaml", ".yml") or path.exists():
+            data = path.read_bytes()
+        else:
+            data = (resources.files("marsupial") / "missions" / f"{name_or_path}.yaml").read_bytes()
+        return data.decode("utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MissionError(f"{name_or_path}: cannot read: {exc}") from exc
+
+
+def safe_folder_name(name: str, max_chars: int = 64) -> str:
+    """``name`` as one safe path component: letters, digits, ``.``, ``_`` and ``-`` kept, every
+    other run of characters (``/``, ``..``, spaces, control characters) one ``_``, no leading dot
+    or dash, at most ``max_chars``; ``mission`` when nothing is left. So a mission named
+    ``/etc`` or ``../..`` writes under the output root, never outside it."""
+    import re
+
+    out = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._-")[:max_chars].rstrip("._-")
+    return out or "mission"
 
 
 if __name__ == "__main__":  # python -m marsupial.mission: print the schema table

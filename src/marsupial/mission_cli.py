@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -44,12 +45,41 @@ def _load(name: str):
 
 
 def _mission_text(name: str) -> str:
-    from importlib import resources
+    from marsupial.mission import read_mission_text
 
-    path = Path(name)
-    if path.suffix in (".yaml", ".yml") or path.exists():
-        return path.read_text()
-    return (resources.files("marsupial") / "missions" / f"{name}.yaml").read_text()
+    return read_mission_text(name)
+
+
+def _domain_id(text: str) -> int:
+    """``--domain-id``: an integer in the range :func:`marsupial.ros_env.isolated_ros_env` takes."""
+    from marsupial.ros_env import DOMAIN_RANGE
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value not in DOMAIN_RANGE:
+        raise argparse.ArgumentTypeError(f"must be in {DOMAIN_RANGE.start}..{DOMAIN_RANGE.stop - 1} "
+                                         f"(ROS 2 domains safe on Linux), got {value}")
+    return value
+
+
+def prepare_out_dir(out: Path) -> str | None:
+    """Create the output folder ``out`` (and its parents); a message when it cannot be used:
+    not creatable, not a folder, not writable, or already holding a recording."""
+    import os
+
+    try:
+        if out.exists() and not out.is_dir():
+            return f"{out} exists and is not a folder"
+        if (out / "bag").exists():
+            return f"{out / 'bag'} exists; choose another --out"
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return f"cannot create the output folder {out}: {exc.strerror or exc}"
+    if not os.access(out, os.W_OK | os.X_OK):
+        return f"the output folder {out} is not writable"
+    return None
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -67,15 +97,25 @@ def _run(args: argparse.Namespace) -> int:
     from marsupial.evaluation import format_table
 
     out = Path(args.out) if args.out else default_out_dir(mission)
-    if (out / "bag").exists():
-        print(f"marsupial mission run: {out / 'bag'} exists; choose another --out", file=sys.stderr)
+    problem = prepare_out_dir(out)
+    if problem:
+        print(f"marsupial mission run: {problem}", file=sys.stderr)
         return 2
     speed = 1.0 if args.speed is None else args.speed
+    if not math.isfinite(speed) or speed > 1e6:
+        print(f"marsupial mission run: --speed: expected a finite number <= 1e6 (0 or less: as fast as "
+              f"possible), got {speed}", file=sys.stderr)
+        return 2
+    try:
+        text = _mission_text(args.mission)
+    except ValueError as exc:
+        print(f"marsupial mission run: {exc}", file=sys.stderr)
+        return 2
     opts = RunOptions(out_dir=out, speed=speed, gui=args.gui, progress=not args.no_progress,
                       domain_id=args.domain_id)
     print(f"mission {mission.name}: {mission.duration:g} s sim, speed "
           f"{'max' if speed <= 0 else speed}, output {out}", file=sys.stderr)
-    result = run_mission(mission, _mission_text(args.mission), opts)
+    result = run_mission(mission, text, opts)
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
@@ -124,9 +164,18 @@ def _evaluate(args: argparse.Namespace) -> int:
     from marsupial.evaluation import (evaluate, format_table, mission_of_bag, physical_params,
                                       recorded_mission_noise)
 
+    bag = Path(args.bag)
+    if not bag.is_dir() or not (any(bag.glob("*.mcap")) or (bag / "metadata.yaml").exists()):
+        print(f"marsupial mission evaluate: {bag} is not a recording (a rosbag2 folder with an .mcap "
+              f"file, e.g. OUT/bag)", file=sys.stderr)
+        return 2
     # the noise model of the mission that ran (OUT/mission.yaml), as in its summary.json
-    result = evaluate(Path(args.bag), physical_params(), recorded_mission_noise(mission_of_bag(args.bag)),
-                      in_loop_method=args.method)
+    try:
+        result = evaluate(bag, physical_params(), recorded_mission_noise(mission_of_bag(bag)),
+                          in_loop_method=args.method)
+    except Exception as exc:  # noqa: BLE001 - a broken recording is a message, not a traceback
+        print(f"marsupial mission evaluate: cannot evaluate {bag}: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
     print(json.dumps(result, indent=2, default=str) if args.json else format_table(result))
     return 0
 
@@ -165,7 +214,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--gui", action="store_true", help="show the PyBullet window")
     run.add_argument("--json", action="store_true", help="print summary.json instead of the table")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
-    run.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: a random free one)")
+    run.add_argument("--domain-id", type=_domain_id, default=None, metavar="1..101",
+                     help="ROS_DOMAIN_ID, 1..101 (the domains safe on Linux; default: a random free one)")
     run.set_defaults(func=_run)
     val = msub.add_parser("validate", help="check a mission file without starting anything",
                           description="Validate a mission file; print the first error, naming the field.")

@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import IO
 
 #: Domain IDs that are safe on Linux for any participant count (0-101; 0 is left to users).
-_DOMAIN_RANGE = range(1, 102)
+DOMAIN_RANGE = range(1, 102)
+_DOMAIN_RANGE = DOMAIN_RANGE
 
 #: Locks this process holds, by domain ID.
 _leases: dict[int, IO[bytes]] = {}
@@ -108,8 +109,8 @@ def isolated_ros_env(seed: int | None = None, base: dict[str, str] | None = None
     env = dict(os.environ if base is None else base)
     if domain_id is None:
         domain_id = reserve_domain(seed)
-    if domain_id not in _DOMAIN_RANGE:
-        raise ValueError(f"ROS_DOMAIN_ID must be in 1..101, got {domain_id}")
+    if isinstance(domain_id, bool) or not isinstance(domain_id, int) or domain_id not in _DOMAIN_RANGE:
+        raise ValueError(f"ROS_DOMAIN_ID must be an integer in 1..101, got {domain_id!r}")
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; conflicts with the range above

@@ -22,7 +22,10 @@ Built-in worlds (``studio``, ``hall``, ``cluttered``) ship in ``marsupial_core/w
 can add its own by registering itself in the ``marsupial.worlds`` entry-point group, whose
 ``worlds/`` folders are searched after the core's.
 
-A malformed file raises :class:`WorldFileError` whose message names the file and the field.
+A malformed file raises :class:`WorldFileError` whose message names the file and the field. The
+file is read strictly (:func:`marsupial_core.validate.load_yaml`: UTF-8, duplicate keys refused);
+coordinates and sizes are bounded by :data:`MAX_EXTENT_M`, the obstacle count by
+:data:`MAX_OBSTACLES`, and the UGV's start must lie inside the bounds.
 """
 
 from __future__ import annotations
@@ -32,11 +35,16 @@ from importlib import metadata, resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from marsupial_core import validate as v
 
 OBSTACLE_KINDS = ("wall", "box", "debris", "doorframe")
+
+#: no coordinate or size of a world may exceed this [m] (a 20 km site; float noise stays far
+#: below a millimetre)
+MAX_EXTENT_M = 1e4
+#: the most obstacles a world file may list
+MAX_OBSTACLES = 100_000
+MAX_NAME_CHARS = 200
 
 #: entry-point group naming packages whose ``worlds/`` folder holds built-in world files
 WORLDS_ENTRY_POINT_GROUP = "marsupial.worlds"
@@ -112,11 +120,14 @@ def parse_world(data: Any, source: str = "<world>") -> World:
         raise E(f"{source}: top level must be a mapping, got {type(data).__name__}")
     data = v.mapping(data, source, {"name", "description", "bounds", "ground", "ugv_start", "obstacles"}, error=E)
     name = v.string(data.get("name"), f"{source}: name", error=E)
+    if len(name) > MAX_NAME_CHARS:
+        raise E(f"{source}: name: at most {MAX_NAME_CHARS} characters, got {len(name)}")
     bounds = data.get("bounds")
     if not isinstance(bounds, dict) or "min" not in bounds or "max" not in bounds:
         raise E(f"{source}: bounds: required mapping with 'min' and 'max'")
-    bmin = v.vector(bounds["min"], f"{source}: bounds.min", 3, error=E)
-    bmax = v.vector(bounds["max"], f"{source}: bounds.max", 3, error=E)
+    v.mapping(bounds, f"{source}: bounds", {"min", "max"}, error=E)
+    bmin = _extent_vector(bounds["min"], f"{source}: bounds.min")
+    bmax = _extent_vector(bounds["max"], f"{source}: bounds.max")
     for i in range(3):
         if bmax[i] <= bmin[i]:
             raise E(f"{source}: bounds: max[{i}]={bmax[i]} must exceed min[{i}]={bmin[i]}")
@@ -124,11 +135,18 @@ def parse_world(data: Any, source: str = "<world>") -> World:
     start_raw = data.get("ugv_start", {}) or {}
     if not isinstance(start_raw, dict) or set(start_raw) - {"x", "y", "yaw"}:
         raise E(f"{source}: ugv_start: expected a mapping with x, y, yaw")
-    ugv_start = Pose2D(*(v.number(start_raw.get(k, 0.0), f"{source}: ugv_start.{k}", error=E)
+    ugv_start = Pose2D(*(v.bounded(start_raw.get(k, 0.0), f"{source}: ugv_start.{k}", -MAX_EXTENT_M,
+                                   MAX_EXTENT_M, unit="m" if k != "yaw" else "rad", error=E)
                          for k in ("x", "y", "yaw")))
+    for i, k in enumerate(("x", "y")):
+        if not bmin[i] <= getattr(ugv_start, k) <= bmax[i]:
+            raise E(f"{source}: ugv_start.{k}: {getattr(ugv_start, k)} m is outside the bounds "
+                    f"{bmin[i]}..{bmax[i]} m")
     obstacles_raw = data.get("obstacles", []) or []
     if not isinstance(obstacles_raw, list):
         raise E(f"{source}: obstacles: expected a list")
+    if len(obstacles_raw) > MAX_OBSTACLES:
+        raise E(f"{source}: obstacles: at most {MAX_OBSTACLES}, got {len(obstacles_raw)}")
     obstacles: list[Box] = []
     seen: set[str] = set()
     for i, ob in enumerate(obstacles_raw):
@@ -146,14 +164,23 @@ def parse_world(data: Any, source: str = "<world>") -> World:
                 raise E(f"{where}.{key}: required")
         obstacles.append(Box(
             name=ob_name,
-            center=v.vector(ob["center"], f"{where}.center", 3, error=E),
-            size=v.vector(ob["size"], f"{where}.size", 3, positive=True, error=E),
-            yaw=v.number(ob.get("yaw", 0.0), f"{where}.yaw", error=E),
+            center=_extent_vector(ob["center"], f"{where}.center"),
+            size=_extent_vector(ob["size"], f"{where}.size", positive=True),
+            yaw=v.bounded(ob.get("yaw", 0.0), f"{where}.yaw", -100.0, 100.0, unit="rad", error=E),
             kind=kind,
         ))
     description = v.string(data.get("description", ""), f"{source}: description", required=False, error=E)
     return World(name=name, bounds_min=bmin, bounds_max=bmax, obstacles=tuple(obstacles),
                  ground=ground, ugv_start=ugv_start, description=description, source=source)
+
+
+def _extent_vector(value: Any, where: str, positive: bool = False) -> tuple[float, float, float]:
+    """Three finite numbers within +-MAX_EXTENT_M [m] (``(0, MAX_EXTENT_M]`` with ``positive``)."""
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise WorldFileError(f"{where}: expected a list of 3 numbers, got {value!r}")
+    low = 0.0 if positive else -MAX_EXTENT_M
+    return tuple(v.bounded(x, f"{where}[{i}]", low, MAX_EXTENT_M, low_open=positive, unit="m",
+                           error=WorldFileError) for i, x in enumerate(value))
 
 
 def _world_folders() -> list:
@@ -187,9 +214,12 @@ def load_world(name_or_path: str | Path) -> World:
     if path.suffix in (".yaml", ".yml") or path.exists():
         source = str(path)
         try:
-            text = path.read_text()
+            if path.is_file() and path.stat().st_size > v.MAX_YAML_BYTES:
+                raise WorldFileError(f"{source}: {path.stat().st_size} bytes; a world file over "
+                                     f"{v.MAX_YAML_BYTES} bytes is refused")
+            text = path.read_bytes()
         except OSError as exc:
-            raise WorldFileError(f"{source}: cannot read: {exc.strerror}") from exc
+            raise WorldFileError(f"{source}: cannot read: {exc.strerror or exc}") from exc
     else:
         for folder in _world_folders():
             resource = folder / f"{name_or_path}.yaml"
@@ -198,9 +228,5 @@ def load_world(name_or_path: str | Path) -> World:
         else:
             raise WorldFileError(f"unknown world {str(name_or_path)!r}; built-in: {builtin_world_names()}")
         source = f"{name_or_path}.yaml"
-        text = resource.read_text()
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise WorldFileError(f"{source}: not valid YAML: {exc}") from exc
-    return parse_world(data, source)
+        text = resource.read_bytes()
+    return parse_world(v.load_yaml(text, source, error=WorldFileError), source)
