@@ -311,7 +311,9 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
     if mission.world.endswith((".yaml", ".yml")):
         # the copy must still find a world given relative to the original file
         import yaml
-        data = yaml.safe_load(mission_text)
+
+        from marsupial_core.validate import load_yaml
+        data = load_yaml(mission_text, "mission.yaml")   # as the mission was read (5e-1 a number)
         data["world"] = str(Path(mission.world).resolve())
         mission_file.write_text(yaml.safe_dump(data, sort_keys=False))
     cmds = node_commands(mission, mission_file, opts)
