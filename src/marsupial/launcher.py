@@ -38,7 +38,7 @@ from marsupial.mission_executor import EXIT_PLAN_FAILED
 from marsupial.mission import Mission
 from marsupial.recording import bag_path, recover_bag
 from marsupial.ros_env import isolated_ros_env, release_domain
-from marsupial.supervisor import ChildExited, StopTimeouts, Supervisor, python_target
+from marsupial.supervisor import ChildExited, StopTimeouts, Supervisor, Watchdog, WatchRule, python_target
 
 log = logging.getLogger(__name__)
 
@@ -78,7 +78,8 @@ class RunOptions:
 
 @dataclass
 class RunResult:
-    """Outcome of :func:`run_mission`: exit ``code`` (0 ok, 1 failed, 130 Ctrl-C, 143 SIGTERM), ``reason``,
+    """Outcome of :func:`run_mission`: exit ``code`` (0 ok, 1 failed, 3 degraded -- see
+    :mod:`marsupial.verdict` --, 130 Ctrl-C, 143 SIGTERM), ``reason``,
     ``summary`` (the content of summary.json), the child return codes and the ``report`` path
     (``report.md``; None when it could not be written)."""
 
@@ -205,10 +206,42 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
     return {name: cmds[name] for name in START_ORDER if name in cmds}
 
 
+#: wall seconds an output may pause at least before the watchdog blames its node (a loaded machine
+#: pauses processes for a second or two; a stopped node stays silent)
+MIN_STALL_WALL_S = 5.0
+
+
+def watch_rules(mission: Mission, speed: float) -> list[WatchRule]:
+    """What every node of a run must keep producing (see :class:`marsupial.supervisor.Watchdog`):
+    the localizer poses while tether readings arrive, the carrier odometry while wheel states
+    arrive, the sim ``/clock``, the recorder and the executor their diagnostics. Empty when
+    ``limits.stall_timeout`` is 0."""
+    stall = mission.limits.stall_timeout
+    if stall <= 0:
+        return []
+    wall = max(MIN_STALL_WALL_S, 1.5 * stall / speed if speed > 0 else MIN_STALL_WALL_S)
+    rules = [
+        WatchRule("localizer", "/uav/pose_reel", "/tether/state", wall, stall, "poses (/uav/pose_reel)"),
+        WatchRule("carrier", "/ugv/odom", "/ugv/wheel_states", wall, stall, "odometry (/ugv/odom)"),
+        WatchRule("sim", "/clock", None, wall, None, "/clock"),
+        WatchRule("recorder", "diag:mission_recorder", None, wall, None, "its diagnostics"),
+        WatchRule("executor", "diag:mission_executor", None, wall, stall, "its diagnostics"),
+    ]
+    return rules
+
+
+#: the watched topics' message types (module, class)
+_WATCH_TYPES = {"/uav/pose_reel": ("geometry_msgs.msg", "PoseWithCovarianceStamped"),
+                "/tether/state": ("sensor_msgs.msg", "JointState"),
+                "/ugv/odom": ("nav_msgs.msg", "Odometry"),
+                "/ugv/wheel_states": ("sensor_msgs.msg", "JointState")}
+
+
 class _LauncherNode:
     """The launcher's own ROS participant: graph checks, /sim/pause, /clock for progress."""
 
-    def __init__(self, env: dict[str, str]) -> None:
+    def __init__(self, env: dict[str, str], watchdog: Watchdog | None = None) -> None:
+        self.watchdog = watchdog
         for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION"):
             os.environ[key] = env[key]
         os.environ.pop("ROS_LOCALHOST_ONLY", None)
@@ -237,11 +270,26 @@ class _LauncherNode:
                                       QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
         from diagnostic_msgs.msg import DiagnosticArray
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 10)
+        if watchdog is not None:
+            import importlib
+
+            from rclpy.qos import qos_profile_sensor_data
+            topics = {n for r in watchdog.rules for n in (r.output, r.input) if n in _WATCH_TYPES}
+            for topic in sorted(topics):
+                module, cls = _WATCH_TYPES[topic]
+                msg_type = getattr(importlib.import_module(module), cls)
+                self.node.create_subscription(msg_type, topic, lambda _m, t=topic: self._saw(t),
+                                              qos_profile_sensor_data)
+
+    def _saw(self, name: str) -> None:
+        if self.watchdog is not None:
+            self.watchdog.saw(name, self.sim_time, time.monotonic())
 
     def _on_diag(self, msg) -> None:
         from marsupial_ros.diagnostics import level_of
 
         for st in msg.status:
+            self._saw("diag:" + st.name.split(":", 1)[0])
             if st.name.startswith("sim_bridge") and st.message == "paused":
                 self.sim_paused_ack = True
             level = level_of(st)
@@ -252,6 +300,7 @@ class _LauncherNode:
 
     def _on_clock(self, msg) -> None:
         self.sim_time = msg.clock.sec + 1e-9 * msg.clock.nanosec
+        self._saw("/clock")
 
     def spin(self, timeout: float = 0.05) -> None:
         self.executor.spin_once(timeout_sec=timeout)
@@ -336,8 +385,9 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
     children: dict[str, int | None] = {}
     failed: str | None = None
     bar = None
+    watchdog = Watchdog([r for r in watch_rules(mission, opts.speed) if r.node in cmds])
     try:
-        ros = _LauncherNode(env)
+        ros = _LauncherNode(env, watchdog)
         for name in cmds:
             sup.start(name, cmds[name], env=env)
         # ---- wait until every node is up (bounded)
@@ -359,6 +409,7 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
         timings["startup_wall_s"] = time.monotonic() - t_wall0
         ros.unpause()
         t_run0 = time.monotonic()
+        watchdog.start(ros.sim_time, t_run0)
         # ---- run
         if opts.progress:
             from tqdm import tqdm
@@ -389,6 +440,13 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
             if time.monotonic() - t_wall0 > wall_limit:
                 raise MissionFailed(f"wall-clock limit of {wall_limit:.0f} s passed at sim time "
                                     f"{ros.sim_time:.2f} s")
+            stalled = watchdog.stalled(ros.sim_time, time.monotonic())
+            if stalled:
+                node, why = stalled[0]
+                state = sup.children[node].state()
+                detail = {"stopped": "; the process is stopped (SIGSTOP)", "disk-wait": "; the process is in disk wait",
+                          "zombie": "; the process is a zombie"}.get(state, f"; process state: {state}")
+                raise MissionFailed(f"watchdog: {why} at sim time {ros.sim_time:.2f} s{detail}", node)
         timings["run_wall_s"] = time.monotonic() - t_run0
     except MissionFailed as exc:
         reason, code, failed = str(exc), 1, exc.child
@@ -400,32 +458,111 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
     except _Interrupted as exc:
         reason, code = f"interrupted (signal {exc.args[0]})", 128 + int(exc.args[0])
     finally:
+        # from here on, signals never cut the shutdown, the summary or the report short: a second
+        # Ctrl-C (or a SIGTERM) is noted and the orderly path goes on (each step is bounded)
+        restore = _defer_signals() if threading_main() else None
         if bar is not None:
             bar.close()
-        old_sigint = None
-        if threading_main():  # a second Ctrl-C must not cut the orderly shutdown short
-            old_sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)
-            signal.signal(signal.SIGTERM, signal.SIG_IGN)
         try:
             children = sup.stop([n for n in STOP_ORDER if n in sup.children])
         finally:
             sup.stop()  # anything not in the order
             if ros is not None:
-                ros.close()
-            if threading_main():
-                signal.signal(signal.SIGTERM, old_sigterm)
-                signal.signal(signal.SIGINT, old_sigint)
-    timings["total_wall_s"] = time.monotonic() - t_wall0
-    summary = _summarize(mission, out, reason, code, timings, children, sup, opts)
-    if failed is not None and failed in sup.children:
-        summary["failed_process"] = {"name": failed, "log": str(sup.children[failed].log_path),
-                                     "log_tail": sup.children[failed].log_tail(1500)}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
-    report = write_mission_report(out) if bag_path(out).exists() else None
-    if report is not None:
-        summary["report"] = str(report)
-        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+                try:
+                    ros.close()
+                except Exception as exc:  # noqa: BLE001 - closing ROS must not cost the summary
+                    log.warning("launcher ROS node not closed cleanly: %s", exc)
+    try:
+        timings["total_wall_s"] = time.monotonic() - t_wall0
+        summary = _summarize(mission, out, reason, code, timings, children, sup, opts)
+        if code == 0:
+            verdict = _verdict(mission, out, summary)
+            code = verdict.exit_code
+            summary["status"], summary["exit_code"] = verdict.status, code
+            if verdict.reasons:
+                reason = "; ".join(verdict.reasons)
+            summary["reason"] = reason
+            summary["verdict"] = verdict.as_dict()
+        if failed is not None and failed in sup.children:
+            summary["failed_process"] = {"name": failed, "log": str(sup.children[failed].log_path),
+                                         "log_tail": sup.children[failed].log_tail(1500)}
+        if restore is not None and restore.signals:
+            summary["signals_during_shutdown"] = list(restore.signals)
+        _write_summary(out, summary)
+        report = write_mission_report(out) if bag_path(out).exists() else None
+        if report is not None:
+            summary["report"] = str(report)
+            _write_summary(out, summary)
+    finally:
+        if restore is not None:
+            restore()
+            signal.signal(signal.SIGTERM, old_sigterm)
     return RunResult(code=code, reason=reason, summary=summary, children=children, report=report)
+
+
+def _write_summary(out: Path, summary: dict[str, Any]) -> None:
+    """summary.json, written whole (a temporary file renamed over it: never half a file)."""
+    tmp = out / "summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    os.replace(tmp, out / "summary.json")
+
+
+class _DeferredSignals:
+    """SIGINT / SIGTERM handlers that only note the signal (and say so on stderr) while the
+    shutdown runs; calling the object restores the previous handlers."""
+
+    def __init__(self) -> None:
+        self.signals: list[str] = []
+        self.old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+        for sig in self.old:
+            signal.signal(sig, self._note)
+
+    def _note(self, signum, frame) -> None:
+        name = signal.Signals(signum).name
+        self.signals.append(name)
+        try:
+            os.write(2, f"\n{name}: finishing the shutdown, summary.json and the report first "
+                        f"(bounded)\n".encode())
+        except OSError:
+            pass
+
+    def __call__(self) -> None:
+        for sig, handler in self.old.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+
+
+def _defer_signals() -> _DeferredSignals:
+    return _DeferredSignals()
+
+
+def _verdict(mission: Mission, out: Path, summary: dict[str, Any]):
+    """:func:`marsupial.verdict.judge` of a run that went to its end, with the true tracks of the
+    recording (``/sim/ground_truth/uav`` and ``ugv``)."""
+    from marsupial.verdict import Check, Verdict, judge
+
+    world = uav = ugv = None
+    try:
+        from marsupial_core.world import load_world
+
+        world = load_world(mission.world)
+        bag = Path(summary.get("bag") or bag_path(out))
+        if bag.exists() and not summary.get("bag_error"):
+            from marsupial.evaluation import load_recording
+
+            rec = load_recording(bag)
+            uav = [p for p, _ in rec.uav.values()]
+            ugv = [p for p, _ in rec.ugv.values()]
+    except Exception as exc:  # noqa: BLE001 - a verdict that cannot look is not ok
+        v = judge(summary, mission, None)
+        v.add(Check("tracks", False, f"{type(exc).__name__}: {exc}", None, "failed",
+                    f"the robots' tracks could not be read: {type(exc).__name__}: {exc}"))
+        return v
+    if not uav or not ugv:
+        v = judge(summary, mission, world, uav or None, ugv or None)
+        v.add(Check("tracks", False, {"uav": len(uav or []), "ugv": len(ugv or [])}, None, "failed",
+                    "no ground truth of the UAV or the UGV was recorded"))
+        return v
+    return judge(summary, mission, world, uav, ugv)
 
 
 def write_mission_report(out: Path) -> Path | None:
@@ -472,8 +609,13 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
     if not (bag / "metadata.yaml").exists() and bag.exists():
         try:  # the recorder died without closing the bag: salvage the flushed chunks
             recovered = recover_bag(bag)
-            summary["bag_recovered_from_truncated_file"] = str(recovered)
-            bag = recovered
+            # the recovered recording takes the bag's place, so the report, `mission evaluate
+            # OUT/bag` and every reader count what was recovered; the truncated file stays beside
+            truncated = _free_name(bag.with_name(bag.name + ".truncated"))
+            bag.rename(truncated)
+            recovered.rename(bag)
+            summary["bag_recovered_from_truncated_file"] = str(bag)
+            summary["bag_truncated"] = str(truncated)
         except Exception as exc:  # noqa: BLE001
             summary["bag_error"] = f"unreadable: {exc}"
             return summary
@@ -500,6 +642,15 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
         log.exception("planning evaluation failed")
         summary["planning_error"] = f"{type(exc).__name__}: {exc}"
     return summary
+
+
+def _free_name(path: Path) -> Path:
+    """``path``, or ``path.1``, ``path.2``... whichever does not exist yet."""
+    candidate, i = path, 0
+    while candidate.exists():
+        i += 1
+        candidate = path.with_name(f"{path.name}.{i}")
+    return candidate
 
 
 def default_out_dir(mission: Mission, root: Path | str = "missions_out") -> Path:

@@ -45,7 +45,7 @@ class MissionError(ValueError):
 
 def spec(default: Any = MISSING, *, unit: str = "", doc: str = "", check: str | None = None,
          choices: tuple[str, ...] | None = None, yaml_key: str | None = None,
-         low: float | None = None, high: float | None = None) -> Any:
+         low: float | None = None, high: float | None = None, optional: bool = False) -> Any:
     """A dataclass field of the mission schema.
 
     Args:
@@ -57,9 +57,10 @@ def spec(default: Any = MISSING, *, unit: str = "", doc: str = "", check: str | 
         yaml_key: the key in the file when it differs from the field's name.
         low: a number must be ``>= low`` (besides ``check``).
         high: a number must be ``<= high``; for a vector, each ``|component| <= high``.
+        optional: a number that may also be ``null`` (None).
     """
     meta = {"unit": unit, "doc": doc, "check": check, "choices": choices, "yaml_key": yaml_key,
-            "low": low, "high": high}
+            "low": low, "high": high, "optional": optional}
     return field(metadata=meta) if default is MISSING else field(default=default, metadata=meta)
 
 
@@ -211,13 +212,37 @@ class Limits:
 
     startup_timeout: float = spec(60.0, unit="s wall", check="positive", high=3600.0, doc="for every node to come up")
     wall_timeout: float = spec(0.0, unit="s wall", check="nonneg", high=1e6, doc="for the whole run; 0 = automatic")
+    stall_timeout: float = spec(3.0, unit="s", check="nonneg", high=3600.0,
+                                doc="watchdog: a node whose output stops this long in sim time (and at least "
+                                    "5 s wall) while its input flows fails the run; 0 = off")
+
+
+@dataclass(frozen=True)
+class ExpectSettings:
+    """What a run must show to be ``ok`` (:mod:`marsupial.verdict`); else ``degraded`` or
+    ``failed`` with the reasons. ``null`` switches an error bound off."""
+
+    inside_world: bool = spec(True, doc="failed when the true UAV or UGV leaves the world's bounds by more than world_margin")
+    world_margin: float = spec(0.25, unit="m", check="nonneg", high=100.0, doc="tolerance beyond the bounds")
+    goals_reached: bool = spec(True, doc="failed when a planned goal is not reached")
+    min_sim_fraction: float = spec(0.95, check="nonneg", high=1.0,
+                                   doc="failed when the sim stops before this fraction of the duration")
+    min_pose_fraction: float = spec(0.5, check="nonneg", high=1.0,
+                                    doc="degraded when fewer poses than this fraction of the tether readings "
+                                        "(and of the sensor rate) came out after settle_time; none at all: failed")
+    max_error_mean: float | None = spec(0.5, unit="m", check="positive", high=1e4, optional=True,
+                                        doc="degraded above this in-loop /uav/pose_reel mean error after settle_time")
+    max_error_p95: float | None = spec(None, unit="m", check="positive", high=1e4, optional=True,
+                                       doc="the same for the 95th percentile (null: no bound)")
+    max_odom_error_mean: float | None = spec(None, unit="m", check="positive", high=1e4, optional=True,
+                                             doc="the same for the mean /uav/pose error in odom (null: no bound)")
 
 
 #: the mapping sections of a mission file and their dataclasses, in the docs' order
 SECTIONS: dict[str, type] = {
     "sim": SimSettings, "noise": NoiseSettings, "wind": WindSettings, "localizer": LocalizerSettings,
     "reel_mount": ReelMountSettings, "ugv": UgvSettings, "uav": UavSettings, "planner": PlannerSettings,
-    "navigation": NavigationSettings, "tether": TetherSettings, "limits": Limits,
+    "navigation": NavigationSettings, "tether": TetherSettings, "limits": Limits, "expect": ExpectSettings,
 }
 
 
@@ -247,6 +272,7 @@ class Mission:
     uav_max_speed: float = _default(UavSettings, "max_speed")
     planner: PlannerSettings = field(default_factory=PlannerSettings)
     navigation: NavigationSettings = field(default_factory=NavigationSettings)
+    expect: ExpectSettings = field(default_factory=ExpectSettings)
 
     @property
     def planned(self) -> bool:
@@ -293,8 +319,13 @@ def _value(value: Any, where: str, f: Field) -> Any:
     check = md.get("check")
     if md.get("choices"):
         return validate.choice(value, where, md["choices"], error=MissionError)
-    kind = type(f.default) if f.default is not MISSING else {"float": float, "int": int, "str": str,
-                                                              "bool": bool}.get(str(f.type), tuple)
+    if md.get("optional"):
+        if value is None:
+            return None
+        kind = float
+    else:
+        kind = type(f.default) if f.default is not MISSING else {"float": float, "int": int, "str": str,
+                                                                  "bool": bool}.get(str(f.type), tuple)
     low, high, unit = md.get("low"), md.get("high"), md.get("unit") or ""
     if kind is bool:
         return validate.boolean(value, where, error=MissionError)
@@ -501,7 +532,8 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                    reel_mount=mount, ugv=ugv, targets=tuple(targets),
                    tether=tether, limits=Limits(**sections["limits"]), source=source,
                    goals=tuple(goals), closed_loop=bool(uav.closed_loop or goals), uav_max_speed=uav.max_speed,
-                   planner=planner, navigation=NavigationSettings(**sections["navigation"]))
+                   planner=planner, navigation=NavigationSettings(**sections["navigation"]),
+                   expect=ExpectSettings(**sections["expect"]))
 
 
 def spool_capacity() -> float:
@@ -610,6 +642,8 @@ def _dist_to_segment(p, a, b) -> float:
 def _fmt_default(f: Field) -> str:
     if f.default is MISSING:
         return "required"
+    if f.default is None:
+        return "`null`"
     if isinstance(f.default, str):
         return f"`{f.default}`" if f.default else "`\"\"`"
     if isinstance(f.default, bool):
@@ -625,12 +659,14 @@ def _allowed(f: Field) -> str:
         return " \\| ".join(md["choices"])
     low, high = md.get("low"), md.get("high")
     parts = [{"positive": "> 0", "nonneg": ">= 0", "name": "non-empty"}.get(md.get("check") or "", "")]
+
     if low is not None:
         parts = [f">= {_fmt(low)}"]
     if high is not None:
         vector = f.default is MISSING and "tuple" in str(f.type) or isinstance(f.default, tuple)
         parts.append(f"\\|each\\| <= {_fmt(high)}" if vector else f"<= {_fmt(high)}")
-    return ", ".join(p for p in parts if p)
+    text = ", ".join(p for p in parts if p)
+    return f"null or {text}" if md.get("optional") else text
 
 
 def schema_rows() -> list[tuple[str, str, str, str, str]]:

@@ -6,12 +6,19 @@ stopped with it). Stopping escalates per group: SIGINT, wait, SIGTERM, wait, SIG
 wait bounded. Children started through :func:`python_target` also die when the launcher dies,
 even by SIGKILL (``PR_SET_PDEATHSIG``, see :mod:`marsupial.child`).
 
+A child that is alive but no longer produces (stopped by SIGSTOP, hung, starved of CPU or of
+input) is the :class:`Watchdog`'s: it is told when each node's output arrives (the launcher feeds
+it from the ROS graph) and names the node, the output and the reason once an output stops for
+longer than its bound while the node's input still flows. :meth:`Child.state` reads the kernel's
+view of the process (``stopped``, ``zombie``...) for the reason.
+
 No ROS here: the supervisor is plain ``subprocess`` and is unit-tested with tiny stand-in children.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import os
 import signal
 import subprocess
@@ -62,6 +69,18 @@ class Child:
 
     def alive(self) -> bool:
         return self.process.poll() is None
+
+    def state(self) -> str:
+        """The kernel's process state (Linux ``/proc/PID/stat``): ``running``, ``sleeping``,
+        ``disk-wait``, ``stopped`` (SIGSTOP / SIGTSTP), ``traced``, ``zombie``, ``dead``, or
+        ``unknown`` (not Linux, or gone)."""
+        try:
+            stat = Path(f"/proc/{self.pid}/stat").read_text()
+        except OSError:
+            return "unknown"
+        code = stat.rsplit(")", 1)[-1].split()[0] if ")" in stat else "?"
+        return {"R": "running", "S": "sleeping", "D": "disk-wait", "T": "stopped", "t": "traced",
+                "Z": "zombie", "X": "dead", "I": "idle"}.get(code, "unknown")
 
     def log_tail(self, n_bytes: int = 2000) -> str:
         """Last bytes of the child's log (for error messages)."""
@@ -207,3 +226,62 @@ class ChildExited(RuntimeError):
     def __init__(self, child: Child) -> None:
         super().__init__(f"{child.name} exited with code {child.returncode}")
         self.child = child
+
+
+@dataclass
+class WatchRule:
+    """``node`` must keep producing ``output`` (a topic, or any name the feeder uses): it is
+    stalled when ``output`` has not been seen for ``stall_wall`` wall seconds **and**
+    ``stall_sim`` sim seconds (None: wall time only) while ``input`` (None: always) was seen
+    within the last ``stall_wall`` wall seconds. ``what`` describes the output in the message."""
+
+    node: str
+    output: str
+    input: str | None = None
+    stall_wall: float = 5.0
+    stall_sim: float | None = 3.0
+    what: str = ""
+
+
+class Watchdog:
+    """Output watch of running nodes (pure: the caller feeds it and asks it).
+
+    ``saw(name, sim_now, wall_now)`` records an arrival (an output or an input of a rule);
+    ``start(sim_now, wall_now)`` arms the rules (grace: an output counts as seen at the start);
+    ``stalled(sim_now, wall_now)`` gives ``(node, reason)`` for every stalled rule.
+    """
+
+    def __init__(self, rules: Iterable[WatchRule]) -> None:
+        self.rules = list(rules)
+        self.last: dict[str, tuple[float, float]] = {}   # name -> (sim, wall) of the last arrival
+        self.counts: dict[str, int] = {}
+        self.armed: tuple[float, float] | None = None
+
+    def start(self, sim_now: float, wall_now: float) -> None:
+        self.armed = (sim_now, wall_now)
+
+    def saw(self, name: str, sim_now: float, wall_now: float) -> None:
+        self.last[name] = (sim_now, wall_now)
+        self.counts[name] = self.counts.get(name, 0) + 1
+
+    def stalled(self, sim_now: float, wall_now: float) -> list[tuple[str, str]]:
+        if self.armed is None:
+            return []
+        out = []
+        for r in self.rules:
+            if r.input is not None:
+                seen = self.last.get(r.input)
+                if seen is None or wall_now - seen[1] > r.stall_wall:
+                    continue   # no input flowing: nothing to produce from (another rule's fault)
+            last = self.last.get(r.output)
+            since_sim = sim_now - max(self.armed[0], last[0] if last else -math.inf)
+            since_wall = wall_now - max(self.armed[1], last[1] if last else -math.inf)
+            if since_wall <= r.stall_wall or (r.stall_sim is not None and since_sim <= r.stall_sim):
+                continue
+            what = r.what or r.output
+            age = (f"{since_sim:.1f} s of sim time ({since_wall:.1f} s wall)" if r.stall_sim is not None
+                   else f"{since_wall:.1f} s wall")
+            never = "" if last else " (none since the start)"
+            cause = f" while {r.input} arrives" if r.input else ""
+            out.append((r.node, f"{r.node} stopped producing {what}: nothing for {age}{never}{cause}"))
+        return out

@@ -153,8 +153,9 @@ def test_killing_a_process_stops_everything(ros_env: dict[str, str], tmp_path: P
     assert summary["status"] == "failed" and f"{name} exited with code -9" in summary["reason"]
     bag = out / "bag"
     if name == "recorder":
-        assert not (bag / "metadata.yaml").exists()  # it never got to close the bag
-        bag = Path(summary["bag_recovered_from_truncated_file"])
+        # it never got to close the bag: the recovered recording took the bag's place
+        assert not (Path(summary["bag_truncated"]) / "metadata.yaml").exists()
+        assert Path(summary["bag_recovered_from_truncated_file"]) == bag
     counts = topic_counts(bag)
     assert counts["/tether/state"] > 10 and counts["/uav/pose"] > 0
     assert sum(1 for _ in read_messages(bag, ["/tether/state"])) == counts["/tether/state"]
