@@ -194,6 +194,8 @@ class Supervisor:
                 break
             child.stop_signal = sig.name
             _signal_group(pgid, sig)
+            if sig != signal.SIGKILL:  # a stopped (SIGSTOP'd) group handles its signal only when continued
+                _signal_group(pgid, signal.SIGCONT)
             deadline = time.monotonic() + wait
             while time.monotonic() < deadline:
                 if child.process.poll() is not None and not _group_alive(pgid):

@@ -81,48 +81,71 @@ def _nees(args: argparse.Namespace) -> int:
     return 0
 
 
+#: LocalizerParams / SensorNoise field -> the ``marsupial localize`` flag that sets it
+_FLAG_OF = {"uav_weight_n": "--uav-weight", "tether_density_kg_m": "--tether-density",
+            "gravity_m_s2": "--gravity", "length_m": "--sigma-length",
+            "elevation_rad": "--sigma-elevation", "azimuth_rad": "--sigma-azimuth",
+            "lean_rad": "--sigma-lean", "tension_n": "--sigma-tension"}
+
+
 def _localize(args: argparse.Namespace) -> int:
-    from tether_localizer.csv_io import CsvFormatError, read_readings, write_estimates
+    """Read IN.csv in chunks, localize each chunk, write OUT.csv as it goes (a temporary file
+    renamed at the end: a bad line later in the file never leaves half an output)."""
+    import csv
+    import os
+    from pathlib import Path
+
+    from tether_localizer.csv_io import (OUTPUT_COLUMNS, CsvFormatError, iter_readings,
+                                         write_estimate_rows)
     from tether_localizer.estimate import estimate
     from tether_localizer.params import LocalizerParams, SensorNoise
 
-    for name in ("uav_weight", "tether_density", "gravity"):
-        if not getattr(args, name) > 0:
-            print(f"marsupial localize: error: --{name.replace('_', '-')} must be > 0",
-                  file=sys.stderr)
-            return 2
-    for name in ("sigma_length", "sigma_elevation", "sigma_azimuth", "sigma_lean", "sigma_tension"):
-        if not getattr(args, name) >= 0:
-            print(f"marsupial localize: error: --{name.replace('_', '-')} must be >= 0",
-                  file=sys.stderr)
-            return 2
     try:
-        table = read_readings(args.input)
-    except CsvFormatError as exc:
-        print(f"marsupial localize: error: {exc}", file=sys.stderr)
-        return 1
-    except (OSError, UnicodeDecodeError) as exc:
-        print(f"marsupial localize: error: cannot read {args.input}: {exc}", file=sys.stderr)
-        return 1
-    params = LocalizerParams(uav_weight_n=args.uav_weight, tether_density_kg_m=args.tether_density,
-                             gravity_m_s2=args.gravity)
-    noise = SensorNoise(length_m=args.sigma_length, elevation_rad=args.sigma_elevation,
-                        azimuth_rad=args.sigma_azimuth, lean_rad=args.sigma_lean,
-                        tension_n=args.sigma_tension)
+        params = LocalizerParams(uav_weight_n=args.uav_weight, tether_density_kg_m=args.tether_density,
+                                 gravity_m_s2=args.gravity)
+        noise = SensorNoise(length_m=args.sigma_length, elevation_rad=args.sigma_elevation,
+                            azimuth_rad=args.sigma_azimuth, lean_rad=args.sigma_lean,
+                            tension_n=args.sigma_tension)
+    except ValueError as exc:
+        field, _, why = str(exc).partition(": ")
+        flag = _FLAG_OF.get(field.rsplit(".", 1)[-1], field)
+        print(f"marsupial localize: error: {flag}: {why}", file=sys.stderr)
+        return 2
     if args.floor_z is not None and not args.floor_z <= 0.0:
         print("marsupial localize: error: --floor-z must be <= 0 (the floor's height in the reel "
               "frame, m; negative when the reel is above the floor)", file=sys.stderr)
         return 2
-    tension = None if args.ignore_tension else table.tension
-    est = estimate(args.method, table.length, table.elevation, table.azimuth, table.quat,
-                   tension=tension, params=params, noise=noise, floor_z=args.floor_z)
+    out = Path(args.output)
+    tmp = out.with_name(f".{out.name}.partial")
+    n = n_ok = 0
     try:
-        write_estimates(args.output, table.stamp, est)
+        fh = open(tmp, "w", newline="", encoding="utf-8")  # noqa: SIM115 - closed below
     except OSError as exc:
-        print(f"marsupial localize: error: cannot write {args.output}: {exc}", file=sys.stderr)
+        print(f"marsupial localize: error: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)
         return 1
-    n = len(table.stamp)
-    n_ok = int((est.status == 0).sum()) if n else 0
+    try:
+        with fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(OUTPUT_COLUMNS)
+            for table in iter_readings(args.input):
+                tension = None if args.ignore_tension else table.tension
+                est = estimate(args.method, table.length, table.elevation, table.azimuth, table.quat,
+                               tension=tension, params=params, noise=noise, floor_z=args.floor_z)
+                write_estimate_rows(w, table.stamp, est)
+                n += len(table.stamp)
+                n_ok += int((est.status == 0).sum()) if len(table.stamp) else 0
+        os.replace(tmp, out)
+    except CsvFormatError as exc:
+        print(f"marsupial localize: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        verb = "write" if exc.filename and str(exc.filename) in (str(tmp), str(out)) else "read"
+        target = args.output if verb == "write" else args.input
+        print(f"marsupial localize: error: cannot {verb} {target}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
+    finally:
+        if tmp.exists():
+            tmp.unlink()
     print(f"{args.method}: {n} readings, {n_ok} ok, {n - n_ok} flagged -> {args.output}",
           file=sys.stderr)
     return 0
