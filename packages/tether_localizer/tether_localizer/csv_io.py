@@ -53,7 +53,7 @@ class ReadingsTable:
 
 
 #: rows parsed and localized at a time by :func:`iter_readings` (memory stays flat in the file size)
-CHUNK_ROWS = 65_536
+CHUNK_ROWS = 8_192
 #: a field longer than this is an error (the csv module's own limit, 128 KiB, said as a message)
 MAX_FIELD_CHARS = 131_072
 #: a line longer than this [bytes] is an error before it is held in memory
