@@ -42,7 +42,8 @@ def unit_quaternion(q) -> np.ndarray | None:
         return None
     if a.shape != (4,) or not np.isfinite(a).all():
         return None
-    n2 = float(a @ a)
+    with np.errstate(over="ignore"):
+        n2 = float(a @ a)
     if not abs(n2 - 1.0) <= QUAT_NORM2_TOL:
         return None
     return a / math.sqrt(n2)
