@@ -309,7 +309,9 @@ class _LauncherNode:
         return {name for name, _ in self.node.get_node_names_and_namespaces()}
 
     def subscribers(self, topic: str) -> int:
-        return self.node.count_subscribers(topic)
+        """Subscribers of ``topic`` other than this launcher's own (its watchdog listens too)."""
+        own = self.node.get_name()
+        return sum(1 for i in self.node.get_subscriptions_info_by_topic(topic) if i.node_name != own)
 
     def recorded(self, topic: str) -> bool:
         """True once the recorder subscribes to ``topic``."""
@@ -632,6 +634,12 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
     except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
         log.exception("evaluation failed")
         summary["evaluation_error"] = f"{type(exc).__name__}: {exc}"
+    for topic, d in (summary.get("drops") or {}).items():
+        if isinstance(d, dict) and isinstance(d.get("published"), int) and d.get("recorded", 0) > d["published"]:
+            # the sim's last published-count diagnostic predates its last messages (an abnormal
+            # stop): the recorded count is the better lower bound
+            d["published_at_least"] = d["recorded"]
+            d["published_count_is_stale"] = True
     if not mission.planned:
         return summary
     try:
