@@ -91,3 +91,23 @@ def test_any_joint_state_parses_or_names_what_is_missing(names, position, effort
         assert "joint" in str(exc)
         return
     assert isinstance(r, TetherReading) and r.stamp_ns == 1_000_000_000
+
+
+@SETTINGS
+@given(st.lists(st.floats(0.0, 10.0), max_size=300), st.floats(-1.0, 11.0), st.floats(0.0, 0.5))
+def test_stamp_buffer_finds_the_nearest_sample(stamps, query, skew) -> None:
+    """The sorted buffer's binary search matches a scan of the kept samples."""
+    from tether_localizer.pairing import StampBuffer
+
+    b = StampBuffer(maxlen=50)
+    for s in stamps:
+        b.push(s, s, now=20.0)
+    kept = [s for s, _ in b.items]
+    assert kept == sorted(kept) and len(kept) == min(len(stamps), 50)
+    assert b.newest == (max(kept) if kept else -math.inf)
+    got = b.nearest(query, skew)
+    best = min((abs(s - query) for s in kept if abs(s - query) <= skew), default=None)
+    if best is None:
+        assert got is None
+    else:
+        assert got is not None and abs(got - query) == best

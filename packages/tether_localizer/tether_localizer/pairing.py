@@ -8,6 +8,7 @@ tested in-process.
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
@@ -58,16 +59,19 @@ class StampBuffer:
 
     Stamps are judged against the node's clock ``now`` [s] handed to :meth:`push`: a sample
     stamped more than ``max_future`` [s] ahead of it, or a non-finite stamp, is dropped and
-    counted (``future`` / ``bad_stamp``), so one bad stamp never poisons :attr:`newest`.
+    counted (``future`` / ``bad_stamp``), so one bad stamp never poisons :attr:`newest`. Samples
+    are kept sorted by stamp (an out-of-order one is inserted in place), so :meth:`nearest` is a
+    binary search, not a scan.
     """
 
     maxlen: int = 200
-    items: deque = field(default_factory=deque)
     received: int = 0
     last_arrival: float = -math.inf  # node clock [s] at the last accepted arrival
     max_future: float = DEFAULT_MAX_FUTURE
     future: int = 0      # samples dropped: stamped ahead of the node clock by > max_future
     bad_stamp: int = 0   # samples dropped: NaN / inf stamp
+    _stamps: list = field(default_factory=list, repr=False)
+    _values: list = field(default_factory=list, repr=False)
 
     def push(self, stamp: float, value: Any, now: float) -> bool:
         """Keep one sample; False (and counted) when its stamp is unusable against ``now``."""
@@ -77,25 +81,43 @@ class StampBuffer:
         if math.isfinite(now) and stamp > now + self.max_future:
             self.future += 1
             return False
-        self.items.append((stamp, value))
-        while len(self.items) > self.maxlen:
-            self.items.popleft()
+        if not self._stamps or stamp >= self._stamps[-1]:
+            self._stamps.append(stamp)
+            self._values.append(value)
+        else:
+            i = bisect_right(self._stamps, stamp)
+            self._stamps.insert(i, stamp)
+            self._values.insert(i, value)
+        if len(self._stamps) > self.maxlen:   # the oldest stamps go
+            del self._stamps[0], self._values[0]
         self.received += 1
         self.last_arrival = now
         return True
 
     @property
+    def items(self) -> list[tuple[float, Any]]:
+        """The kept ``(stamp, value)`` samples, oldest stamp first."""
+        return list(zip(self._stamps, self._values))
+
+    @property
     def newest(self) -> float:
         """Newest stamp [s] (-inf when empty)."""
-        return max((s for s, _ in self.items), default=-math.inf)
+        return self._stamps[-1] if self._stamps else -math.inf
 
     def nearest(self, stamp: float, max_skew: float):
-        """The value nearest to ``stamp`` within ``max_skew`` [s], or None."""
+        """The value nearest to ``stamp`` within ``max_skew`` [s] (the later one on a tie), or None."""
+        st = self._stamps
+        i = bisect_left(st, stamp)
         best, best_dt = None, max_skew
-        for s, v in self.items:
-            dt = abs(s - stamp)
-            if dt <= best_dt:
-                best, best_dt = v, dt
+        for j in (i - 1, i):
+            if 0 <= j < len(st):
+                dt = abs(st[j] - stamp)
+                if dt <= best_dt:
+                    best, best_dt = self._values[j], dt
+        if i < len(st):   # equal stamps further right: the later one, as on a tie
+            k = bisect_right(st, st[i]) - 1
+            if k != i and abs(st[k] - stamp) <= best_dt:
+                best = self._values[k]
         return best
 
 
