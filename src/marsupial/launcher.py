@@ -634,7 +634,7 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
     except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
         log.exception("evaluation failed")
         summary["evaluation_error"] = f"{type(exc).__name__}: {exc}"
-    for topic, d in (summary.get("drops") or {}).items():
+    for topic, d in (summary.get("drops") or {}).items() if code != 0 else ():
         if isinstance(d, dict) and isinstance(d.get("published"), int) and d.get("recorded", 0) > d["published"]:
             # the sim's last published-count diagnostic predates its last messages (an abnormal
             # stop): the recorded count is the better lower bound
