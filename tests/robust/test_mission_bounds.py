@@ -41,6 +41,7 @@ def _with(path: list, value) -> dict:
     (["uav", "targets", 0, "position"], [3.0, 0.0, 1.0], "outside world 'studio'"),
     (["uav", "targets"], [{"t": 0.0, "position": [50.0, 0.0, 1.0], "frame": "map"}],
      "uav.targets[0].position: [50.0, 0.0, 1.0] is outside world"),
+    (["uav", "targets", 0, "position"], [0.1, 0.0, 0.1], "the start needs 0.11 m of tether"),
     (["localizer", "noise_length"], 1e200, "localizer.noise_length: expected a number <= 10 m"),
     (["limits", "startup_timeout"], 1e9, "limits.startup_timeout: expected a number <= 3600"),
     (["name"], "x" * 500, "name: at most 200 characters"),
