@@ -34,7 +34,11 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parent = 0
     if len(argv) >= 2 and argv[0] == "--parent":
-        parent = int(argv[1])
+        try:
+            parent = int(argv[1])
+        except ValueError:
+            sys.stderr.write(f"marsupial.child: --parent: expected a process id, got {argv[1]!r}\n")
+            return 2
         argv = argv[2:]
     if argv and argv[0] == "--":
         argv = argv[1:]
