@@ -206,7 +206,11 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                           description="Validate MISSION, start sim bridge, carrier, localizer, recorder, "
                                       "executor (and planner and navigation when the mission needs them) "
                                       "as separate processes, run it, stop everything, and write bag/ "
-                                      "(rosbag2, MCAP), summary.json and report.md/.html to the output folder.")
+                                      "(rosbag2, MCAP), summary.json and report.md/.html to the output folder. "
+                                      "Exit status: 0 ok (every expectation of the mission's expect section "
+                                      "held), 3 degraded, 1 failed (a process died or stalled, the robots left "
+                                      "the world, a goal was missed...), 2 invalid input, 130 / 143 "
+                                      "interrupted; summary.json says why.")
     run.add_argument("mission", help="mission YAML file or built-in name (see 'marsupial mission list')")
     run.add_argument("--out", help="output folder (default missions_out/<name>-<UTC time>)")
     run.add_argument("--speed", type=float, default=None,
