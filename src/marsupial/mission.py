@@ -484,20 +484,6 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                                f"got {tg.position[2]}")
     goals = _items(uav_raw.get("goals", []) or [], f"{s}uav.goals", UavGoal, "{t, position, frame} goals")
     target_times = {tg.t for tg in targets}
-    # the run starts in hover at the first target, on the length the launcher pays out for it
-    # (launcher.initial_uav_state): the sim's reel must allow that length
-    first = targets[0]
-    p0 = np.asarray(first.position, dtype=float)
-    if first.frame == "map":
-        p0 = tf.transform_point(*tf.invert(*reel_start), p0)
-    elif first.frame == "odom":
-        p0 = tf.transform_point(*tf.invert(*m_tq), p0)
-    chord0, cmd0 = length_for(p0)
-    length0 = max(cmd0, chord0 + 1e-3)
-    lo_len = spool_range()[0]
-    if not lo_len <= length0 <= spool:
-        raise MissionError(f"{s}uav.targets[0].position: the start needs {length0:.2f} m of tether (the UAV "
-                           f"starts in hover there); the sim's reel pays out {lo_len:g}..{spool:g} m")
     for i, g in enumerate(goals):
         where = f"{s}uav.goals[{i}]"
         if i and g.t <= goals[i - 1].t:
@@ -628,6 +614,20 @@ def _check_reach(s: str, targets, goals, route, tether: TetherSettings, mount: R
         if best > spool:
             raise MissionError(f"{where}.position: out of tether reach: at least {best:.2f} m from the reel "
                                f"anywhere on the UGV's route, the sim's spool holds {spool:g} m")
+    # the run starts in hover at the first target, on the length the launcher pays out for it
+    # (launcher.initial_uav_state): the sim's reel must allow that length
+    first = targets[0]
+    p0 = np.asarray(first.position, dtype=float)
+    if first.frame == "map":
+        p0 = tf.transform_point(*tf.invert(*reel_start), p0)
+    elif first.frame == "odom":
+        p0 = tf.transform_point(*tf.invert(*m_tq), p0)
+    chord0, cmd0 = length_for(p0)
+    length0 = max(cmd0, chord0 + 1e-3)
+    lo_len = spool_range()[0]
+    if not lo_len <= length0 <= spool:
+        raise MissionError(f"{s}uav.targets[0].position: the start needs {length0:.2f} m of tether (the UAV "
+                           f"starts in hover there); the sim's reel pays out {lo_len:g}..{spool:g} m")
     for i, g in enumerate(goals):
         where = f"{s}uav.goals[{i}]"
         reach = planner.max_tether_length
