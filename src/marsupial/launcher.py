@@ -13,8 +13,13 @@ Order of events:
 4. the mission runs (progress bar on sim time) until the executor exits with 0 at the mission's
    duration -- success -- or any process dies or the wall-clock bound passes -- failure;
 5. everything is stopped in order (SIGINT, SIGTERM, SIGKILL per process group, bounded waits),
-   also on Ctrl-C and SIGTERM; the recorder stops last, so the bag holds everything;
-6. the bag is evaluated offline (:mod:`marsupial.evaluation`) into ``summary.json``.
+   also on Ctrl-C, SIGTERM and SIGHUP; the recorder stops last, so the bag holds everything; from
+   the first signal on, further signals are only noted: the shutdown, ``summary.json`` and the
+   report always finish;
+6. the bag is evaluated offline (:mod:`marsupial.evaluation`) into ``summary.json``, and the
+   verdict (:mod:`marsupial.verdict`) says ``ok`` only when the mission's ``expect`` section
+   holds. While it runs, a watchdog (:func:`watch_rules`) fails the run when a node stops
+   producing its output (stopped, hung, starved) and names it.
 
 Output folder: ``bag/`` (rosbag2, MCAP), ``summary.json``, ``mission.yaml`` (the file that ran),
 ``logs/NAME.log`` (each process's output).
@@ -375,13 +380,16 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
     code = 0
     wall_limit = mission.limits.wall_timeout or (
         60.0 + mission.duration * (3.0 / opts.speed if opts.speed > 0 else 3.0))
-    old_sigterm = signal.getsignal(signal.SIGTERM)
+    #: SIGTERM and SIGHUP (the terminal closed) take the same clean path as Ctrl-C
+    caught = (signal.SIGTERM, signal.SIGHUP)
+    old_handlers = {sig: signal.getsignal(sig) for sig in caught}
 
-    def _on_sigterm(signum, frame):  # turn SIGTERM into the same clean path as Ctrl-C
+    def _on_sigterm(signum, frame):
         raise _Interrupted(signum)
 
     if threading_main():
-        signal.signal(signal.SIGTERM, _on_sigterm)
+        for sig in caught:
+            signal.signal(sig, _on_sigterm)
     sup = Supervisor(out / "logs", opts.timeouts)
     ros: _LauncherNode | None = None
     children: dict[str, int | None] = {}
@@ -498,7 +506,8 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
     finally:
         if restore is not None:
             restore()
-            signal.signal(signal.SIGTERM, old_sigterm)
+            for sig, handler in old_handlers.items():
+                signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
     return RunResult(code=code, reason=reason, summary=summary, children=children, report=report)
 
 
@@ -510,12 +519,12 @@ def _write_summary(out: Path, summary: dict[str, Any]) -> None:
 
 
 class _DeferredSignals:
-    """SIGINT / SIGTERM handlers that only note the signal (and say so on stderr) while the
-    shutdown runs; calling the object restores the previous handlers."""
+    """SIGINT / SIGTERM / SIGHUP handlers that only note the signal (and say so on stderr) while
+    the shutdown runs; calling the object restores the previous handlers."""
 
     def __init__(self) -> None:
         self.signals: list[str] = []
-        self.old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+        self.old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)}
         for sig in self.old:
             signal.signal(sig, self._note)
 
