@@ -156,6 +156,10 @@ def test_killing_a_process_stops_everything(ros_env: dict[str, str], tmp_path: P
         # it never got to close the bag: the recovered recording took the bag's place
         assert not (Path(summary["bag_truncated"]) / "metadata.yaml").exists()
         assert Path(summary["bag_recovered_from_truncated_file"]) == bag
+        # ... so the report counts the recovered messages (it said "0.0 s recorded")
+        from marsupial.mission_report.data import load_mission
+
+        assert load_mission(out).bag == bag and "0.0 s recorded" not in (out / "report.md").read_text()
     counts = topic_counts(bag)
     assert counts["/tether/state"] > 10 and counts["/uav/pose"] > 0
     assert sum(1 for _ in read_messages(bag, ["/tether/state"])) == counts["/tether/state"]
