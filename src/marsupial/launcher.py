@@ -467,6 +467,9 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
         reason, code = "interrupted (SIGINT)", 130
     except _Interrupted as exc:
         reason, code = f"interrupted (signal {exc.args[0]})", 128 + int(exc.args[0])
+    except Exception as exc:  # noqa: BLE001 - a launcher fault still stops everything and summarizes
+        log.exception("mission run failed")
+        reason, code = f"launcher error: {type(exc).__name__}: {exc}", 1
     finally:
         # from here on, signals never cut the shutdown, the summary or the report short: a second
         # Ctrl-C (or a SIGTERM) is noted and the orderly path goes on (each step is bounded)
