@@ -74,6 +74,13 @@ def test_mutated_missions_validate_or_name_the_field(mutations) -> None:
     # what validated can be run: the numbers are finite and inside their bounds
     assert 0 < m.duration <= 86400 and 0 <= m.seed < 2**32 and m.settle_time < m.duration
     assert all(math.isfinite(v) for t in m.targets for v in t.position)
+    # ... and every process's command line builds from it (the start state included)
+    from marsupial.launcher import RunOptions, initial_uav_state, node_commands
+
+    cmds = node_commands(m, Path("/nonexistent/mission.yaml"), RunOptions(out_dir=Path("/nonexistent")))
+    assert {"sim", "localizer", "executor"} <= set(cmds)
+    start, length0 = initial_uav_state(m)
+    assert 0.3 <= length0 <= 6.0 and all(math.isfinite(v) for v in start)
 
 
 @SETTINGS
