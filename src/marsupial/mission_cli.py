@@ -115,7 +115,11 @@ def _run(args: argparse.Namespace) -> int:
                       domain_id=args.domain_id)
     print(f"mission {mission.name}: {mission.duration:g} s sim, speed "
           f"{'max' if speed <= 0 else speed}, output {out}", file=sys.stderr)
-    result = run_mission(mission, text, opts)
+    try:
+        result = run_mission(mission, text, opts)
+    except (RuntimeError, ValueError, OSError) as exc:   # e.g. no free ROS_DOMAIN_ID, out not writable
+        print(f"marsupial mission run: {exc}", file=sys.stderr)
+        return 1
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
