@@ -87,12 +87,13 @@ def recorded_mission_noise(mission: dict | None):
 
 def mission_of_bag(bag: Path | str) -> dict:
     """The mission file saved beside a recording (``OUT/mission.yaml`` for ``OUT/bag``), parsed; {}."""
-    import yaml
+    from marsupial_core.validate import load_yaml
 
     path = Path(bag).parent / "mission.yaml"
     try:
-        data = yaml.safe_load(path.read_text()) if path.exists() else {}
-    except (OSError, yaml.YAMLError):
+        # the strict loader, as the launcher's: 5e-1 is a number, duplicate keys an error
+        data = load_yaml(path.read_bytes(), str(path)) if path.exists() else {}
+    except (OSError, ValueError):
         return {}
     return data if isinstance(data, dict) else {}
 

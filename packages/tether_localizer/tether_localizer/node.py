@@ -89,6 +89,8 @@ PARAMS: tuple[rp.Spec, ...] = (
             low=0.0, high=10.0, low_open=True, dynamic=True),
     rp.Spec("stale_timeout", 0.5, "a reading older than this on the node's clock is dropped [s]",
             low=0.0, high=60.0, low_open=True, dynamic=True),
+    rp.Spec("max_future", math.nan, "a reading stamped further ahead of the node's clock is dropped, never waited "
+            "for [s]; NaN = stale_timeout", low=0.0, high=60.0, nan_ok=True),
     rp.Spec("use_tension", True, "use the reel tension when measured (catenary)", dynamic=True),
     rp.Spec("uav_weight", _P.uav_weight_n, "UAV weight G [N]", low=0.0, high=1000.0, low_open=True, dynamic=True),
     rp.Spec("tether_density", _P.tether_density_kg_m, "tether linear density rho [kg/m]", low=0.0, high=10.0,
@@ -114,7 +116,20 @@ PARAMS: tuple[rp.Spec, ...] = (
     *rp.health_specs(warn_age=1.0, error_age=3.0),
 )
 #: counters of readings that gave no pose (summed into the outputs' drop count)
-_DROP_COUNTERS = ("unpaired_imu", "stale", "future", "too_old", "overflow")
+_DROP_COUNTERS = ("unpaired_imu", "attitude_no_odom", "stale", "future", "bad_stamp", "overflow")
+#: the core's dataclass fields by the node parameter that sets them (for error messages)
+_FIELD_PARAM = {"uav_weight_n": "uav_weight", "tether_density_kg_m": "tether_density",
+                "gravity_m_s2": "gravity", "length_m": "noise_length", "elevation_rad": "noise_elevation",
+                "azimuth_rad": "noise_azimuth", "lean_rad": "noise_lean", "tension_n": "noise_tension"}
+
+
+def _named(exc: ValueError) -> ValueError:
+    """``exc`` from ``LocalizerParams`` / ``SensorNoise`` with the ROS parameter's name in front."""
+    text = str(exc)
+    for field, param in _FIELD_PARAM.items():
+        if f".{field}:" in text.split(" ", 1)[0] + " ":
+            return ValueError(f"parameter {param}: {text.split(':', 1)[1].strip()}")
+    return exc
 
 
 def _stamp_s(stamp) -> float:
@@ -135,7 +150,8 @@ class TetherLocalizerNode(Node):
         self.core = LocalizerCore(p["method"], p["max_skew"], p["stale_timeout"], self._physical(p),
                                   self._noise(p), mount, imu_reference=p["imu_reference"],
                                   use_tension=p["use_tension"],
-                                  floor_z=p["floor_z"] if p["use_floor"] else None)
+                                  floor_z=p["floor_z"] if p["use_floor"] else None,
+                                  max_future=None if math.isnan(p["max_future"]) else p["max_future"])
         self.core.odom_frame = self.frame(frames.ODOM)
         thresholds = rp.thresholds_of(p)
         now = self.now_s()
@@ -162,14 +178,20 @@ class TetherLocalizerNode(Node):
     # ------------------------------------------------------------------ parameters
     @staticmethod
     def _physical(p) -> LocalizerParams:
-        return LocalizerParams(uav_weight_n=p["uav_weight"], tether_density_kg_m=p["tether_density"],
-                               gravity_m_s2=p["gravity"])
+        try:
+            return LocalizerParams(uav_weight_n=p["uav_weight"], tether_density_kg_m=p["tether_density"],
+                                   gravity_m_s2=p["gravity"])
+        except ValueError as exc:
+            raise _named(exc) from None
 
     @staticmethod
     def _noise(p) -> SensorNoise:
-        return SensorNoise(length_m=p["noise_length"], elevation_rad=p["noise_elevation"],
-                           azimuth_rad=p["noise_azimuth"], lean_rad=p["noise_lean"],
-                           tension_n=p["noise_tension"], fallback_rel=_D.fallback_rel)
+        try:
+            return SensorNoise(length_m=p["noise_length"], elevation_rad=p["noise_elevation"],
+                               azimuth_rad=p["noise_azimuth"], lean_rad=p["noise_lean"],
+                               tension_n=p["noise_tension"], fallback_rel=_D.fallback_rel)
+        except ValueError as exc:
+            raise _named(exc) from None
 
     def _apply(self, changes: dict) -> None:
         """A run-time change (already range-checked): everything is built first, assigned last."""
@@ -288,10 +310,17 @@ class TetherLocalizerNode(Node):
         level = max(level, out_level)
         if out_message:
             problems.append(out_message)
+        core_level, core_message = self.core.output_health(now)
+        if core_level != "ok":
+            level = max(level, levels[core_level])
+            problems.append(core_message)
         c = self.core.counters
         values = {"method": self.core.method, "readings": c.readings, "published_reel": c.published_reel,
                   "published_odom": c.published_odom, "dropped_unpaired_imu": c.unpaired_imu,
-                  "dropped_stale": c.stale, "no_odom": c.no_odom, "invalid": c.invalid,
+                  "dropped_stale": c.stale, "dropped_future": c.future, "dropped_bad_stamp": c.bad_stamp,
+                  "dropped_overflow": c.overflow, "dropped_attitude_no_odom": c.attitude_no_odom,
+                  "bad_quaternion": c.bad_quaternion, "imu_future": self.core.imu.future,
+                  "odom_future": self.core.odom.future, "no_odom": c.no_odom, "invalid": c.invalid,
                   "bad_messages": c.bad_message, "last_status": c.last_status,
                   "reel_mount_source": self.mount_source, "floor_z": self.core.floor_z,
                   "frame_prefix": self.prefix, "imu_bad_quaternions": self.bad_quaternions}

@@ -164,9 +164,9 @@ def load_mission(folder: Path | str, topics: dict[str, str] | None = None, names
     mission_path = folder / "mission.yaml"
     if mission_path.exists():
         try:
-            import yaml
+            from marsupial_core.validate import load_yaml
 
-            loaded = yaml.safe_load(mission_path.read_text())
+            loaded = load_yaml(mission_path.read_bytes(), str(mission_path))
             data.mission = loaded if isinstance(loaded, dict) else {}
         except (OSError, ValueError) as exc:
             data.problems.append(f"mission.yaml unreadable: {exc}")
