@@ -9,16 +9,17 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from marsupial_sim.config import (ControllerGains, GroundStationConfig, GustConfig, ReelConfig, SensorNoise,
-                                  SimConfig, TetherConfig, UavConfig, UgvConfig)
+from marsupial_sim.config import (ControllerGains, GroundStationConfig, GuiConfig, GustConfig, ReelConfig,
+                                  SensorNoise, SimConfig, TeamConfig, TetherConfig, UavConfig, UgvConfig)
 
 if TYPE_CHECKING:  # pragma: no cover
-    from marsupial_sim.simulation import GroundTruth, MarsupialSim, SensorFrame
+    from marsupial_sim.simulation import GroundTruth, MarsupialSim, SensorFrame, Team
 
 __all__ = ["SimConfig", "TetherConfig", "ReelConfig", "UavConfig", "ControllerGains", "SensorNoise",
-           "GustConfig", "UgvConfig", "GroundStationConfig", "MarsupialSim", "SensorFrame", "GroundTruth"]
+           "GustConfig", "UgvConfig", "GroundStationConfig", "TeamConfig", "GuiConfig", "MarsupialSim",
+           "SensorFrame", "GroundTruth", "Team"]
 
-_LAZY = {"MarsupialSim", "SensorFrame", "GroundTruth"}
+_LAZY = {"MarsupialSim", "SensorFrame", "GroundTruth", "Team"}
 
 
 def __getattr__(name: str):

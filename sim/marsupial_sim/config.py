@@ -9,7 +9,8 @@ ground under the chassis centre, x forward, y left, z up); the sim calls it ``ba
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, replace
 
 from marsupial_core import validate
 
@@ -255,6 +256,56 @@ class UgvConfig:
 
 
 @dataclass
+class TeamConfig:
+    """One marsupial team (UGV, reel, tether, UAV) in a world that may hold several.
+
+    Every field left ``None`` takes the :class:`SimConfig`'s own value, so a team only states what
+    differs. Teams share the world, the physics settings, the controller gains, the sensor noise
+    figures and the gusts' settings; each draws its noise from its own seeded stream.
+
+    Attributes:
+        name: the team's name, also its ROS namespace and frame prefix for a bridge (``team1``):
+            a letter, then letters, digits or ``_``; unique within the run.
+        start: UGV start pose ``(x [m], y [m], yaw [rad])`` in ``map``; None: the world's
+            ``ugv_start`` (allowed for the first team only).
+        tether, reel, uav, ugv, ground_station: this team's settings; None: the SimConfig's.
+    """
+
+    name: str
+    start: tuple[float, float, float] | None = None
+    tether: TetherConfig | None = None
+    reel: ReelConfig | None = None
+    uav: UavConfig | None = None
+    ugv: UgvConfig | None = None
+    ground_station: GroundStationConfig | None = None
+
+
+@dataclass
+class GuiConfig:
+    """The PyBullet window (used only with a GUI client).
+
+    Attributes:
+        follow_camera: aim the window's camera at the team every control period.
+        follow_team: index of the team to follow; None: the centroid of every team's UGV and UAV.
+        camera_distance_m: camera distance from the centroid [m]; None: enough to see the UGV,
+            the UAV (and the other teams when following all) with a margin, at least 3 m.
+        camera_yaw_deg, camera_pitch_deg: camera heading and pitch [deg] (PyBullet's convention:
+            pitch < 0 looks down); a steep pitch looks over walls.
+        hide_panes: hide PyBullet's debug panes (``COV_ENABLE_GUI`` off).
+    """
+
+    follow_camera: bool = True
+    follow_team: int | None = None
+    camera_distance_m: float | None = None
+    camera_yaw_deg: float = 0.0
+    camera_pitch_deg: float = -55.0
+    hide_panes: bool = True
+
+
+_TEAM_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+@dataclass
 class SimConfig:
     """Top-level simulation settings.
 
@@ -269,6 +320,9 @@ class SimConfig:
         tether, reel, uav, controller, noise, gusts, ugv: sub-configs (see their docs).
         ground_station: the reel fixed on the floor instead of the UGV (off by default; see
             :class:`GroundStationConfig`).
+        teams: several teams in the one world (see :class:`TeamConfig`); None (default): one
+            team, unnamed, built from the fields above exactly as a single-team sim.
+        gui: the PyBullet window's camera and panes (see :class:`GuiConfig`).
     """
 
     world: str = "studio"
@@ -285,14 +339,58 @@ class SimConfig:
     gusts: GustConfig = field(default_factory=GustConfig)
     ugv: UgvConfig = field(default_factory=UgvConfig)
     ground_station: GroundStationConfig = field(default_factory=GroundStationConfig)
+    teams: list[TeamConfig] | None = None
+    gui: GuiConfig = field(default_factory=GuiConfig)
 
     @property
     def substeps(self) -> int:
         """Physics steps per control period."""
         return int(round(self.physics_hz / self.control_hz))
 
+    def team_configs(self) -> list[tuple[TeamConfig, "SimConfig"]]:
+        """Each team with its effective settings: a SimConfig (``teams=None``) whose tether, reel,
+        uav, ugv and ground_station are the team's. One unnamed team when ``teams`` is None."""
+        if self.teams is None:
+            return [(TeamConfig(name=""), self)]
+        out = []
+        for team in self.teams:
+            eff = replace(self, teams=None, **{k: getattr(team, k) for k in
+                                                ("tether", "reel", "uav", "ugv", "ground_station")
+                                                if getattr(team, k) is not None})
+            out.append((team, eff))
+        return out
+
     def validate(self) -> None:
         """Raise ``ValueError`` naming the field for settings the sim cannot run with."""
+        if self.teams is not None:
+            self._validate_teams()
+            return
+        self._validate_one()
+
+    def _validate_teams(self) -> None:
+        if not isinstance(self.teams, (list, tuple)) or not self.teams:
+            raise ValueError(f"SimConfig.teams: expected a non-empty list of TeamConfig, got {self.teams!r}")
+        names = set()
+        for i, (team, eff) in enumerate(self.team_configs()):
+            where = f"SimConfig.teams[{i}]"
+            if not isinstance(team, TeamConfig):
+                raise ValueError(f"{where}: expected a TeamConfig, got {type(team).__name__}")
+            if not (isinstance(team.name, str) and _TEAM_NAME.match(team.name)):
+                raise ValueError(f"{where}.name: expected a letter then letters, digits or '_', got {team.name!r}")
+            if team.name in names:
+                raise ValueError(f"{where}.name: {team.name!r} is used by an earlier team")
+            names.add(team.name)
+            if team.start is None:
+                if i > 0:
+                    raise ValueError(f"{where}.start: required (x, y, yaw) for every team but the first")
+            else:
+                validate.vector(team.start, f"{where}.start", 3, error=ValueError)
+            try:
+                eff._validate_one()
+            except ValueError as exc:
+                raise ValueError(str(exc).replace("SimConfig.", f"{where}.", 1)) from None
+
+    def _validate_one(self) -> None:
         def finite_pos(name: str, value: float) -> None:
             validate.number(value, f"SimConfig.{name}", positive=True, error=ValueError)
 
@@ -367,6 +465,13 @@ class SimConfig:
                     and 0.5 * t.diameter_m - 1e-12 <= h <= 1.0):
                 raise ValueError(f"SimConfig.ground_station.exit_height_m: expected a number from the tether's "
                                  f"radius ({0.5 * t.diameter_m:g} m, the tether on the floor) to 1 m, got {h!r}")
+        g = self.gui
+        if g.follow_team is not None and not (isinstance(g.follow_team, int) and g.follow_team >= 0):
+            raise ValueError(f"SimConfig.gui.follow_team: expected a team index >= 0 or None, got {g.follow_team!r}")
+        if g.camera_distance_m is not None:
+            finite_pos("gui.camera_distance_m", g.camera_distance_m)
+        validate.number(g.camera_yaw_deg, "SimConfig.gui.camera_yaw_deg", error=ValueError)
+        validate.number(g.camera_pitch_deg, "SimConfig.gui.camera_pitch_deg", error=ValueError)
 
     @property
     def reel_exit_height_m(self) -> float | None:

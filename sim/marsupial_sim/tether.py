@@ -21,7 +21,8 @@ Model
     0.6 kg body on a 0.4 g chain link (a taut tether pulled apart or produced NaNs in tests).
 
     The chain collides with the static world (ground, walls, boxes), not with itself, the UAV or
-    (unless ``collide_with_ugv``) the UGV. The UAV collides with everything but the tether.
+    (unless ``collide_with_ugv``) the UGV. The UAV collides with everything but the tether. With
+    several teams (``collide_teams``) a chain also collides with the other teams' chains and UAVs.
     Filtering is by collision group and mask, set consistently on both sides of every pair
     (PyBullet let a pair collide when only one side's mask admitted the other's group).
 
@@ -102,10 +103,14 @@ class TetherChain:
         attach_body_m: tether attachment point in the UAV body frame [m].
         spool_mass_kg: base body mass [kg].
         gui: create visual shapes (only useful with a GUI connection).
+        collide_teams: several teams share the world: the segments also collide with other
+            tethers and UAVs, and the UAV with other tethers (never with its own chain: a
+            multibody's links do not collide with each other, PyBullet's self-collision is off).
     """
 
     def __init__(self, client, config: TetherConfig, ugv_body: int, ugv_parent_frame, uav: UavBody,
-                 uav_mass_kg: float, attach_body_m, spool_mass_kg: float = 1.0, gui: bool = False):
+                 uav_mass_kg: float, attach_body_m, spool_mass_kg: float = 1.0, gui: bool = False,
+                 collide_teams: bool = False):
         import pybullet
 
         self._pb = pybullet
@@ -115,6 +120,7 @@ class TetherChain:
         self._ugv_frame = ugv_parent_frame
         self._attach = np.asarray(attach_body_m, float)
         self._gui = gui
+        self._collide_teams = collide_teams
         self._spool_mass = float(spool_mass_kg)
         self.uav_mass = float(uav_mass_kg)
         scale = self.uav_mass / uav.mass_kg
@@ -193,13 +199,17 @@ class TetherChain:
         p.changeDynamics(body, -1, localInertiaDiagonal=[0.002 * self._spool_mass] * 3,
                          linearDamping=self.cfg.drag_per_s, angularDamping=self.cfg.drag_per_s)
         mask = GROUP_STATIC | (GROUP_UGV if self.cfg.collide_with_ugv else 0)
+        uav_mask = 0xFFFF ^ GROUP_TETHER
+        if self._collide_teams:
+            mask |= GROUP_TETHER | GROUP_UAV
+            uav_mask = 0xFFFF
         p.setCollisionFilterGroupMask(body, -1, 0, 0)
         for j in range(n):
             p.changeDynamics(body, j, localInertiaDiagonal=[inertia] * 3,
                              lateralFriction=self.cfg.lateral_friction)
             p.setCollisionFilterGroupMask(body, j, GROUP_TETHER, mask)
         p.changeDynamics(body, n, localInertiaDiagonal=list(self.uav_inertia))
-        p.setCollisionFilterGroupMask(body, n, GROUP_UAV, 0xFFFF ^ GROUP_TETHER)
+        p.setCollisionFilterGroupMask(body, n, GROUP_UAV, uav_mask)
         for j in range(nl):
             p.resetJointStateMultiDof(body, j, list(joint_q[j]), targetVelocity=list(joint_w[j]))
             p.setJointMotorControlMultiDof(body, j, pb.POSITION_CONTROL, targetPosition=[0, 0, 0, 1],
