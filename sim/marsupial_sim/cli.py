@@ -35,13 +35,17 @@ def add_bench_commands(subparsers) -> None:
     """Add ``marsupial bench sim``."""
     bench = subparsers.add_parser("sim", help="sim real-time factor and catenary accuracy",
                                   description="Real-time factor of the full world (UGV + 5 m tether + UAV "
-                                              "hovering, then with the UGV driving), headless on one core, "
-                                              "and the catenary validation errors.")
+                                              "hovering; with the UGV driving; with the reel paying out and "
+                                              "reeling in at full speed; with 1, 2 and 3 teams), headless on one "
+                                              "core, and the catenary validation errors.")
     bench.add_argument("--json", action="store_true",
-                       help='print one JSON object {"rtf_hover", "rtf_driving", "shape_error_pct", '
-                            '"tangent_error_deg"}')
+                       help='print one JSON object {"rtf_hover", "rtf_driving", "rtf_reel_moving", '
+                            '"reel_moving_length_error_m", "reel_moving_uav_error_m", "rtf_teams": {"1", "2", "3"}, '
+                            '"shape_error_pct", "tangent_error_deg"}')
     bench.add_argument("--seconds", type=float, default=20.0,
                        help="simulated seconds per real-time-factor run (default 20)")
+    bench.add_argument("--teams", type=int, default=3,
+                       help="measure RTF for 1 .. this many teams (default 3)")
     bench.set_defaults(func=_bench)
 
 
@@ -123,15 +127,25 @@ def _bench(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.seconds) and args.seconds > 0):
         print("marsupial bench sim: --seconds must be a positive number")
         return 2
+    if not 1 <= args.teams <= 8:
+        print("marsupial bench sim: --teams must be 1 .. 8")
+        return 2
     with native_stdout_silenced():
-        result = run_bench(seconds=args.seconds)
+        result = run_bench(seconds=args.seconds, teams=tuple(range(1, args.teams + 1)))
     if args.json:
         print(json.dumps(result.as_json_dict()))
         return 0
-    print(f"{'figure':<22}{'value':>10}  note")
-    print(f"{'rtf_hover':<22}{result.rtf_hover:>10.2f}  CPU time; wall {result.rtf_hover_wall:.2f}")
-    print(f"{'rtf_driving':<22}{result.rtf_driving:>10.2f}  CPU time; wall {result.rtf_driving_wall:.2f}")
-    print(f"{'shape_error_pct':<22}{result.shape_error_pct:>10.4f}  bound 0.25")
-    print(f"{'tangent_error_deg':<22}{result.tangent_error_deg:>10.4f}  bound 0.5")
+    print(f"{'figure':<28}{'value':>10}  note")
+    print(f"{'rtf_hover':<28}{result.rtf_hover:>10.2f}  CPU time; wall {result.rtf_hover_wall:.2f}")
+    print(f"{'rtf_driving':<28}{result.rtf_driving:>10.2f}  CPU time; wall {result.rtf_driving_wall:.2f}")
+    print(f"{'rtf_reel_moving':<28}{result.rtf_reel_moving:>10.2f}  CPU time; wall {result.rtf_reel_moving_wall:.2f}; "
+          f"reel 4.8 <-> 6.0 m at 0.5 m/s, {result.reel_moving_rebuilds_per_s:.0f} rebuilds/s")
+    print(f"{'reel_moving_length_error_m':<28}{result.reel_moving_length_error_m:>10.4f}  built chain vs reel length")
+    print(f"{'reel_moving_uav_error_m':<28}{result.reel_moving_uav_error_m:>10.4f}  UAV from its set point")
+    for n, v in sorted(result.rtf_teams.items()):
+        name = f"rtf_teams[{n}]"
+        print(f"{name:<28}{v:>10.2f}  CPU time; wall {result.rtf_teams_wall[n]:.2f}")
+    print(f"{'shape_error_pct':<28}{result.shape_error_pct:>10.4f}  bound 0.25")
+    print(f"{'tangent_error_deg':<28}{result.tangent_error_deg:>10.4f}  bound 0.5")
     print(f"({result.sim_seconds:g} s simulated per real-time-factor run; target RTF >= 5)")
     return 0

@@ -76,6 +76,13 @@ class ReelConfig:
         mode: ``"length"`` or ``"tension"`` at start.
         spool_mass_kg: mass of the spool body welded to the UGV [kg] (also keeps the iterative
             weld stiff against the chain's pull).
+        update_hz: the winch's control rate [Hz]: the reel's length moves (and the chain is
+            rebuilt to it) once every ``round(control_hz / update_hz)`` control periods, by the
+            whole interval's travel. 20 Hz: at full speed the chain is rebuilt every third
+            control period instead of every one (a rebuild costs about four plain steps), so
+            the sim keeps RTF >= 5 while the reel moves; the tether's built length stays the
+            reel's length (within ``rebuild_step_m``) at every instant. ``control_hz``: every
+            period, as before this setting existed.
     """
 
     mount_xyz_m: tuple[float, float, float] = (0.0, 0.0, 0.45)
@@ -85,6 +92,7 @@ class ReelConfig:
     tension_filter_tau_s: float = 0.2
     mode: str = "length"
     spool_mass_kg: float = 1.0
+    update_hz: float = 20.0
 
 
 @dataclass
@@ -347,6 +355,11 @@ class SimConfig:
         """Physics steps per control period."""
         return int(round(self.physics_hz / self.control_hz))
 
+    @property
+    def reel_every(self) -> int:
+        """Control periods per reel update (``ReelConfig.update_hz``, at least 1)."""
+        return max(1, int(round(self.control_hz / self.reel.update_hz)))
+
     def team_configs(self) -> list[tuple[TeamConfig, "SimConfig"]]:
         """Each team with its effective settings: a SimConfig (``teams=None``) whose tether, reel,
         uav, ugv and ground_station are the team's. One unnamed team when ``teams`` is None."""
@@ -432,6 +445,7 @@ class SimConfig:
         finite_pos("uav.rotor_time_constant_s", self.uav.rotor_time_constant_s)
         finite_pos("uav.arm_length_m", self.uav.arm_length_m)
         finite_pos("reel.spool_mass_kg", self.reel.spool_mass_kg)
+        finite_pos("reel.update_hz", self.reel.update_hz)
         finite_pos("reel.tension_filter_tau_s", self.reel.tension_filter_tau_s)
         finite_pos("tether.rebuild_step_m", t.rebuild_step_m)
         finite_pos("ugv.wheel_radius_m", self.ugv.wheel_radius_m)

@@ -197,6 +197,7 @@ class Team:
         self._tension_cmd = 1.0
         self._reel_mode = cfg.reel.mode
         self._tension_filtered = 0.0
+        self._reel_phase = 0                  # control periods since the winch last moved, mod reel_every
         inv_pos, inv_orn = p.invertTransform(self._ugv_inertial_pos.tolist(), self._ugv_inertial_orn.tolist())
         frame = p.multiplyTransforms(inv_pos, inv_orn, self._reel_mount_pos.tolist(),
                                      self._reel_mount_orn.tolist())
@@ -312,9 +313,15 @@ class Team:
         self._uav_pos, self._uav_orn, self._uav_vel, self._uav_angvel = self._chain.uav_state()
 
     def _update_reel(self, dt: float) -> None:
+        """The load cell's filter every control period; the winch every ``reel_every`` periods
+        (over the whole interval), the chain rebuilt to the reel's new length right away."""
         rc, tc = self.config.reel, self.config.tether
         self._tension_filtered = filter_tension(self._tension_filtered, self._tension_reel_true, dt, rc)
-        self._length = reel_length_step(self._length, dt, self._reel_mode, self._length_cmd,
+        every = self.config.reel_every
+        self._reel_phase = (self._reel_phase + 1) % every
+        if self._reel_phase != 1 % every:
+            return
+        self._length = reel_length_step(self._length, dt * every, self._reel_mode, self._length_cmd,
                                         self._tension_filtered, self._tension_cmd, rc, tc)
         if abs(self._length - self._chain.length) >= tc.rebuild_step_m * (1.0 - 1e-9):
             self._rebuild_chain(self._length)

@@ -90,6 +90,20 @@ def fabrik(points: np.ndarray, root: np.ndarray, goal: np.ndarray, ds: float, it
     return nodes
 
 
+def _quats_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Shortest rotations (N, 4) (xyzw) taking the directions ``u`` (N, 3) onto ``v`` (N, 3), all
+    at once (as :func:`~marsupial_core.transforms.quat_between` does one; a nearly opposite pair
+    is handed to it)."""
+    u = u / np.linalg.norm(u, axis=1, keepdims=True)
+    v = v / np.linalg.norm(v, axis=1, keepdims=True)
+    c = np.einsum("ij,ij->i", u, v)
+    q = np.column_stack([np.cross(u, v), 1.0 + c])
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    for i in np.nonzero(c < -1.0 + 1e-12)[0]:
+        q[i] = quat_between(u[i], v[i])
+    return q
+
+
 class TetherChain:
     """Builds, rebuilds and reads the tether + UAV multibody.
 
@@ -210,10 +224,13 @@ class TetherChain:
             p.setCollisionFilterGroupMask(body, j, GROUP_TETHER, mask)
         p.changeDynamics(body, n, localInertiaDiagonal=list(self.uav_inertia))
         p.setCollisionFilterGroupMask(body, n, GROUP_UAV, uav_mask)
-        for j in range(nl):
-            p.resetJointStateMultiDof(body, j, list(joint_q[j]), targetVelocity=list(joint_w[j]))
-            p.setJointMotorControlMultiDof(body, j, pb.POSITION_CONTROL, targetPosition=[0, 0, 0, 1],
-                                           positionGain=0.0, velocityGain=0.0, force=[0.0, 0.0, 0.0])
+        joints = list(range(nl))
+        p.resetJointStatesMultiDof(body, joints, targetValues=[list(q) for q in joint_q],
+                                   targetVelocities=[list(w) for w in joint_w])
+        # spherical joints start with a default motor; zero gains and force make them free pivots
+        p.setJointMotorControlMultiDofArray(body, joints, pb.POSITION_CONTROL,
+                                            targetPositions=[[0, 0, 0, 1]] * nl, positionGains=[0.0] * nl,
+                                            velocityGains=[0.0] * nl, forces=[[0.0, 0.0, 0.0]] * nl)
         if base_vel is not None:
             p.resetBaseVelocity(body, list(base_vel[0]), list(base_vel[1]))
         p.enableJointForceTorqueSensor(body, 0, True)
@@ -279,13 +296,15 @@ class TetherChain:
             mids = 0.5 * (targets[:-1] + targets[1:])
             old_index = np.clip(np.searchsorted(cum, mids) - 1, 0, self.n - 1)
             link_w = [omegas[i] for i in old_index] + [omegas[-1]]
-        qs, ws, prev_q, prev_w = [], [], np.asarray(orn, float), base_w
-        for q, w in zip(new_world, link_w):
-            qs.append(quat_multiply(quat_conjugate(prev_q), q))
-            # spherical joint velocity: child's angular velocity relative to its parent, in the
-            # child frame (checked against getLinkState); keeping world rates keeps the motion
-            ws.append(quat_to_matrix(q).T @ (w - prev_w))
-            prev_q, prev_w = q, w
+        # all links at once: joint rotation = parent^-1 * child; spherical joint velocity = the
+        # child's angular velocity relative to its parent, in the child frame (checked against
+        # getLinkState); keeping world rates keeps the motion
+        world_q = np.asarray(new_world, float)
+        world_w = np.asarray(link_w, float)
+        parent_q = np.vstack([np.asarray(orn, float), world_q[:-1]])
+        parent_w = np.vstack([base_w, world_w[:-1]])
+        qs = quat_multiply(quat_conjugate(parent_q), world_q)
+        ws = np.einsum("nji,nj->ni", quat_to_matrix(world_q), world_w - parent_w)
         self._create(n_new, length / n_new, pos, orn, qs, ws, base_vel=vel)
         self.rebuilds += 1
 
@@ -323,9 +342,8 @@ class TetherChain:
             # zig-zag mode; scale it instead (the end moves with the winch, as a taut cable does)
             return world
         nodes = fabrik(pts, pts[0], pts[-1], ds, iterations)
-        new_world = []
-        for k in range(n):
-            new_world.append(quat_multiply(quat_between(pts[k + 1] - pts[k], nodes[k + 1] - nodes[k]), world[k]))
+        turn = _quats_between(np.diff(pts, axis=0), np.diff(nodes, axis=0))
+        new_world = list(quat_multiply(turn, np.asarray(world[:n], float)))
         new_world.append(world[n])                           # the UAV keeps its attitude
         return new_world
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -81,6 +82,19 @@ def rotor_positions_body(arm_length_m: float) -> np.ndarray:
 
 #: Spin direction of each rotor (+1 counter-clockwise seen from above: reaction torque -z).
 ROTOR_SPIN = np.array([1.0, -1.0, 1.0, -1.0])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors: the same arithmetic as ``np.cross``, without its
+    general-shape overhead (the controller runs once per team per control period)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@lru_cache(maxsize=16)
+def _mixer_cached(arm_length_m: float, yaw_moment_coeff_m: float) -> np.ndarray:
+    mix = mixer_matrix(arm_length_m, yaw_moment_coeff_m)
+    mix.setflags(write=False)
+    return mix
 
 
 def mixer_matrix(arm_length_m: float, yaw_moment_coeff_m: float) -> np.ndarray:
@@ -151,9 +165,9 @@ def compute_rotor_thrusts(state: UavState, target_position: np.ndarray, target_v
     collective = float(force @ z_body)
     z_des = force / np.linalg.norm(force)
     x_c = np.array([math.cos(target_yaw), math.sin(target_yaw), 0.0])
-    y_des = np.cross(z_des, x_c)
+    y_des = _cross(z_des, x_c)
     y_des /= np.linalg.norm(y_des)
-    x_des = np.cross(y_des, z_des)
+    x_des = _cross(y_des, z_des)
     rot_des = np.column_stack([x_des, y_des, z_des])
     e_mat = 0.5 * (rot_des.T @ rot - rot.T @ rot_des)
     e_rot = np.array([e_mat[2, 1], e_mat[0, 2], e_mat[1, 0]])
@@ -161,8 +175,8 @@ def compute_rotor_thrusts(state: UavState, target_position: np.ndarray, target_v
     inertia = np.asarray(params.inertia_diag, float)
     k_att = np.array([gains.att_kp, gains.att_kp, gains.yaw_kp])
     k_rate = np.array([gains.att_kd, gains.att_kd, gains.yaw_kd])
-    torque = inertia * (-k_att * e_rot - k_rate * w) + np.cross(w, inertia * w)
-    mix = mixer_matrix(params.arm_length_m, params.yaw_moment_coeff_m)
+    torque = inertia * (-k_att * e_rot - k_rate * w) + _cross(w, inertia * w)
+    mix = _mixer_cached(float(params.arm_length_m), float(params.yaw_moment_coeff_m))
     wrench = np.array([max(collective, 0.0), *torque])
     thrusts = np.linalg.solve(mix, wrench)
     thrusts = np.clip(thrusts, 0.0, params.max_rotor_thrust_n)

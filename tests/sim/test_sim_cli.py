@@ -1,5 +1,5 @@
-"""The sim's CLI: ``marsupial bench sim --json`` prints exactly one JSON object with the four
-figures; ``marsupial sim run`` runs headless and reports bad worlds with exit code 2."""
+"""The sim's CLI: ``marsupial bench sim --json`` prints exactly one JSON object with its
+figures (hover, driving, reel moving, 1-2 teams, catenary); ``marsupial sim run`` runs headless and reports bad worlds with exit code 2."""
 
 from __future__ import annotations
 
@@ -13,13 +13,20 @@ def _marsupial(*args: str) -> subprocess.CompletedProcess:
                           timeout=120)
 
 
-def test_bench_json_is_one_object_with_the_four_figures():
-    out = _marsupial("bench", "sim", "--json", "--seconds", "1")
+def test_bench_json_is_one_object_with_its_figures():
+    out = _marsupial("bench", "sim", "--json", "--seconds", "1", "--teams", "2")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    assert set(data) == {"rtf_hover", "rtf_driving", "shape_error_pct", "tangent_error_deg"}
-    assert all(isinstance(v, float) and v > 0 for v in data.values())
+    assert set(data) == {"rtf_hover", "rtf_driving", "rtf_reel_moving", "reel_moving_length_error_m",
+                         "reel_moving_uav_error_m", "rtf_teams", "shape_error_pct", "tangent_error_deg"}
+    assert all(isinstance(data[k], float) and data[k] > 0
+               for k in ("rtf_hover", "rtf_driving", "rtf_reel_moving", "shape_error_pct", "tangent_error_deg"))
+    assert set(data["rtf_teams"]) == {"1", "2"} and all(v > 0 for v in data["rtf_teams"].values())
+    assert data["rtf_teams"]["1"] == data["rtf_hover"]
     assert data["shape_error_pct"] <= 0.25 and data["tangent_error_deg"] <= 0.5
+    # paying out and reeling in: the chain always has the reel's length, the UAV stays put
+    assert 0.0 <= data["reel_moving_length_error_m"] <= 0.0011
+    assert data["reel_moving_uav_error_m"] < 0.15
 
 
 def test_sim_run_headless_and_bad_world():
