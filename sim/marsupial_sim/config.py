@@ -300,6 +300,10 @@ class GuiConfig:
         camera_yaw_deg, camera_pitch_deg: camera heading and pitch [deg] (PyBullet's convention:
             pitch < 0 looks down); a steep pitch looks over walls.
         hide_panes: hide PyBullet's debug panes (``COV_ENABLE_GUI`` off).
+        view_hz: at most how often per second of wall time the window's bodies follow the
+            physics [Hz] (checked after every control period; the window renders inside its API
+            calls, so this bounds the frames the sim waits for).
+        shadows: draw shadows (costly with software OpenGL, e.g. under Xvfb).
     """
 
     follow_camera: bool = True
@@ -308,6 +312,8 @@ class GuiConfig:
     camera_yaw_deg: float = 0.0
     camera_pitch_deg: float = -55.0
     hide_panes: bool = True
+    view_hz: float = 30.0
+    shadows: bool = False
 
 
 _TEAM_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -484,6 +490,7 @@ class SimConfig:
             raise ValueError(f"SimConfig.gui.follow_team: expected a team index >= 0 or None, got {g.follow_team!r}")
         if g.camera_distance_m is not None:
             finite_pos("gui.camera_distance_m", g.camera_distance_m)
+        finite_pos("gui.view_hz", g.view_hz)
         validate.number(g.camera_yaw_deg, "SimConfig.gui.camera_yaw_deg", error=ValueError)
         validate.number(g.camera_pitch_deg, "SimConfig.gui.camera_pitch_deg", error=ValueError)
 

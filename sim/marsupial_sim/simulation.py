@@ -48,7 +48,9 @@ class MarsupialSim:
 
     Args:
         client: a ``BulletClient`` (DIRECT or GUI). The sim resets it and owns it until
-            :meth:`close`.
+            :meth:`close`. With a GUI client the physics runs in a private DIRECT client (the
+            same numbers as headless) and the window shows it through :attr:`viewer`
+            (:mod:`marsupial_sim.viewer`): camera on the team(s), debug panes hidden.
         config: settings; defaults documented in :mod:`marsupial_sim.config`.
 
     Raises:
@@ -67,11 +69,18 @@ class MarsupialSim:
         self._substeps = cfg.substeps
         self._dt_ctrl = self._dt_phys * self._substeps
         self._steps = 0
-        gui = p.getConnectionInfo().get("connectionMethod") == pybullet.GUI
-        self._gui = gui
         teams = cfg.team_configs()
-        if gui and cfg.gui.follow_team is not None and cfg.gui.follow_team >= len(teams):
-            raise ValueError(f"SimConfig.gui.follow_team: {cfg.gui.follow_team} but there are {len(teams)} teams")
+        self._window = None
+        if client.getConnectionInfo().get("connectionMethod") == pybullet.GUI:
+            if cfg.gui.follow_team is not None and cfg.gui.follow_team >= len(teams):
+                raise ValueError(f"SimConfig.gui.follow_team: {cfg.gui.follow_team} but there are {len(teams)} teams")
+            # the window only shows the world (marsupial_sim.viewer); physics runs headless
+            from pybullet_utils.bullet_client import BulletClient
+
+            self._window = client
+            self._p = p = BulletClient(connection_mode=pybullet.DIRECT)
+        gui = False                      # the physics client never has a window
+        self.viewer = None
 
         p.resetSimulation()
         p.setGravity(0.0, 0.0, -cfg.gravity_m_s2)
@@ -80,10 +89,6 @@ class MarsupialSim:
                                     enableConeFriction=0)
         # Pyramid friction: with PyBullet's cone friction the Husky's skid-steer yaw rate swings
         # by a factor of five with wheel angle; the pyramid tracks yaw commands within ~20 %.
-        if gui:
-            p.configureDebugVisualizer(pybullet.COV_ENABLE_RENDERING, 0)
-            if cfg.gui.hide_panes:
-                p.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0)
         self._build_world()
         several = len(teams) > 1
         self.teams: list[Team] = []
@@ -98,27 +103,24 @@ class MarsupialSim:
         for team in self.teams:
             team.world_ground = getattr(self, "_ground", None)
             team.init_state()
-        if gui:
-            self.follow_camera()
-            p.configureDebugVisualizer(pybullet.COV_ENABLE_RENDERING, 1)
+        if self._window is not None:
+            from marsupial_sim.viewer import GuiViewer
+
+            self.viewer = GuiViewer(self._window, self)
 
     # ------------------------------------------------------------------ construction
     def _build_world(self) -> None:
+        """Ground plane and obstacles, collision shapes only (the window draws its own)."""
         p, pb = self._p, self._pb
         if self.world.ground:
             col = p.createCollisionShape(pb.GEOM_PLANE)
-            vis = p.createVisualShape(pb.GEOM_PLANE, rgbaColor=[0.8, 0.8, 0.8, 1]) if self._gui else -1
-            self._ground = p.createMultiBody(0, col, vis, [0, 0, 0])
+            self._ground = p.createMultiBody(0, col, -1, [0, 0, 0])
             p.changeDynamics(self._ground, -1, lateralFriction=1.0)
         self._obstacles = []
-        colors = {"wall": [0.75, 0.72, 0.65, 1], "box": [0.55, 0.4, 0.25, 1],
-                  "debris": [0.45, 0.45, 0.42, 1], "doorframe": [0.6, 0.5, 0.35, 1]}
         for box in self.world.obstacles:
             col = p.createCollisionShape(pb.GEOM_BOX, halfExtents=box.half_extents)
-            vis = p.createVisualShape(pb.GEOM_BOX, halfExtents=box.half_extents,
-                                      rgbaColor=colors.get(box.kind, [0.5, 0.5, 0.5, 1])) if self._gui else -1
             orn = p.getQuaternionFromEuler([0, 0, box.yaw])
-            self._obstacles.append(p.createMultiBody(0, col, vis, box.center, orn))
+            self._obstacles.append(p.createMultiBody(0, col, -1, box.center, orn))
 
     def _set_collision_groups(self) -> None:
         p = self._p
@@ -261,8 +263,8 @@ class MarsupialSim:
         self._steps += 1
         for team in self.teams:
             team.after_physics()
-        if self._gui:
-            self.follow_camera()
+        if self.viewer is not None:
+            self.viewer.maybe_sync()
 
     def run_for(self, seconds: float) -> None:
         """Step for ``seconds`` [s] of sim time (rounded to whole control periods)."""
@@ -289,27 +291,31 @@ class MarsupialSim:
     def follow_camera(self) -> None:
         """Aim the GUI camera at the team(s) (no-op without a window or with ``follow_camera`` off)."""
         g = self.config.gui
-        if not (self._gui and g.follow_camera):
+        if self._window is None or not g.follow_camera:
             return
         centre, dist = self.camera_target()
-        self._p.resetDebugVisualizerCamera(cameraDistance=dist, cameraYaw=g.camera_yaw_deg,
+        self._window.resetDebugVisualizerCamera(cameraDistance=dist, cameraYaw=g.camera_yaw_deg,
                                            cameraPitch=g.camera_pitch_deg, cameraTargetPosition=centre.tolist())
 
     @property
     def gui(self) -> bool:
-        """Whether the client has a window."""
-        return self._gui
+        """Whether the sim shows itself in a window (:attr:`viewer`, :mod:`marsupial_sim.viewer`)."""
+        return self._window is not None
 
     # ------------------------------------------------------------------ misc
     @property
     def client(self):
-        """The PyBullet client the sim runs in."""
+        """The PyBullet client the physics runs in (with a window: a private DIRECT client; the
+        window's client is ``viewer.client``)."""
         return self._p
 
     def close(self) -> None:
-        """Disconnect the client (idempotent)."""
-        try:
-            if self._p.isConnected():
-                self._p.disconnect()
-        except Exception:  # noqa: BLE001  (a dead server is already closed)
-            pass
+        """Disconnect the client(s) (idempotent)."""
+        for c in (self._p, self._window):
+            if c is None:
+                continue
+            try:
+                if c.isConnected():
+                    c.disconnect()
+            except Exception:  # noqa: BLE001  (a dead server is already closed)
+                pass

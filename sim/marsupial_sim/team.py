@@ -327,11 +327,7 @@ class Team:
             self._rebuild_chain(self._length)
 
     def _rebuild_chain(self, length: float) -> None:
-        if self._gui:   # no rendering while bodies are removed and created
-            self._p.configureDebugVisualizer(self._pb.COV_ENABLE_RENDERING, 0)
         self._chain.rebuild(length)
-        if self._gui:
-            self._p.configureDebugVisualizer(self._pb.COV_ENABLE_RENDERING, 1)
 
     def _update_wheels(self) -> None:
         n = self.config.noise
@@ -500,6 +496,11 @@ class Team:
             tether_elevation=elev, tether_azimuth=azim,
             uav_position_reel=_tup(r_reel.T @ (attach - reel_pos)),
             uav_orientation_reel=_tup(quat_multiply(quat_conjugate(reel_orn), self._uav_orn)))
+
+    def ugv_com_pose(self) -> tuple[list[float], list[float]]:
+        """The UGV body's pose as PyBullet holds it (centre of mass [m], quaternion xyzw, map)."""
+        pos, orn = self._p.getBasePositionAndOrientation(self._ugv)
+        return list(pos), list(orn)
 
     def ground_truth_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """UGV base position and UAV centre of mass [m] in ``map`` (cheaper than ground_truth)."""
