@@ -8,8 +8,9 @@ under software OpenGL. So with a GUI client :class:`~marsupial_sim.simulation.Ma
 its physics in a private DIRECT client (the numbers are those of a headless run, bit for bit) and
 this viewer mirrors it in the window: visual-only bodies created once (ground, obstacles, each
 team's UGV, UAV and one capsule per tether segment slot, up to ``MAX_TETHER_SEGMENTS``), moved to
-the physics poses at most ``GuiConfig.view_hz`` times per second of wall time with one call per
-body, and the camera aimed at the team(s). Nothing is created or removed while the sim runs, so a chain rebuild
+the physics poses at most ``GuiConfig.view_hz`` times per second of wall time (and never spending
+more than half the wall time on the window) with one call per body, and the camera aimed at the
+team(s). Nothing is created or removed while the sim runs, so a chain rebuild
 costs the window nothing.
 
 Each tether capsule has the nominal segment length (``TetherConfig.segment_length_m``) and sits
@@ -78,19 +79,24 @@ class GuiViewer:
             p.configureDebugVisualizer(pb.COV_ENABLE_SHADOWS, 0)
         self.teams: list[TeamVisual] = [self._build_team(t) for t in sim.teams]
         self._period = 1.0 / cfg.gui.view_hz
-        self._last_sync = -math.inf
+        self._next_sync = -math.inf
         self.syncs = 0
         self.sync()
         p.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1)
 
     def maybe_sync(self) -> bool:
-        """:meth:`sync` if ``1 / view_hz`` of wall time has passed since the last one (the window
-        renders inside its API calls, so fewer calls mean fewer frames, and a sim running faster
-        than real time skips frames instead of waiting for them). Returns whether it synced."""
-        now = time.monotonic()
-        if now - self._last_sync < self._period:
+        """:meth:`sync` if ``1 / view_hz`` of wall time, and twice as long as the last update took,
+        have passed since the last one began (the window renders inside its API calls, so fewer
+        calls mean fewer frames: a sim running faster than real time, or a slow renderer, skips
+        frames instead of waiting for them). Returns whether it synced."""
+        start = time.monotonic()
+        if start < self._next_sync:
             return False
         self.sync()
+        took = time.monotonic() - start
+        # at most view_hz updates a second, and the window's frames never take more than half
+        # the wall time: on a slow renderer the window drops frames, the sim keeps its pace
+        self._next_sync = start + max(self._period, 2.0 * took)
         return True
 
     def _build_team(self, team) -> TeamVisual:
@@ -116,7 +122,6 @@ class GuiViewer:
     def sync(self) -> None:
         """Move every visual body to its physics pose now, and aim the camera."""
         p = self.client
-        self._last_sync = time.monotonic()
         self.syncs += 1
         for team, vis in zip(self._sim.teams, self.teams):
             pos, orn = team.ugv_com_pose()
