@@ -27,8 +27,6 @@ spherical-jointed segments, the UAV as the last link); the reel: :mod:`marsupial
 
 from __future__ import annotations
 
-import logging
-import math
 
 import numpy as np
 
@@ -40,7 +38,6 @@ from marsupial_sim.world_file import Pose2D, World, load_world
 
 __all__ = ["MarsupialSim", "SensorFrame", "GroundTruth", "Team", "model_path"]
 
-_LOG = logging.getLogger(__name__)
 
 
 class MarsupialSim:
@@ -82,6 +79,15 @@ class MarsupialSim:
         gui = False                      # the physics client never has a window
         self.viewer = None
 
+        try:
+            self._build(cfg, teams, gui)
+        except BaseException:
+            if self._window is not None:      # the private physics client is ours to close
+                self._p.disconnect()
+            raise
+
+    def _build(self, cfg: SimConfig, teams, gui: bool) -> None:
+        p = self._p
         p.resetSimulation()
         p.setGravity(0.0, 0.0, -cfg.gravity_m_s2)
         p.setPhysicsEngineParameter(fixedTimeStep=self._dt_phys, numSubSteps=0,

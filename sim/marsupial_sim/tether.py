@@ -90,7 +90,7 @@ def fabrik(points: np.ndarray, root: np.ndarray, goal: np.ndarray, ds: float, it
     return nodes
 
 
-def _quats_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def quats_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Shortest rotations (N, 4) (xyzw) taking the directions ``u`` (N, 3) onto ``v`` (N, 3), all
     at once (as :func:`~marsupial_core.transforms.quat_between` does one; a nearly opposite pair
     is handed to it)."""
@@ -342,7 +342,7 @@ class TetherChain:
             # zig-zag mode; scale it instead (the end moves with the winch, as a taut cable does)
             return world
         nodes = fabrik(pts, pts[0], pts[-1], ds, iterations)
-        turn = _quats_between(np.diff(pts, axis=0), np.diff(nodes, axis=0))
+        turn = quats_between(np.diff(pts, axis=0), np.diff(nodes, axis=0))
         new_world = list(quat_multiply(turn, np.asarray(world[:n], float)))
         new_world.append(world[n])                           # the UAV keeps its attitude
         return new_world

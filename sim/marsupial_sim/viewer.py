@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from marsupial_sim.config import MAX_TETHER_SEGMENTS
-from marsupial_sim.tether import _quats_between
+from marsupial_sim.tether import quats_between
 
 #: where unused tether capsules wait (out of every world's view) [m]
 PARKED_Z_M = -50.0
@@ -132,7 +132,7 @@ class GuiViewer:
             d = np.diff(pts, axis=0)
             mids = 0.5 * (pts[:-1] + pts[1:])
             z = np.tile([0.0, 0.0, 1.0], (len(d), 1))
-            quats = _quats_between(z, d)
+            quats = quats_between(z, d)
             shown = vis.shown
             for k, body in enumerate(vis.segments):
                 if k < len(d):
