@@ -33,7 +33,7 @@ import numpy as np
 from marsupial_sim.config import SimConfig
 from marsupial_sim.readings import GroundTruth, SensorFrame
 from marsupial_sim.team import Team, model_path
-from marsupial_sim.tether import GROUP_STATIC
+from marsupial_sim.tether import GROUP_STATIC, direct_call
 from marsupial_sim.world_file import Pose2D, World, load_world
 
 __all__ = ["MarsupialSim", "SensorFrame", "GroundTruth", "Team", "model_path"]
@@ -88,6 +88,7 @@ class MarsupialSim:
 
     def _build(self, cfg: SimConfig, teams, gui: bool) -> None:
         p = self._p
+        self._step_simulation = direct_call(p, "stepSimulation")
         p.resetSimulation()
         p.setGravity(0.0, 0.0, -cfg.gravity_m_s2)
         p.setPhysicsEngineParameter(fixedTimeStep=self._dt_phys, numSubSteps=0,
@@ -257,13 +258,13 @@ class MarsupialSim:
     def step(self) -> None:
         """Advance one control period: every team's controller, reel and wheels update, then the
         physics sub-steps (one world, all teams together)."""
-        p = self._p
+        step = self._step_simulation
         for team in self.teams:
             team.before_physics()
         for _ in range(self._substeps):
             for team in self.teams:
                 team.apply_substep()
-            p.stepSimulation()
+            step()
             for team in self.teams:
                 team.after_substep()
         self._steps += 1

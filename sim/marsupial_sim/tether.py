@@ -104,6 +104,20 @@ def quats_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return q
 
 
+def direct_call(client, name: str):
+    """``client.<name>`` bound once: for a ``BulletClient`` the pybullet function with its
+    ``physicsClientId`` (what the client's ``__getattr__`` builds on every call), else the
+    attribute itself. For the calls made every physics step."""
+    import functools
+
+    import pybullet
+
+    cid = getattr(client, "_client", None)
+    if isinstance(cid, int):
+        return functools.partial(getattr(pybullet, name), physicsClientId=cid)
+    return getattr(client, name)
+
+
 class TetherChain:
     """Builds, rebuilds and reads the tether + UAV multibody.
 
@@ -135,6 +149,10 @@ class TetherChain:
         self._attach = np.asarray(attach_body_m, float)
         self._gui = gui
         self._collide_teams = collide_teams
+        self._get_link_state = direct_call(client, "getLinkState")
+        self._get_joint_multidof = direct_call(client, "getJointStateMultiDof")
+        self._apply_force = direct_call(client, "applyExternalForce")
+        self._apply_torque = direct_call(client, "applyExternalTorque")
         self._spool_mass = float(spool_mass_kg)
         self.uav_mass = float(uav_mass_kg)
         scale = self.uav_mass / uav.mass_kg
@@ -380,7 +398,7 @@ class TetherChain:
     # ---------------------------------------------------------------- read
     def uav_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """UAV centre of mass [m] and attitude (x, y, z, w) in ``map``."""
-        s = self._p.getLinkState(self.body, self.uav_link)
+        s = self._get_link_state(self.body, self.uav_link)
         return np.array(s[0]), np.array(s[1])
 
     def uav_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -396,7 +414,7 @@ class TetherChain:
 
     def tension_reel(self) -> float:
         """Force the chain pulls on the reel [N] (magnitude of the first joint's reaction)."""
-        f = self._p.getJointStateMultiDof(self.body, 0)[2]
+        f = self._get_joint_multidof(self.body, 0)[2]
         return float(math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]))
 
     def tension_uav(self) -> float:
@@ -414,11 +432,11 @@ class TetherChain:
         """Apply rotor forces (body frame, (k, 3) [N]) at body-frame points ((k, 3) [m] from the
         centre of mass), a body torque [N m] and a world-frame force at the centre of mass [N].
         Forces last one physics step (PyBullet clears them after each step)."""
-        p, pb = self._p, self._pb
+        force, body, link = self._apply_force, self.body, self.uav_link
         com, orn = self.uav_pose()
         rot = quat_to_matrix(orn)
-        world = pb.WORLD_FRAME
+        world = self._pb.WORLD_FRAME
         for f, r in zip(forces_body, positions_body):
-            p.applyExternalForce(self.body, self.uav_link, (rot @ f).tolist(), (com + rot @ r).tolist(), world)
-        p.applyExternalTorque(self.body, self.uav_link, (rot @ torque_body).tolist(), world)
-        p.applyExternalForce(self.body, self.uav_link, list(force_world), com.tolist(), world)
+            force(body, link, (rot @ f).tolist(), (com + rot @ r).tolist(), world)
+        self._apply_torque(body, link, (rot @ torque_body).tolist(), world)
+        force(body, link, list(force_world), com.tolist(), world)
