@@ -293,7 +293,7 @@ class GuiConfig:
     """The PyBullet window (used only with a GUI client).
 
     Attributes:
-        follow_camera: aim the window's camera at the team every control period.
+        follow_camera: aim the window's camera at the team at every window update.
         follow_team: index of the team to follow; None: the centroid of every team's UGV and UAV.
         camera_distance_m: camera distance from the centroid [m]; None: enough to see the UGV,
             the UAV (and the other teams when following all) with a margin, at least 3 m.

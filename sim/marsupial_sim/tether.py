@@ -28,7 +28,8 @@ Model
 
 Variable length
     PyBullet cannot change a multibody's link lengths in place, so when the reel's paid-out length
-    has moved by ``rebuild_step_m`` (1 mm) from the built length, the multibody is rebuilt with
+    has moved by ``rebuild_step_m`` (1 mm) from the built length (the winch moves at
+    ``ReelConfig.update_hz``, 20 Hz, see :mod:`marsupial_sim.team`), the multibody is rebuilt with
     the new segment length, the same joint velocities, and joint angles turned slightly so that
     the UAV end stays where it is (a few FABRIK inverse-kinematics passes between the fixed reel
     exit and the old end point). Paying out adds sag without pushing the UAV; reeling in a slack
