@@ -21,13 +21,15 @@ Model
     0.6 kg body on a 0.4 g chain link (a taut tether pulled apart or produced NaNs in tests).
 
     The chain collides with the static world (ground, walls, boxes), not with itself, the UAV or
-    (unless ``collide_with_ugv``) the UGV. The UAV collides with everything but the tether.
+    (unless ``collide_with_ugv``) the UGV. The UAV collides with everything but the tether. With
+    several teams (``collide_teams``) a chain also collides with the other teams' chains and UAVs.
     Filtering is by collision group and mask, set consistently on both sides of every pair
     (PyBullet let a pair collide when only one side's mask admitted the other's group).
 
 Variable length
     PyBullet cannot change a multibody's link lengths in place, so when the reel's paid-out length
-    has moved by ``rebuild_step_m`` (1 mm) from the built length, the multibody is rebuilt with
+    has moved by ``rebuild_step_m`` (1 mm) from the built length (the winch moves at
+    ``ReelConfig.update_hz``, 20 Hz, see :mod:`marsupial_sim.team`), the multibody is rebuilt with
     the new segment length, the same joint velocities, and joint angles turned slightly so that
     the UAV end stays where it is (a few FABRIK inverse-kinematics passes between the fixed reel
     exit and the old end point). Paying out adds sag without pushing the UAV; reeling in a slack
@@ -67,26 +69,67 @@ TAUT_SLACK = 0.02
 def fabrik(points: np.ndarray, root: np.ndarray, goal: np.ndarray, ds: float, iterations: int = 4) -> np.ndarray:
     """FABRIK inverse kinematics: move the polyline ``points`` (N+1, 3) [m] as little as it
     takes to have segments of length ``ds`` [m] from ``root`` toward ``goal``. An unreachable goal
-    leaves the chain stretched toward it, short of it."""
-    nodes = np.array(points, dtype=float)
-    ref = nodes.copy()
+    leaves the chain stretched toward it, short of it.
+
+    Plain Python floats, node by node (the passes are sequential): the same arithmetic as a
+    numpy version, bit for bit, at a sixth of its cost on 20-node chains (it runs at every
+    chain rebuild)."""
+    ref = [tuple(float(v) for v in p) for p in np.asarray(points, dtype=float)]
+    nodes = [list(p) for p in ref]
     n = len(nodes) - 1
+    sqrt = math.sqrt
 
-    def unit(v: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-        norm = math.sqrt(float(v @ v))
+    def unit(vx, vy, vz, fx, fy, fz):
+        norm = sqrt(vx * vx + vy * vy + vz * vz)
         if norm > 1e-12:
-            return v / norm
-        fb = math.sqrt(float(fallback @ fallback))
-        return fallback / fb if fb > 1e-12 else np.array([0.0, 0.0, 1.0])
+            return vx / norm, vy / norm, vz / norm
+        fb = sqrt(fx * fx + fy * fy + fz * fz)
+        if fb > 1e-12:
+            return fx / fb, fy / fb, fz / fb
+        return 0.0, 0.0, 1.0
 
+    gx, gy, gz = (float(v) for v in goal)
+    rx, ry, rz = (float(v) for v in root)
     for _ in range(iterations):
-        nodes[-1] = goal
+        nodes[-1] = [gx, gy, gz]
         for k in range(n - 1, -1, -1):
-            nodes[k] = nodes[k + 1] + ds * unit(nodes[k] - nodes[k + 1], ref[k] - ref[k + 1])
-        nodes[0] = root
+            a, b, ra, rb = nodes[k], nodes[k + 1], ref[k], ref[k + 1]
+            ux, uy, uz = unit(a[0] - b[0], a[1] - b[1], a[2] - b[2], ra[0] - rb[0], ra[1] - rb[1], ra[2] - rb[2])
+            nodes[k] = [b[0] + ds * ux, b[1] + ds * uy, b[2] + ds * uz]
+        nodes[0] = [rx, ry, rz]
         for k in range(n):
-            nodes[k + 1] = nodes[k] + ds * unit(nodes[k + 1] - nodes[k], ref[k + 1] - ref[k])
-    return nodes
+            a, b, ra, rb = nodes[k], nodes[k + 1], ref[k], ref[k + 1]
+            ux, uy, uz = unit(b[0] - a[0], b[1] - a[1], b[2] - a[2], rb[0] - ra[0], rb[1] - ra[1], rb[2] - ra[2])
+            nodes[k + 1] = [a[0] + ds * ux, a[1] + ds * uy, a[2] + ds * uz]
+    return np.array(nodes)
+
+
+def quats_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Shortest rotations (N, 4) (xyzw) taking the directions ``u`` (N, 3) onto ``v`` (N, 3), all
+    at once (as :func:`~marsupial_core.transforms.quat_between` does one; a nearly opposite pair
+    is handed to it)."""
+    u = u / np.linalg.norm(u, axis=1, keepdims=True)
+    v = v / np.linalg.norm(v, axis=1, keepdims=True)
+    c = np.einsum("ij,ij->i", u, v)
+    q = np.column_stack([np.cross(u, v), 1.0 + c])
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    for i in np.nonzero(c < -1.0 + 1e-12)[0]:
+        q[i] = quat_between(u[i], v[i])
+    return q
+
+
+def direct_call(client, name: str):
+    """``client.<name>`` bound once: for a ``BulletClient`` the pybullet function with its
+    ``physicsClientId`` (what the client's ``__getattr__`` builds on every call), else the
+    attribute itself. For the calls made every physics step."""
+    import functools
+
+    import pybullet
+
+    cid = getattr(client, "_client", None)
+    if isinstance(cid, int):
+        return functools.partial(getattr(pybullet, name), physicsClientId=cid)
+    return getattr(client, name)
 
 
 class TetherChain:
@@ -102,10 +145,14 @@ class TetherChain:
         attach_body_m: tether attachment point in the UAV body frame [m].
         spool_mass_kg: base body mass [kg].
         gui: create visual shapes (only useful with a GUI connection).
+        collide_teams: several teams share the world: the segments also collide with other
+            tethers and UAVs, and the UAV with other tethers (never with its own chain: a
+            multibody's links do not collide with each other, PyBullet's self-collision is off).
     """
 
     def __init__(self, client, config: TetherConfig, ugv_body: int, ugv_parent_frame, uav: UavBody,
-                 uav_mass_kg: float, attach_body_m, spool_mass_kg: float = 1.0, gui: bool = False):
+                 uav_mass_kg: float, attach_body_m, spool_mass_kg: float = 1.0, gui: bool = False,
+                 collide_teams: bool = False):
         import pybullet
 
         self._pb = pybullet
@@ -115,6 +162,11 @@ class TetherChain:
         self._ugv_frame = ugv_parent_frame
         self._attach = np.asarray(attach_body_m, float)
         self._gui = gui
+        self._collide_teams = collide_teams
+        self._get_link_state = direct_call(client, "getLinkState")
+        self._get_joint_multidof = direct_call(client, "getJointStateMultiDof")
+        self._apply_force = direct_call(client, "applyExternalForce")
+        self._apply_torque = direct_call(client, "applyExternalTorque")
         self._spool_mass = float(spool_mass_kg)
         self.uav_mass = float(uav_mass_kg)
         scale = self.uav_mass / uav.mass_kg
@@ -193,17 +245,24 @@ class TetherChain:
         p.changeDynamics(body, -1, localInertiaDiagonal=[0.002 * self._spool_mass] * 3,
                          linearDamping=self.cfg.drag_per_s, angularDamping=self.cfg.drag_per_s)
         mask = GROUP_STATIC | (GROUP_UGV if self.cfg.collide_with_ugv else 0)
+        uav_mask = 0xFFFF ^ GROUP_TETHER
+        if self._collide_teams:
+            mask |= GROUP_TETHER | GROUP_UAV
+            uav_mask = 0xFFFF
         p.setCollisionFilterGroupMask(body, -1, 0, 0)
         for j in range(n):
             p.changeDynamics(body, j, localInertiaDiagonal=[inertia] * 3,
                              lateralFriction=self.cfg.lateral_friction)
             p.setCollisionFilterGroupMask(body, j, GROUP_TETHER, mask)
         p.changeDynamics(body, n, localInertiaDiagonal=list(self.uav_inertia))
-        p.setCollisionFilterGroupMask(body, n, GROUP_UAV, 0xFFFF ^ GROUP_TETHER)
-        for j in range(nl):
-            p.resetJointStateMultiDof(body, j, list(joint_q[j]), targetVelocity=list(joint_w[j]))
-            p.setJointMotorControlMultiDof(body, j, pb.POSITION_CONTROL, targetPosition=[0, 0, 0, 1],
-                                           positionGain=0.0, velocityGain=0.0, force=[0.0, 0.0, 0.0])
+        p.setCollisionFilterGroupMask(body, n, GROUP_UAV, uav_mask)
+        joints = list(range(nl))
+        p.resetJointStatesMultiDof(body, joints, targetValues=[list(q) for q in joint_q],
+                                   targetVelocities=[list(w) for w in joint_w])
+        # spherical joints start with a default motor; zero gains and force make them free pivots
+        p.setJointMotorControlMultiDofArray(body, joints, pb.POSITION_CONTROL,
+                                            targetPositions=[[0, 0, 0, 1]] * nl, positionGains=[0.0] * nl,
+                                            velocityGains=[0.0] * nl, forces=[[0.0, 0.0, 0.0]] * nl)
         if base_vel is not None:
             p.resetBaseVelocity(body, list(base_vel[0]), list(base_vel[1]))
         p.enableJointForceTorqueSensor(body, 0, True)
@@ -269,13 +328,15 @@ class TetherChain:
             mids = 0.5 * (targets[:-1] + targets[1:])
             old_index = np.clip(np.searchsorted(cum, mids) - 1, 0, self.n - 1)
             link_w = [omegas[i] for i in old_index] + [omegas[-1]]
-        qs, ws, prev_q, prev_w = [], [], np.asarray(orn, float), base_w
-        for q, w in zip(new_world, link_w):
-            qs.append(quat_multiply(quat_conjugate(prev_q), q))
-            # spherical joint velocity: child's angular velocity relative to its parent, in the
-            # child frame (checked against getLinkState); keeping world rates keeps the motion
-            ws.append(quat_to_matrix(q).T @ (w - prev_w))
-            prev_q, prev_w = q, w
+        # all links at once: joint rotation = parent^-1 * child; spherical joint velocity = the
+        # child's angular velocity relative to its parent, in the child frame (checked against
+        # getLinkState); keeping world rates keeps the motion
+        world_q = np.asarray(new_world, float)
+        world_w = np.asarray(link_w, float)
+        parent_q = np.vstack([np.asarray(orn, float), world_q[:-1]])
+        parent_w = np.vstack([base_w, world_w[:-1]])
+        qs = quat_multiply(quat_conjugate(parent_q), world_q)
+        ws = np.einsum("nji,nj->ni", quat_to_matrix(world_q), world_w - parent_w)
         self._create(n_new, length / n_new, pos, orn, qs, ws, base_vel=vel)
         self.rebuilds += 1
 
@@ -313,9 +374,8 @@ class TetherChain:
             # zig-zag mode; scale it instead (the end moves with the winch, as a taut cable does)
             return world
         nodes = fabrik(pts, pts[0], pts[-1], ds, iterations)
-        new_world = []
-        for k in range(n):
-            new_world.append(quat_multiply(quat_between(pts[k + 1] - pts[k], nodes[k + 1] - nodes[k]), world[k]))
+        turn = quats_between(np.diff(pts, axis=0), np.diff(nodes, axis=0))
+        new_world = list(quat_multiply(turn, np.asarray(world[:n], float)))
         new_world.append(world[n])                           # the UAV keeps its attitude
         return new_world
 
@@ -352,7 +412,7 @@ class TetherChain:
     # ---------------------------------------------------------------- read
     def uav_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """UAV centre of mass [m] and attitude (x, y, z, w) in ``map``."""
-        s = self._p.getLinkState(self.body, self.uav_link)
+        s = self._get_link_state(self.body, self.uav_link)
         return np.array(s[0]), np.array(s[1])
 
     def uav_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -368,7 +428,7 @@ class TetherChain:
 
     def tension_reel(self) -> float:
         """Force the chain pulls on the reel [N] (magnitude of the first joint's reaction)."""
-        f = self._p.getJointStateMultiDof(self.body, 0)[2]
+        f = self._get_joint_multidof(self.body, 0)[2]
         return float(math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]))
 
     def tension_uav(self) -> float:
@@ -386,11 +446,11 @@ class TetherChain:
         """Apply rotor forces (body frame, (k, 3) [N]) at body-frame points ((k, 3) [m] from the
         centre of mass), a body torque [N m] and a world-frame force at the centre of mass [N].
         Forces last one physics step (PyBullet clears them after each step)."""
-        p, pb = self._p, self._pb
+        force, body, link = self._apply_force, self.body, self.uav_link
         com, orn = self.uav_pose()
         rot = quat_to_matrix(orn)
-        world = pb.WORLD_FRAME
+        world = self._pb.WORLD_FRAME
         for f, r in zip(forces_body, positions_body):
-            p.applyExternalForce(self.body, self.uav_link, (rot @ f).tolist(), (com + rot @ r).tolist(), world)
-        p.applyExternalTorque(self.body, self.uav_link, (rot @ torque_body).tolist(), world)
-        p.applyExternalForce(self.body, self.uav_link, list(force_world), com.tolist(), world)
+            force(body, link, (rot @ f).tolist(), (com + rot @ r).tolist(), world)
+        self._apply_torque(body, link, (rot @ torque_body).tolist(), world)
+        force(body, link, list(force_world), com.tolist(), world)
