@@ -1,9 +1,39 @@
-"""colcon / ament_python entry point; all metadata lives in pyproject.toml."""
-from setuptools import setup
+"""Metadata of the ``marsupial-ros`` distribution (ROS package ``marsupial_ros``, ament_python).
+
+All metadata is here, not in ``pyproject.toml`` (which only names the build backend), so that pip
+and colcon read the same thing: colcon runs this file to identify the package and, with
+``--symlink-install``, runs it from the build folder where only ``setup.py``, ``setup.cfg``, the
+Python package and the data files are linked. ``python_requires`` is a plain string here: from a
+``[project]`` table setuptools makes it a ``SpecifierSet``, which colcon-python-setup-py cannot read.
+Console scripts go to ``lib/marsupial_ros/`` in a colcon install (``setup.cfg``), to ``bin/`` with pip.
+"""
+from pathlib import Path
+
+from setuptools import find_packages, setup
+
+PACKAGE = "marsupial_ros"
+HERE = Path(__file__).resolve().parent  # the source folder, also when run through a symlink
 
 setup(
-    data_files=[
-        ("share/ament_index/resource_index/packages", ["resource/marsupial_ros"]),
-        ("share/marsupial_ros", ["package.xml"]),
+    name="marsupial-ros",
+    version="0.1.0",
+    description="The thin ROS 2 layer every marsupial node shares: the Jazzy init/spin/shutdown pattern, diagnostics, message adapters for the core's types.",
+    long_description=(HERE / "README.md").read_text(encoding="utf-8"),
+    long_description_content_type="text/markdown",
+    license="Apache-2.0",
+    python_requires=">=3.11",
+    packages=find_packages(where=str(HERE), include=[PACKAGE, PACKAGE + ".*"]),
+    install_requires=[
+        "marsupial-core",
+        "numpy>=2.0",
+        "ros-jazzy-rclpy",
+        "ros-jazzy-common-interfaces",
+        "ros-jazzy-rmw-fastrtps-cpp",
     ],
+    extras_require={"test": ["pytest>=8"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+    ],
+    zip_safe=False,
 )

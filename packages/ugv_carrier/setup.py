@@ -1,9 +1,42 @@
-"""colcon / ament_python entry point; all metadata lives in pyproject.toml."""
-from setuptools import setup
+"""Metadata of the ``ugv-carrier`` distribution (ROS package ``ugv_carrier``, ament_python).
+
+All metadata is here, not in ``pyproject.toml`` (which only names the build backend), so that pip
+and colcon read the same thing: colcon runs this file to identify the package and, with
+``--symlink-install``, runs it from the build folder where only ``setup.py``, ``setup.cfg``, the
+Python package and the data files are linked. ``python_requires`` is a plain string here: from a
+``[project]`` table setuptools makes it a ``SpecifierSet``, which colcon-python-setup-py cannot read.
+Console scripts go to ``lib/ugv_carrier/`` in a colcon install (``setup.cfg``), to ``bin/`` with pip.
+"""
+from pathlib import Path
+
+from setuptools import find_packages, setup
+
+PACKAGE = "ugv_carrier"
+HERE = Path(__file__).resolve().parent  # the source folder, also when run through a symlink
 
 setup(
-    data_files=[
-        ("share/ament_index/resource_index/packages", ["resource/ugv_carrier"]),
-        ("share/ugv_carrier", ["package.xml"]),
+    name="ugv-carrier",
+    version="0.1.0",
+    description="The UGV carrier: differential drive, wheel odometry, reel mount and pose composition.",
+    long_description=(HERE / "README.md").read_text(encoding="utf-8"),
+    long_description_content_type="text/markdown",
+    license="Apache-2.0",
+    python_requires=">=3.11",
+    packages=find_packages(where=str(HERE), include=[PACKAGE, PACKAGE + ".*"]),
+    install_requires=[
+        "marsupial-core",
+        "numpy>=2.0",
+        "ros-jazzy-rclpy",
+        "ros-jazzy-common-interfaces",
+        "ros-jazzy-rmw-fastrtps-cpp",
     ],
+    extras_require={"test": ["pytest>=8"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+    ],
+    entry_points={"console_scripts": [
+        "marsupial-ugv-carrier = ugv_carrier.node:main",
+    ]},
+    zip_safe=False,
 )
