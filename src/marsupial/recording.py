@@ -5,7 +5,17 @@ No rclpy here: messages arrive as CDR bytes (what DDS delivered, recorded unchan
 Python wheel, but ``rosbags`` knows every Jazzy message type).
 
 A recording is a folder ``<out>/bag/`` holding ``metadata.yaml`` and ``bag.mcap``, which
-``ros2 bag info``, Foxglove, ``mcap`` and ``rosbags`` open. The writer closes a chunk and flushes
+``ros2 bag info``, Foxglove, ``mcap`` and ``rosbags`` open. As rosbag2 (Jazzy) writes them: every
+channel carries ``offered_qos_profiles`` and ``topic_type_hash`` (the type's RIHS01 hash, also
+``type_description_hash`` in ``metadata.yaml``), chunks are zstd-compressed (MCAP chunk
+compression: rosbag2's ``storage`` compression mode, transparent to every reader). The world can
+be recorded as a ``visualization_msgs/MarkerArray`` on ``/viz/world`` (:meth:`BagWriter.add_world`;
+the same markers as the live view's), its name and file in ``custom_data``.
+
+Log times are the node clock's (sim time in a mission, so they start near 0 and tools show 1970):
+they equal the header stamps and ``/clock``, which the offline evaluation and Foxglove's
+transform lookups pair with; shifting only the log times onto the epoch would break that pairing
+and shifting the stamps too would make the recording disagree with what ran on DDS. The writer closes a chunk and flushes
 it to disk every ``flush_period`` seconds, so a recorder that is killed outright still leaves its
 messages up to then on disk; :func:`recover_bag` turns such a file into a complete recording.
 """
@@ -13,6 +23,7 @@ messages up to then on disk; :func:`recover_bag` turns such a file into a comple
 from __future__ import annotations
 
 import logging
+import struct
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -79,24 +90,84 @@ def serialize_tf(transforms: list[Transform]) -> bytes:
     return bytes(ts.serialize_cdr(tf_msg(transforms=items), "tf2_msgs/msg/TFMessage"))
 
 
+def serialize_markers(markers: list, stamp_ns: int) -> bytes:
+    """CDR bytes of a ``visualization_msgs/msg/MarkerArray`` of :class:`marsupial.viz.scene.Marker`
+    (every marker stamped ``stamp_ns``), built with the ``rosbags`` type store (no rclpy)."""
+    ts = typestore()
+    T = ts.types
+    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+    zero = T["builtin_interfaces/msg/Duration"](sec=0, nanosec=0)
+    items = []
+    for m in markers:
+        items.append(T["visualization_msgs/msg/Marker"](
+            header=T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec),
+                                            frame_id=m.frame_id),
+            ns=m.ns, id=int(m.id), type=int(m.kind), action=0,
+            pose=T["geometry_msgs/msg/Pose"](
+                position=T["geometry_msgs/msg/Point"](x=m.position[0], y=m.position[1], z=m.position[2]),
+                orientation=T["geometry_msgs/msg/Quaternion"](x=m.orientation[0], y=m.orientation[1],
+                                                              z=m.orientation[2], w=m.orientation[3])),
+            scale=T["geometry_msgs/msg/Vector3"](x=m.scale[0], y=m.scale[1], z=m.scale[2]),
+            color=T["std_msgs/msg/ColorRGBA"](r=m.color[0], g=m.color[1], b=m.color[2], a=m.color[3]),
+            lifetime=zero, frame_locked=True,
+            points=[T["geometry_msgs/msg/Point"](x=p[0], y=p[1], z=p[2]) for p in m.points],
+            colors=[], texture_resource="",
+            texture=T["sensor_msgs/msg/CompressedImage"](
+                header=T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=0, nanosec=0),
+                                                frame_id=""), format="", data=np.zeros(0, dtype=np.uint8)),
+            uv_coordinates=[], text=m.text, mesh_resource="",
+            mesh_file=T["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, dtype=np.uint8)),
+            mesh_use_embedded_materials=False))
+    msg = T["visualization_msgs/msg/MarkerArray"](markers=items)
+    return bytes(ts.serialize_cdr(msg, "visualization_msgs/msg/MarkerArray"))
+
+
 def deserialize(data: bytes, msgtype: str) -> Any:
     """Decode CDR ``data`` of ``msgtype`` into a ``rosbags`` message object."""
     return typestore().deserialize_cdr(data, msgtype)
 
 
+def _writer_class():
+    """``rosbags``' rosbag2 writer whose MCAP channels also carry ``topic_type_hash`` (rosbag2 does)."""
+    from io import BytesIO
+
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2 import storage_mcap
+
+    class _McapWriter(storage_mcap.McapWriter):
+        def add_connection(self, connection, offered_qos_profiles: str) -> None:
+            metadata = BytesIO()
+            for key, value in (("offered_qos_profiles", offered_qos_profiles),
+                               ("topic_type_hash", connection.digest)):
+                storage_mcap.write_string(metadata, key)
+                storage_mcap.write_string(metadata, value)
+            self.channels.append(storage_mcap.Channel(connection.id, connection.msgtype, connection.topic,
+                                                      connection.ext.serialization_format, metadata.getvalue()))
+            self.channel_stats[connection.id] = 0
+            storage_mcap.write_channel(self.chunk.bio, self.channels[-1], self.schemas)
+
+    class _Writer(Writer):
+        STORAGE_PLUGINS = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _McapWriter}
+
+    return _Writer
+
+
 class BagWriter:
-    """Incremental rosbag2/MCAP writer.
+    """Incremental rosbag2/MCAP writer (zstd chunks, ``topic_type_hash`` per channel).
 
     Args:
         path: the bag folder to create (must not exist).
         flush_period: wall seconds between forced chunk flushes (0 = only 1 MiB chunks).
+        compress: zstd-compress the chunks (rosbag2's storage compression).
     """
 
-    def __init__(self, path: Path | str, flush_period: float = 1.0) -> None:
-        from rosbags.rosbag2 import StoragePlugin, Writer
+    def __init__(self, path: Path | str, flush_period: float = 1.0, compress: bool = True) -> None:
+        from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin
 
         self.path = Path(path)
-        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer = _writer_class()(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        if compress:
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._writer.open()
         self._connections: dict[str, Any] = {}
         self.counts: dict[str, int] = {}
@@ -152,6 +223,19 @@ class BagWriter:
         bio = getattr(storage, "bio", None)
         if bio is not None:
             bio.flush()
+
+    def add_world(self, world: Any, stamp_ns: int = 0, topic: str = "/viz/world") -> bool:
+        """Record ``world`` (a :class:`marsupial_core.world.World`) as one latched
+        ``visualization_msgs/MarkerArray`` on ``topic`` (:func:`marsupial.viz.scene.world_markers`),
+        its name and source file in ``custom_data`` (``marsupial.world``, ``marsupial.world_source``)."""
+        from marsupial.viz.scene import world_markers
+
+        if not self.add_topic(topic, "visualization_msgs/msg/MarkerArray", transient_local=True):
+            return False
+        self.write(topic, stamp_ns, serialize_markers(world_markers(world), stamp_ns))
+        self.set_custom_data("marsupial.world", str(world.name))
+        self.set_custom_data("marsupial.world_source", str(world.source))
+        return True
 
     def set_custom_data(self, key: str, value: str) -> None:
         """Store a string in ``metadata.yaml`` ``custom_data``."""
@@ -222,7 +306,7 @@ def recover_bag(path: Path | str) -> Path:
                     writer.write(channels[record.channel_id][0], record.log_time, record.data)
                 elif isinstance(record, Chunk):  # pragma: no cover - emit_chunks=False
                     pass
-        except (McapError, EOFError, ValueError, OSError) as exc:
+        except (McapError, EOFError, ValueError, OSError, struct.error) as exc:  # a record cut short
             log.info("%s: stopped at a truncated record (%s)", mcaps[0], exc)
     writer.close()
     return out
