@@ -16,6 +16,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--use-sim-time", action="store_true", help="stamp with /clock (as in a mission)")
     p.set_defaults(func=run)
 
+    from marsupial.tf2_msgs_build import add_commands as add_setup_commands
+
+    add_setup_commands(sub)  # `marsupial setup tf2-msgs`: /tf on DDS for the viz node
+
 
 def viz_ros_args(port: int, host: str = "127.0.0.1", world: str = "", use_sim_time: bool = False) -> list[str]:
     """The node's ``--ros-args`` for these options (what the launcher passes too)."""

@@ -12,8 +12,10 @@ and ``cdr`` messages exactly as DDS delivered them:
 - every topic of the domain (discovered every ``discovery_period`` [s] like the recorder; QoS
   matched to the publishers), minus ``exclude``;
 - ``/tf`` and ``/tf_static`` (``tf2_msgs/msg/TFMessage``): ``map -> odom -> base_link -> reel -> uav``
-  derived live by :class:`marsupial.tf_tree.TfTree` (``tf2_msgs`` has no wheel, so these go to
-  Foxglove only, not onto DDS);
+  derived live by :class:`marsupial.tf_tree.TfTree`. ``tf2_msgs`` has no wheel: these go to
+  Foxglove, and onto DDS too (``/tf`` reliable, ``/tf_static`` reliable transient-local, as tf2
+  does) once ``marsupial setup tf2-msgs`` has built the package into the venv
+  (:mod:`marsupial.tf2_msgs_build`); the node logs which;
 - ``/viz/world`` and ``/viz/scene`` (``visualization_msgs/msg/MarkerArray``, :mod:`marsupial.viz.scene`):
   the world's walls and debris; the UGV, the UAV, the true tether chain (``/sim/tether``), the
   catenary the localizer believes in (``/uav/pose_reel`` + the paid-out length) and the planned
@@ -132,6 +134,15 @@ class VizNode(Node):
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.pub_world = self.create_publisher(MarkerArray, WORLD_TOPIC, latched)
         self.pub_scene = self.create_publisher(MarkerArray, SCENE_TOPIC, 10)
+        self.pub_tf = self.pub_tf_static = None
+        try:
+            from tf2_msgs.msg import TFMessage
+        except ImportError:
+            self.get_logger().info("tf2_msgs not built (marsupial setup tf2-msgs): /tf to Foxglove only")
+        else:
+            self.pub_tf = self.create_publisher(TFMessage, TF, 100)
+            self.pub_tf_static = self.create_publisher(TFMessage, TF_STATIC, latched)
+            self.get_logger().info("publishing /tf and /tf_static on DDS")
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._world_msg = None
         self.create_timer(discovery_period, self.discover, clock=self.steady)
@@ -194,7 +205,11 @@ class VizNode(Node):
             if topic in _SCENE_INPUTS:
                 self.latest[topic] = msg
             for tf_topic, tr in self.tf.update(topic, msgtype, msg):
-                self.channels[tf_topic].log(serialize_tf([tr]), log_time=now)
+                data = serialize_tf([tr])
+                self.channels[tf_topic].log(data, log_time=now)
+                pub = self.pub_tf if tf_topic == TF else self.pub_tf_static
+                if pub is not None:
+                    pub.publish(data)  # the same CDR bytes (rclpy publishes serialized bytes as is)
         except Exception as exc:  # noqa: BLE001 - one bad message must not stop the view
             self.get_logger().warning(f"{topic}: {exc}", throttle_duration_sec=5.0)
 
