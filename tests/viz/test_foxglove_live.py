@@ -152,3 +152,78 @@ def test_foxglove_client_receives_poses_transforms_and_scene_during_a_mission(ro
     assert counts.get("/viz/world", 0) >= 1 and counts.get("/viz/scene", 0) > 10, counts
     (_, msgtype, _, recorded), *_ = read_messages(bag_path(out), ["/viz/world"])
     assert msgtype == "visualization_msgs/msg/MarkerArray" and len(recorded.markers) == len(world.markers)
+
+
+def _tf2_msgs_built() -> bool:
+    try:
+        import tf2_msgs.msg  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _tf2_msgs_built(), reason="tf2_msgs not built (marsupial setup tf2-msgs)")
+def test_viz_node_publishes_the_transform_tree_on_dds_once_tf2_msgs_is_built(ros_env) -> None:
+    """Scripted odometry, carrier truth and reel mount in; /tf and /tf_static out on DDS, as a
+    default (reliable) tf2 listener subscribes."""
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from tf2_msgs.msg import TFMessage
+
+    port = _free_port()
+    viz = subprocess.Popen([sys.executable, "-m", "marsupial.viz.node", "--ros-args", "-p", f"port:={port}",
+                            "-p", "discovery_period:=0.2"], env=ros_env, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, start_new_session=True)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("tf_probe", context=context)
+        ex = SingleThreadedExecutor(context=context)
+        ex.add_node(node)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        pub_odom = node.create_publisher(Odometry, "/ugv/odom", 10)
+        pub_gt = node.create_publisher(PoseStamped, "/sim/ground_truth/ugv", 10)
+        pub_mount = node.create_publisher(PoseStamped, "/ugv/reel_mount", latched)
+        got: dict[tuple[str, str], object] = {}
+
+        def on_tf(msg) -> None:
+            for t in msg.transforms:
+                got[(t.header.frame_id, t.child_frame_id)] = t
+
+        node.create_subscription(TFMessage, "/tf", on_tf, 100)
+        node.create_subscription(TFMessage, "/tf_static", on_tf, latched)
+        mount = PoseStamped()
+        mount.header.frame_id, mount.pose.position.z, mount.pose.orientation.w = "base_link", 0.45, 1.0
+        pub_mount.publish(mount)
+        deadline = time.monotonic() + 60.0
+        k = 0
+        while time.monotonic() < deadline and not {("map", "odom"), ("odom", "base_link"), ("base_link", "reel")} <= set(got):
+            assert viz.poll() is None, viz.stdout.read().decode()[-2000:]
+            k += 1
+            odom = Odometry()
+            odom.header.frame_id, odom.child_frame_id = "odom", "base_link"
+            odom.header.stamp.sec = k
+            odom.pose.pose.position.x, odom.pose.pose.orientation.w = 1.0, 1.0
+            gt = PoseStamped()
+            gt.header.frame_id, gt.header.stamp.sec = "map", k
+            gt.pose.position.x, gt.pose.position.y, gt.pose.orientation.w = 3.0, 1.0, 1.0
+            pub_odom.publish(odom)
+            pub_gt.publish(gt)
+            ex.spin_once(timeout_sec=0.1)
+        assert {("map", "odom"), ("odom", "base_link"), ("base_link", "reel")} <= set(got), sorted(got)
+        map_odom = got[("map", "odom")].transform.translation
+        assert (map_odom.x, map_odom.y) == pytest.approx((2.0, 1.0))
+        assert got[("base_link", "reel")].transform.translation.z == pytest.approx(0.45)
+        ex.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+        os.killpg(viz.pid, signal.SIGINT)
+        try:
+            viz.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(viz.pid, signal.SIGKILL)
+            viz.wait(timeout=5)
