@@ -47,6 +47,10 @@ class TfTree:
         pair_tolerance_ns: largest stamp difference of an odometry / ground-truth pair [ns].
     """
 
+    #: the message types :meth:`update` can take transforms from (others give none: skip decoding them)
+    INPUT_TYPES = frozenset({"nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseStamped",
+                             "geometry_msgs/msg/PoseWithCovarianceStamped"})
+
     def __init__(self, pair_tolerance_ns: int = 5_000_000) -> None:
         self.pairing = MapOdomPairing(int(pair_tolerance_ns))
         #: the latest transform per child frame (a live view sends them to late joiners)

@@ -200,6 +200,8 @@ class VizNode(Node):
     def on_message(self, topic: str, msgtype: str, raw: bytes) -> None:
         now = self._now()
         self.channels[topic].log(bytes(raw), log_time=now)
+        if topic not in _SCENE_INPUTS and msgtype not in TfTree.INPUT_TYPES:
+            return  # bridged as is; only the scene's and the tree's inputs are decoded
         try:
             msg = deserialize(raw, msgtype)
             if topic in _SCENE_INPUTS:
