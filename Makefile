@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 PKGS   := packages/marsupial_core packages/marsupial_ros packages/tether_localizer packages/ugv_carrier packages/planner sim
-DEPS   := constraints.txt pyproject.toml $(foreach p,$(PKGS),$(p)/pyproject.toml)
+DEPS   := constraints.txt pyproject.toml $(foreach p,$(PKGS),$(p)/pyproject.toml $(p)/setup.py $(p)/setup.cfg)
 PYTEST_ARGS ?=
 
 .PHONY: demo test venv clean
