@@ -33,8 +33,11 @@ def test_small_benchmark_database_holds_the_experiment(tmp_path) -> None:
     assert len(result.logs) == 4 and all(p.exists() for p in result.logs)
     assert result.logs[0].read_text().startswith("OMPL version")
     info = database_summary(result.database)
-    names = [e["name"] for e in info["experiments"]]
-    assert names == [f"{p.name}/marsupial/{m}" for p in problems for m in ("tether-aware", "baseline")]
+    # one experiment (one name) whose parameters are the problem and the mode (issue 12: Planner Arena
+    # groups by them)
+    assert {e["name"] for e in info["experiments"]} == {"marsupial-benchmark"}
+    assert [(e["problem"], e["mode"]) for e in info["experiments"]] == [
+        (p.name, m) for p in problems for m in ("tether-aware", "baseline")]
     assert {e["mode"] for e in info["experiments"]} == {"tether-aware", "baseline"}
     assert info["planners"] == ["geometric_PRMstar", "geometric_RRTConnect"]
     assert info["runs"] == 2 * 2 * 4

@@ -3,8 +3,13 @@ logs are written in OMPL's benchmark-log format, and OMPL's ``ompl_benchmark_sta
 (``ompl.tools.readBenchmarkLog`` / ``computeViews``, shipped in the wheel) turns them into the
 SQLite database Planner Arena opens.
 
-One OMPL experiment per (problem, mode). Each experiment's log carries the standard OMPL run
-properties plus, per run, the results of the dense independent re-check
+One task per (problem, mode, planner, run), seeded (:func:`task_seed`), run serially or on Dask
+(:mod:`marsupial_core.distributed`) with the same answers; the tasks' results are merged into one
+OMPL log per (problem, mode), and all logs are one experiment (one name, ``BenchmarkConfig.name``)
+with the experiment parameters ``mode``, ``problem``, ``kind`` and ``world``: Planner Arena shows one
+problem whose parameters it filters or groups by (``mode``: "all (separate)" sets tether-aware
+against baseline). Each log carries the standard OMPL run properties plus, per run, the results of
+the dense independent re-check
 (:mod:`tether_planner.revalidate`) of the path the planner returned:
 
 - ``revalidated BOOLEAN``: 1 when solved and the path passes the re-check, 0 otherwise;
@@ -12,7 +17,7 @@ properties plus, per run, the results of the dense independent re-check
 - ``max tether length REAL`` [m] and ``uav path length REAL`` [m] of the returned path;
 - ``ugv path length REAL`` [m], ``ugv reference length REAL`` [m] (the UGV's shortest ground path,
   with ``reference``) and ``recheck time REAL`` [s] (wall time of the dense re-check);
-- experiment properties ``mode``, ``kind`` and ``world``.
+- experiment properties ``mode``, ``problem``, ``kind`` and ``world``.
 
 Optimizing planners stop at their first solution (cost threshold infinity) unless ``optimize``,
 so OMPL's ``time REAL`` is the time to first solution.
@@ -73,6 +78,8 @@ class BenchmarkConfig:
         weights: weights of the ``"team"`` objective (None: defaults).
         reference: compute each marsupial query's shortest UGV ground path and report UGV path lengths
             against it (:mod:`~tether_planner.ground_bound`).
+        seed: base of every run's OMPL seed (:func:`task_seed`).
+        name: the experiment's name in the logs and the database (one word).
     """
 
     planners: tuple[str, ...] = DEFAULT_PLANNERS
@@ -87,6 +94,8 @@ class BenchmarkConfig:
     objective: str = "length"
     weights: TeamCostWeights | None = None
     reference: bool = False
+    seed: int = 1
+    name: str = "marsupial-benchmark"
 
 
 @dataclass
@@ -118,6 +127,8 @@ class BenchmarkResult:
     database: Path
     plots: list[Path]
     wall_time: float
+    failures: list = field(default_factory=list)
+    where: str = "serial"
 
     def summary(self) -> dict:
         """``{planner: {mode: stats}}`` with success rate (solved and re-validated / runs), solved
@@ -175,114 +186,353 @@ def _fmt(v: float) -> str:
     return "" if not math.isfinite(v) else repr(float(v))
 
 
-def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=None) -> BenchmarkResult:
+#: Columns of the ``runs`` table that measure time or memory of this process and so differ between
+#: two runs of the same seeded benchmark (serial or on Dask); everything else is reproducible for the
+#: single-threaded planners (PRM and PRM* grow their roadmap in a second thread: their counts vary).
+TIMING_RUN_COLUMNS: tuple[str, ...] = ("time", "memory", "simplification_time", "recheck_time")
+#: Columns of the ``experiments`` table that describe when, where and how fast the benchmark ran
+#: (``setup`` holds OMPL's sampling speed of the state space).
+TIMING_EXPERIMENT_COLUMNS: tuple[str, ...] = ("totaltime", "date", "hostname", "cpuinfo", "setup")
+
+
+@dataclass(frozen=True)
+class PlannerTask:
+    """One unit of work: one run of one planner on one problem in one mode, with its OMPL seed."""
+
+    problem_index: int
+    problem: Problem
+    mode: str
+    planner: str
+    run: int
+    seed: int
+
+    @property
+    def key(self) -> str:
+        """Unique task name (Dask key)."""
+        return f"plan-{self.problem_index:03d}-{self.problem.name}-{self.mode}-{self.planner}-{self.run}"
+
+    def describe(self) -> dict:
+        """The inputs, for a failure report."""
+        return {"problem": self.problem.name, "world": self.problem.world.name, "kind": self.problem.kind,
+                "mode": self.mode, "planner": self.planner, "run": self.run, "seed": self.seed}
+
+
+@dataclass
+class PlannerTaskResult:
+    """What one :class:`PlannerTask` returns (plain Python: it travels back from a Dask worker).
+
+    ``properties`` holds OMPL's run properties (``"name TYPE": value``) with the re-check's merged in.
+    """
+
+    problem_index: int
+    mode: str
+    planner: str
+    run: int
+    ompl_name: str
+    common: dict
+    properties: dict
+    progress_names: list
+    progress: list
+    record: RunRecord
+    setup_info: str
+    cpu_info: str
+    host: str
+    duration: float
+
+
+def task_seed(base_seed: int, problem_index: int, problem_name: str, mode: str, planner: str, run: int) -> int:
+    """OMPL seed of one task (1 .. 2**32 - 1), the same wherever and in whatever order it runs."""
+    import zlib
+
+    text = f"{base_seed}|{problem_index}|{problem_name}|{mode}|{planner}|{run}"
+    return zlib.crc32(text.encode()) or 1
+
+
+def make_tasks(problems: list[Problem], config: BenchmarkConfig) -> list[PlannerTask]:
+    """The benchmark's tasks in serial order: problem, mode, planner, run."""
+    return [PlannerTask(pi, prob, mode, planner, run, task_seed(config.seed, pi, prob.name, mode, planner, run))
+            for pi, prob in enumerate(problems) for mode in config.modes for planner in config.planners
+            for run in range(int(config.runs))]
+
+
+_REFERENCES: dict = {}
+_PROCESS_READY = False
+
+
+def _prepare_process() -> None:
+    """Once per process: OMPL's console output limited to errors, and nanobind's reference-leak
+    report at interpreter exit (cycles between OMPL objects and Python callbacks, harmless then)
+    kept off the terminal; ``MARSUPIAL_SHOW_NANOBIND_LEAKS=1`` keeps it."""
+    global _PROCESS_READY
+    if _PROCESS_READY:
+        return
+    import atexit
+    import sys
+
+    from tether_planner.ompl_setup import quiet_ompl
+
+    quiet_ompl()
+    if os.environ.get("MARSUPIAL_SHOW_NANOBIND_LEAKS", "") not in ("1", "true", "yes"):
+        def mute_stderr_at_exit() -> None:
+            try:
+                sys.stderr.flush()
+                fd = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(fd, 2)   # nanobind reports after the atexit handlers, on fd 2
+            except OSError:
+                pass
+
+        atexit.register(mute_stderr_at_exit)
+    _PROCESS_READY = True
+
+
+def _seed_ompl(seed: int) -> None:
+    """Seed OMPL's seed generator, so the RNGs allocated next (planner, samplers, simplifier) draw the
+    same numbers in any process. OMPL reseeds even after its first RNG but complains on the error
+    level that determinism is then not guaranteed: it is, for the objects created afterwards."""
+    import ompl.util as ou
+
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    try:
+        ou.RNG.setSeed(int(seed))
+    finally:
+        ou.setLogLevel(ou.LogLevel.LOG_ERROR)
+
+
+def _reference_length(prob: Problem, truth: TeamChecker, config: BenchmarkConfig) -> float:
+    if not (config.reference and prob.kind == "marsupial"):
+        return float("nan")
+    key = (prob.name, prob.world.name, prob.ugv_start, prob.ugv_goal, repr(config.model))
+    if key not in _REFERENCES:
+        _REFERENCES[key] = shortest_ground_path(truth, prob.ugv_start, prob.ugv_goal)
+    ref = _REFERENCES[key]
+    return ref.length if ref is not None else float("nan")
+
+
+def run_planner_task(task: PlannerTask, config: BenchmarkConfig) -> PlannerTaskResult:
+    """Run one task (module level: Dask workers import it): build the problem's OMPL setup, seed
+    OMPL, run the planner once with ``ompl.tools.Benchmark`` (or the Python planner), re-check the
+    path densely, and return OMPL's run properties with the re-check's."""
+    import platform
+
+    import ompl.tools as ot
+
+    _prepare_process()
+    prob = task.problem
+    aware = task.mode == "tether-aware"
+    t_task = time.perf_counter()
+    _seed_ompl(task.seed)
+    planning_checker = TeamChecker(prob.world, config.model, tether_aware=aware, check_ugv=prob.kind == "marsupial")
+    truth = TeamChecker(prob.world, config.model, tether_aware=True, check_ugv=prob.kind == "marsupial")
+    ref_len = _reference_length(prob, truth, config)
+    bundle = build_setup(planning_checker, prob.kind, parked_ugv=prob.ugv_start)
+    ss = bundle.ss
+    ss.setStartAndGoalStates(bundle.alloc(np.array(prob.ugv_start), np.array(prob.uav_start)),
+                             bundle.alloc(np.array(prob.ugv_goal), np.array(prob.uav_goal)))
+    bundle.objective = make_objective(config.objective, bundle, first_solution=not config.optimize,
+                                      weights=config.weights)
+    ss.setOptimizationObjective(bundle.objective)
+    captured: dict = {}
+
+    def record(pname: str, solved: bool, t: float, path) -> None:
+        rec_extra = {"revalidated BOOLEAN": "0", "revalidation failure BOOLEAN": "0",
+                     "max tether length REAL": "", "uav path length REAL": "",
+                     "ugv path length REAL": "", "ugv reference length REAL": _fmt(ref_len),
+                     "recheck time REAL": ""}
+        reason = "not solved"
+        plen = tlen = glen = rtime = float("nan")
+        ok = False
+        if solved:
+            g, u = path_states(bundle, path)
+            t_rv = time.perf_counter()
+            rv = revalidate_path(truth, g, u)
+            rtime = time.perf_counter() - t_rv
+            glen = float(np.hypot(*np.diff(g[:, :2], axis=0).T).sum())
+            ok, reason = rv.ok, rv.reason
+            plen = float(np.linalg.norm(np.diff(u, axis=0), axis=1).sum())
+            tlen = rv.max_tether_length
+            rec_extra.update({"revalidated BOOLEAN": "1" if ok else "0",
+                              "revalidation failure BOOLEAN": "0" if ok else "1",
+                              "max tether length REAL": _fmt(tlen), "uav path length REAL": _fmt(plen),
+                              "ugv path length REAL": _fmt(glen), "recheck time REAL": _fmt(rtime)})
+        captured["extra"] = rec_extra
+        captured["record"] = RunRecord(problem=prob.name, planner=pname, mode=task.mode, solved=solved, time=t,
+                                       revalidated=ok, revalidation_failure=solved and not ok, reason=reason,
+                                       path_length=plen, max_tether_length=tlen, ugv_path_length=glen,
+                                       ugv_reference_length=ref_len, recheck_time=rtime,
+                                       budget=float(config.time_budget))
+
+    if task.planner in PYTHON_PLANNERS:
+        from dataclasses import replace
+
+        manual = _run_python_planner(task.planner, bundle, prob, replace(config, runs=1), record)
+        ompl_name, common, props = manual.name, manual.common.to_dict(), manual.runs[0].to_dict()
+        prog_names, prog = [], []
+        setup_info, cpu_info, host = "", "", platform.node()
+    else:
+        bench = ot.Benchmark(ss, _one_token(config.name))
+        bench.addPlannerAllocator(lambda si, p=task.planner: make_planner(p, si))
+
+        def post_run(planner, run) -> None:
+            pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
+            solved = bool(bundle.ss.haveExactSolutionPath())
+            t = float(run["time REAL"]) if "time REAL" in run else float("nan")
+            record(pname, solved, t, bundle.ss.getSolutionPath() if solved else None)
+
+        bench.setPostRunEvent(post_run)
+        stand_in = _skip_setup_sampling(bench, bundle)
+        bench.benchmark(ot.Request(float(config.time_budget), 4096.0, 1, 0.05, False, False, bool(config.simplify)))
+        data = bench.getRecordedExperimentData()
+        pl = data.planners[0]
+        ompl_name, common, props = pl.name, pl.common.to_dict(), pl.runs[0].to_dict()
+        prog_names = list(pl.progressPropertyNames)
+        prog = [[dict(sample) for sample in series] for series in pl.runsProgressData]
+        setup_info, cpu_info, host = _note_skipped_sampling(str(data.setupInfo)), str(data.cpuInfo), str(data.host)
+        del bench, data, pl, post_run, stand_in
+    props = {k: str(v) for k, v in props.items()}
+    props.update(captured["extra"])
+    rec = captured["record"]
+    del ss, record
+    bundle.release()
+    gc.collect()  # free this task's OMPL objects now (cycles through C++ callbacks)
+    return PlannerTaskResult(problem_index=task.problem_index, mode=task.mode, planner=task.planner, run=task.run,
+                             ompl_name=ompl_name, common={k: str(v) for k, v in common.items()}, properties=props,
+                             progress_names=prog_names, progress=prog, record=rec, setup_info=setup_info,
+                             cpu_info=cpu_info, host=host, duration=time.perf_counter() - t_task)
+
+
+#: the lines of OMPL's setup report that sample the validity checks (1000 states, 1000 motions)
+_SAMPLED_SETUP_LINES = ("probability of valid states", "average length of a valid motion")
+
+
+def _skip_setup_sampling(bench, bundle):
+    """Keep ``Benchmark.benchmark`` from sampling 1000 states and motions through the Python
+    validity checks for its setup report (about 1 s per call here, more than most runs take): the
+    checks answer "valid" until the planner-switch event, which OMPL calls after the report and
+    before the planner's setup and runs, and which puts the real checks back. The two sampled lines
+    of the report are then marked as not sampled (:func:`_note_skipped_sampling`). Returns what
+    must stay alive until the benchmark returns."""
+    import ompl.base as ob
+
+    class AllValid(ob.MotionValidator):
+        def checkMotion(self, s1, s2, *last_valid) -> bool:  # noqa: N802 (OMPL's name)
+            return True
+
+    stand_in = AllValid(bundle.si)
+    real_validity, real_motion = bundle.validity, bundle.motion_validator
+    bundle.ss.setStateValidityChecker(lambda state: True)
+    bundle.si.setMotionValidator(stand_in)
+
+    def restore(planner) -> None:
+        bundle.ss.setStateValidityChecker(real_validity)
+        bundle.si.setMotionValidator(real_motion)
+
+    bench.setPlannerSwitchEvent(restore)
+    return stand_in, restore
+
+
+def _note_skipped_sampling(setup_info: str) -> str:
+    lines = []
+    for line in setup_info.splitlines():
+        key = line.strip().lstrip("- ").split(":", 1)[0]
+        lines.append(f"  - {key}: not sampled (the benchmark skips it: Python validity checks)"
+                     if key in _SAMPLED_SETUP_LINES else line)
+    return "\n".join(lines) + ("\n" if setup_info.endswith("\n") else "")
+
+
+def _one_token(name: str) -> str:
+    """OMPL's log parser keeps the last word of the experiment's name: make it one word."""
+    return "-".join(str(name).split()) or "marsupial-benchmark"
+
+
+def run_benchmark(problems: list[Problem], config: BenchmarkConfig, progress=None, workers: int | None = None,
+                  scheduler: str | None = None) -> BenchmarkResult:
     """Benchmark ``config.planners`` in ``config.modes`` on ``problems``; write logs, DB and plots.
+
+    One task per (problem, mode, planner, run), seeded by :func:`task_seed`, run here in order or on
+    Dask (``workers``: an embedded ``LocalCluster`` of that many processes; ``scheduler``: an
+    existing cluster's address); the results are merged in the serial order into one OMPL log per
+    (problem, mode), all of them one experiment (``config.name``) whose parameters ``mode``,
+    ``problem``, ``world`` and ``kind`` Planner Arena filters and groups by. The database equals the
+    serial run's apart from :data:`TIMING_RUN_COLUMNS` and :data:`TIMING_EXPERIMENT_COLUMNS`.
 
     Args:
         problems: queries (see :mod:`tether_planner.problems`).
         config: what to run and where to write.
         progress: optional callable ``(done, total, text)`` for progress reports.
-    """
-    import ompl.tools as ot
+        workers: worker processes of an embedded Dask ``LocalCluster`` (None: serial).
+        scheduler: address of an existing Dask scheduler (excludes ``workers``).
 
+    Raises:
+        ValueError: bad ``workers``/``scheduler``.
+        marsupial_core.distributed.DistributedSetupError: the cluster cannot be started or reached.
+    """
+    import datetime
+    import platform
+
+    from marsupial_core.distributed import TaskRunner
+
+    _prepare_process()
     out = Path(config.out_dir)
     (out / "logs").mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    started = datetime.datetime.now()
+    tasks = make_tasks(problems, config)
+    with TaskRunner(workers=workers, scheduler=scheduler, name="bench-planners") as runner:
+        batch = runner.map(run_planner_task, tasks, keys=[t.key for t in tasks], describe=PlannerTask.describe,
+                           progress=progress, extra_args=(config,))
+    by_task = {(r.problem_index, r.mode, r.planner, r.run): r for r in batch.values}
     records: list[RunRecord] = []
     logs: list[Path] = []
-    t_start = time.perf_counter()
-    total = len(problems) * len(config.modes)
-    done = 0
-    references: dict = {}
     for pi, prob in enumerate(problems):
         for mode in config.modes:
-            aware = mode == "tether-aware"
-            planning_checker = TeamChecker(prob.world, config.model, tether_aware=aware,
-                                           check_ugv=prob.kind == "marsupial")
-            truth = TeamChecker(prob.world, config.model, tether_aware=True, check_ugv=prob.kind == "marsupial")
-            bundle = build_setup(planning_checker, prob.kind, parked_ugv=prob.ugv_start)
-            ss = bundle.ss
-            ss.setStartAndGoalStates(bundle.alloc(np.array(prob.ugv_start), np.array(prob.uav_start)),
-                                     bundle.alloc(np.array(prob.ugv_goal), np.array(prob.uav_goal)))
-            bundle.objective = make_objective(config.objective, bundle, first_solution=not config.optimize,
-                                              weights=config.weights)
-            ss.setOptimizationObjective(bundle.objective)
-            ref_len = float("nan")
-            if config.reference and prob.kind == "marsupial":
-                ref = references.get(prob.name)
-                if prob.name not in references:
-                    ref = references[prob.name] = shortest_ground_path(truth, prob.ugv_start, prob.ugv_goal)
-                ref_len = ref.length if ref is not None else float("nan")
-            name = f"{prob.name}/{prob.kind}/{mode}"  # one token: OMPL's parser keeps the last word
-            bench = ot.Benchmark(ss, name)
-            for planner in config.planners:
-                if planner not in PYTHON_PLANNERS:
-                    bench.addPlannerAllocator(lambda si, p=planner: make_planner(p, si))
-            extras: dict[str, list[dict[str, str]]] = {}
-
-            def record(pname: str, solved: bool, t: float, path, _bundle=bundle, _truth=truth, _prob=prob,
-                       _mode=mode, _extras=extras, _ref=ref_len) -> None:
-                rec_extra = {"revalidated BOOLEAN": "0", "revalidation failure BOOLEAN": "0",
-                             "max tether length REAL": "", "uav path length REAL": "",
-                             "ugv path length REAL": "", "ugv reference length REAL": _fmt(_ref),
-                             "recheck time REAL": ""}
-                reason = "not solved"
-                plen = tlen = glen = rtime = float("nan")
-                ok = False
-                if solved:
-                    g, u = path_states(_bundle, path)
-                    t_rv = time.perf_counter()
-                    rv = revalidate_path(_truth, g, u)
-                    rtime = time.perf_counter() - t_rv
-                    glen = float(np.hypot(*np.diff(g[:, :2], axis=0).T).sum())
-                    ok, reason = rv.ok, rv.reason
-                    plen = float(np.linalg.norm(np.diff(u, axis=0), axis=1).sum())
-                    tlen = rv.max_tether_length
-                    rec_extra.update({"revalidated BOOLEAN": "1" if ok else "0",
-                                      "revalidation failure BOOLEAN": "0" if ok else "1",
-                                      "max tether length REAL": _fmt(tlen), "uav path length REAL": _fmt(plen),
-                                      "ugv path length REAL": _fmt(glen), "recheck time REAL": _fmt(rtime)})
-                _extras.setdefault(pname, []).append(rec_extra)
-                records.append(RunRecord(problem=_prob.name, planner=pname, mode=_mode, solved=solved, time=t,
-                                         revalidated=ok, revalidation_failure=solved and not ok, reason=reason,
-                                         path_length=plen, max_tether_length=tlen, ugv_path_length=glen,
-                                         ugv_reference_length=_ref, recheck_time=rtime,
-                                         budget=float(config.time_budget)))
-
-            def post_run(planner, run, _bundle=bundle) -> None:
-                pname = _REQUESTED_NAME.get(planner.getName(), planner.getName())
-                solved = bool(_bundle.ss.haveExactSolutionPath())
-                t = float(run["time REAL"]) if "time REAL" in run else float("nan")
-                record(pname, solved, t, _bundle.ss.getSolutionPath() if solved else None)
-
-            bench.setPostRunEvent(post_run)
-            req = ot.Request(float(config.time_budget), 4096.0, int(config.runs), 0.05, False, False,
-                             bool(config.simplify))
-            ompl_planners = [p for p in config.planners if p not in PYTHON_PLANNERS]
-            t_exp = time.perf_counter()
-            data = None
-            if ompl_planners:
-                bench.benchmark(req)
-                data = bench.getRecordedExperimentData()
-            manual = [_run_python_planner(p, bundle, prob, config, record) for p in config.planners
-                      if p in PYTHON_PLANNERS]
-            data = _ExperimentView(data, manual, name, config, time.perf_counter() - t_exp)
+            group = [by_task[(pi, mode, p, k)] for p in config.planners for k in range(int(config.runs))
+                     if (pi, mode, p, k) in by_task]
+            if not group:
+                continue
+            records.extend(r.record for r in group)
+            planners = []
+            for p in config.planners:
+                runs = [r for r in group if r.planner == p]
+                if not runs:
+                    continue
+                planners.append(_ManualPlanner(name=runs[0].ompl_name, common=_Props(runs[0].common),
+                                               runs=[_Props(r.properties) for r in runs],
+                                               progressPropertyNames=runs[0].progress_names,
+                                               runsProgressData=[s for r in runs for s in r.progress]))
+            first = group[0]
+            view = _MergedExperiment(name=_one_token(config.name), host=first.host or platform.node(),
+                                     startTime=started, setupInfo=first.setup_info, cpuInfo=first.cpu_info,
+                                     seed=int(config.seed), maxTime=float(config.time_budget), maxMem=4096.0,
+                                     runCount=int(config.runs), totalDuration=sum(r.duration for r in group),
+                                     planners=planners)
             path = out / "logs" / f"{pi:03d}-{prob.name}-{mode}.log"
-            write_ompl_log(path, data, extras, {"mode": ("TEXT", mode), "kind": ("TEXT", prob.kind),
-                                                "world": ("TEXT", prob.world.name)})
+            write_ompl_log(path, view, {}, {"mode": ("TEXT", mode), "problem": ("TEXT", prob.name),
+                                            "kind": ("TEXT", prob.kind), "world": ("TEXT", prob.world.name)})
             logs.append(path)
-            del bench, data, ss, post_run
-            bundle.release()
-            gc.collect()  # free the OMPL objects of this experiment now (cycles through C++ callbacks)
-            done += 1
-            if progress is not None:
-                progress(done, total, name)
     db = out / "benchmark.db"
     make_database(db, logs)
     result = BenchmarkResult(records=records, logs=logs, database=db, plots=[],
-                             wall_time=time.perf_counter() - t_start)
-    if config.plots:
+                             wall_time=time.perf_counter() - t_start, failures=batch.failures, where=batch.where)
+    if config.plots and records:
         result.plots = write_plots(result, out)
     return result
+
+
+@dataclass
+class _MergedExperiment:
+    """The header of one (problem, mode) log merged from its tasks (``CompleteExperiment``'s fields)."""
+
+    name: str
+    host: str
+    startTime: object      # noqa: N815 (OMPL's names)
+    setupInfo: str         # noqa: N815
+    cpuInfo: str           # noqa: N815
+    seed: int
+    maxTime: float         # noqa: N815
+    maxMem: float          # noqa: N815
+    runCount: int          # noqa: N815
+    totalDuration: float   # noqa: N815
+    planners: list
 
 
 class _Props:
@@ -304,25 +554,6 @@ class _ManualPlanner:
     runs: list
     progressPropertyNames: list = field(default_factory=list)   # noqa: N815 (OMPL's name)
     runsProgressData: list = field(default_factory=list)        # noqa: N815
-
-
-class _ExperimentView:
-    """OMPL's recorded experiment (or, with only Python planners, a stand-in) plus the Python planners."""
-
-    def __init__(self, data, manual: list, name: str, config: BenchmarkConfig, duration: float) -> None:
-        import datetime
-        import platform
-
-        self._data = data
-        self.planners = (list(data.planners) if data is not None else []) + manual
-        if data is None:
-            self.name, self.host, self.startTime = name, platform.node(), datetime.datetime.now()   # noqa: N815
-            self.setupInfo, self.cpuInfo, self.seed = "", "", 0                                   # noqa: N815
-            self.maxTime, self.maxMem = float(config.time_budget), 4096.0                          # noqa: N815
-            self.runCount, self.totalDuration = int(config.runs), duration                         # noqa: N815
-
-    def __getattr__(self, item: str):
-        return getattr(self._data, item)
 
 
 #: OMPL's ``status ENUM`` values (ompl::base::PlannerStatus::StatusType).
@@ -457,10 +688,11 @@ def make_database(db: Path, logs: list[Path]) -> Path:
 def database_summary(db: Path) -> dict:
     """Experiments and run counts in a benchmark database (for checks and tests)."""
     with contextlib.closing(sqlite3.connect(str(db))) as conn:
-        exps = conn.execute("SELECT id, name, mode, kind, world FROM experiments ORDER BY id").fetchall()
+        exps = conn.execute("SELECT id, name, mode, problem, kind, world FROM experiments ORDER BY id").fetchall()
         planners = [r[0] for r in conn.execute("SELECT DISTINCT name FROM plannerConfigs ORDER BY name")]
         runs = conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
-    return {"experiments": [{"id": e[0], "name": e[1], "mode": e[2], "kind": e[3], "world": e[4]} for e in exps],
+    return {"experiments": [{"id": e[0], "name": e[1], "mode": e[2], "problem": e[3], "kind": e[4], "world": e[5]}
+                            for e in exps],
             "planners": planners, "runs": runs}
 
 
@@ -528,3 +760,23 @@ def write_plots(result: BenchmarkResult, out: Path) -> list[Path]:
     box("tether", "max_tether_length", "max paid-out tether [m]", "Tether length used (solved, tether-valid)",
         True, "tether_length.png")
     return paths
+
+
+def comparable_database(db: Path) -> dict:
+    """The database's tables without the columns that measure time or memory
+    (:data:`TIMING_RUN_COLUMNS`, :data:`TIMING_EXPERIMENT_COLUMNS`, the ``progress`` table, sampled
+    on a clock): two runs of one seeded benchmark, serial or on Dask, give equal dictionaries.
+
+    Returns ``{table: [row tuples in id order]}`` with the column names under ``"<table>.columns"``.
+    """
+    drop = {"runs": set(TIMING_RUN_COLUMNS), "experiments": set(TIMING_EXPERIMENT_COLUMNS)}
+    out: dict = {}
+    with contextlib.closing(sqlite3.connect(str(db))) as conn:
+        for table in ("experiments", "plannerConfigs", "enums", "runs"):
+            cols = [r[1] for r in conn.execute(f"PRAGMA table_info({table})")]
+            keep = [c for c in cols if c not in drop.get(table, ())]
+            order = "id" if "id" in cols else ", ".join(keep)
+            out[f"{table}.columns"] = keep
+            out[table] = conn.execute(f"SELECT {', '.join(chr(34) + c + chr(34) for c in keep)} FROM {table} "
+                                      f"ORDER BY {order}").fetchall()
+    return out
