@@ -59,6 +59,10 @@ def _command_line(args: argparse.Namespace) -> str:
     if args.sweep_points is not None:
         parts += ["--sweep-points", str(args.sweep_points)]
     parts += ["--no-sweep"] if args.no_sweep else ["--tensions", *(f"{t:g}" for t in args.tensions)]
+    if getattr(args, "workers", None) is not None:
+        parts += ["--workers", str(args.workers)]
+    if getattr(args, "scheduler", None) is not None:
+        parts += ["--scheduler", args.scheduler]
     if args.json:
         parts.append("--json")
     return " ".join(shlex.quote(p) for p in parts)
@@ -91,10 +95,22 @@ def _paper_grid(args: argparse.Namespace) -> int:
         if not args.quiet:
             print(line, file=sys.stderr, flush=True)
 
+    from marsupial_core.distributed import DistributedSetupError, validate_options
+
     try:
+        validate_options(args.workers, args.scheduler)
+    except ValueError as exc:
+        print(f"marsupial experiment paper-grid: {exc}", file=sys.stderr)
+        return 2
+    try:
+        # the embedded cluster's workers are started in here: their fd 1 is stderr too
         with _c_stdout_to_stderr():
-            result = run_paper_grid(config, progress=progress, world=args.world)
+            result = run_paper_grid(config, progress=progress, world=args.world, workers=args.workers,
+                                    scheduler=args.scheduler)
     except ValueError as exc:  # setup that cannot work (grid does not fit, bad world)
+        print(f"marsupial experiment paper-grid: {exc}", file=sys.stderr)
+        return 2
+    except DistributedSetupError as exc:
         print(f"marsupial experiment paper-grid: {exc}", file=sys.stderr)
         return 2
     paths = write_outputs(result, Path(args.out), command=_command_line(args))
@@ -170,4 +186,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     pg.add_argument("--seed", type=int, default=0, help="sim noise seed (default 0)")
     pg.add_argument("--world", default="studio", help="world (default studio, the paper's 2.5 m cube)")
     pg.add_argument("--quiet", action="store_true", help="no per-trial progress lines on stderr")
+    dist = pg.add_mutually_exclusive_group()
+    dist.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                      help="fly the flights (each method's pass, each sweep tension) as tasks on an embedded Dask "
+                           "LocalCluster of N worker processes (same tables as the serial run)")
+    dist.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                      help="send the flights to an existing Dask cluster (e.g. tcp://127.0.0.1:8786)")
     pg.set_defaults(func=_paper_grid)

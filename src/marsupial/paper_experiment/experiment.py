@@ -116,10 +116,53 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
+@dataclass(frozen=True)
+class FlightSpec:
+    """One flight of the experiment, the unit a cluster runs: ``method`` (a localizer, or ``truth``
+    for the sweep) flies the main grid (``sweep`` False) or the sweep's targets at ``tension_n`` [N]."""
+
+    method: str
+    tension_n: float
+    sweep: bool = False
+
+    @property
+    def key(self) -> str:
+        """Unique name of the flight (Dask key)."""
+        return f"flight-{'sweep' if self.sweep else 'main'}-{self.method}-{self.tension_n:g}N"
+
+
+def flight_specs(config: ExperimentConfig) -> list[FlightSpec]:
+    """The experiment's flights in serial order: each method on the main grid, then the sweep."""
+    return ([FlightSpec(m, float(config.tension_n)) for m in config.methods]
+            + [FlightSpec(TRUTH, float(t), sweep=True) for t in config.sweep_tensions_n])
+
+
+def fly_flight(spec: FlightSpec, config: ExperimentConfig, make_sim: SimFactory, estimate_fn: EstimateFn,
+               targets_reel: np.ndarray, *, localizer_params: Any = None, localizer_noise: Any = None,
+               floor_z: float | None = None, progress: Callable[[str], None] | None = None) -> list[dict]:
+    """Fly one :class:`FlightSpec` on a fresh simulator (seeded by ``config.seed``); its trial records
+    as dicts. The same flight gives the same records in any process and order."""
+    points = config.points if not spec.sweep else (config.sweep_points if config.sweep_points is not None
+                                                    else config.points)
+    idx = select_points(targets_reel, points)
+    offline_methods = tuple(config.methods) + ((CATENARY_LEAN,) if "catenary" in config.methods else ())
+    recs = fly_grid(make_sim, spec.method, targets_reel, idx, estimate_fn, tension=spec.tension_n,
+                    seed=config.seed, corrector=config.corrector, settings=config.trial,
+                    localizer_params=localizer_params, localizer_noise=localizer_noise,
+                    offline_methods=offline_methods, progress=progress, nav=config.nav,
+                    tether_nav=config.tether_nav, floor_z=floor_z,
+                    **({} if spec.sweep else {"reel_mode": config.reel_mode}))
+    return [r.to_dict() for r in recs]
+
+
+#: ``fly_all(specs) -> [records of each spec]``: runs the flights (serially, or on a cluster)
+FlightsRunner = Callable[[list[FlightSpec]], list[list[dict]]]
+
+
 def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: EstimateFn,
                    targets_reel: np.ndarray, *, localizer_params: Any = None, localizer_noise: Any = None,
                    setup: dict | None = None, floor_z: float | None = None,
-                   progress: Callable[[str], None] | None = None) -> dict:
+                   progress: Callable[[str], None] | None = None, fly_all: FlightsRunner | None = None) -> dict:
     """Run the whole experiment and return the result dictionary (JSON-able, NaN as None).
 
     Args:
@@ -134,25 +177,26 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         floor_z: the floor's height in the reel frame [m] passed to the estimator (0.0 for a reel
             on the floor, minus the reel's height above it on the UGV; None = no floor).
         progress: called with one line per trial.
+        fly_all: runs the flights of :func:`flight_specs` and returns their records in the same order
+            (e.g. on Dask, :func:`marsupial.paper_experiment.sim_adapter.run_paper_grid`); default:
+            :func:`fly_flight` in this process, one after the other.
     """
     t_start = time.monotonic()
     idx = select_points(targets_reel, config.points)
-    sweep_idx = select_points(targets_reel, config.sweep_points if config.sweep_points is not None
-                              else config.points)
     offline_methods = tuple(config.methods) + ((CATENARY_LEAN,) if "catenary" in config.methods else ())
-    common = dict(estimate_fn=estimate_fn, seed=config.seed, corrector=config.corrector,
-                  settings=config.trial, localizer_params=localizer_params,
-                  localizer_noise=localizer_noise, offline_methods=offline_methods, progress=progress,
-                  nav=config.nav, tether_nav=config.tether_nav, floor_z=floor_z)
-
+    specs = flight_specs(config)
+    if fly_all is None:
+        flown = [fly_flight(spec, config, make_sim, estimate_fn, targets_reel, localizer_params=localizer_params,
+                            localizer_noise=localizer_noise, floor_z=floor_z, progress=progress) for spec in specs]
+    else:
+        flown = fly_all(specs)
     trials: list[dict] = []
     methods_out: dict[str, dict] = {}
-    for m in config.methods:
-        recs = fly_grid(make_sim, m, targets_reel, idx, tension=config.tension_n, reel_mode=config.reel_mode,
-                        **common)
-        dicts = [r.to_dict() for r in recs]
+    for spec, dicts in zip(specs, flown):
+        if spec.sweep:
+            continue
         trials.extend(dicts)
-        methods_out[m] = summarize_closed_loop(dicts)
+        methods_out[spec.method] = summarize_closed_loop(dicts)
 
     offline_main = summarize_offline(trials, offline_methods)
     offline_by_flight = {flown: {m: v["loc_err_mean_m"] for m, v in summarize_offline(
@@ -162,9 +206,10 @@ def run_experiment(config: ExperimentConfig, make_sim: SimFactory, estimate_fn: 
         methods_out[m]["offline_loc_err_max_m"] = offline_main[m]["loc_err_max_m"]
 
     sweep: list[dict] = []
-    for tension in config.sweep_tensions_n:
-        recs = fly_grid(make_sim, TRUTH, targets_reel, sweep_idx, tension=tension, **common)
-        dicts = [r.to_dict() for r in recs]
+    for spec, dicts in zip(specs, flown):
+        if not spec.sweep:
+            continue
+        tension = spec.tension_n
         trials.extend(dicts)
         entry = {"tension_n": tension, "n_trials": len(dicts),
                  "n_failed": sum(1 for d in dicts if d["failed"]),

@@ -233,13 +233,65 @@ def localizer_models(sim_cfg):
     return params, noise
 
 
+def fly_flight_task(spec, config: ExperimentConfig, world: str) -> list[dict]:
+    """One flight on this process's own PyBullet sim (module level: a Dask worker imports it): the
+    setup is prepared in a private temporary folder, so nothing is shared with the caller but the
+    records returned."""
+    from tether_localizer import estimate
+
+    from marsupial.paper_experiment.experiment import fly_flight
+
+    with tempfile.TemporaryDirectory(prefix="paper-grid-task-") as tmp:
+        make_sim, targets, setup, sim_cfg = prepare_setup(config, world, Path(tmp))
+        params, noise = localizer_models(sim_cfg)
+        return fly_flight(spec, config, make_sim, estimate, targets, localizer_params=params, localizer_noise=noise,
+                          floor_z=setup["floor_z_m"])
+
+
+def _failed_flight(spec, config: ExperimentConfig, targets: np.ndarray, reason: str) -> list[dict]:
+    """Records of a flight whose task failed: every trial failed with the task's error (the tables
+    keep their rows, the failure is visible)."""
+    from marsupial.paper_experiment.runner import TrialRecord
+
+    points = config.points if not spec.sweep else (config.sweep_points if config.sweep_points is not None
+                                                    else config.points)
+    return [TrialRecord(spec.method, spec.tension_n, int(i), [float(v) for v in targets[int(i)]], [math.nan] * 3,
+                        failed=True, reason=reason).to_dict() for i in select_points(targets, points)]
+
+
 def run_paper_grid(config: ExperimentConfig, progress: Callable[[str], None] | None = None,
-                   world: str = "studio") -> dict:
-    """Run the experiment on the PyBullet sim (see :func:`experiment.run_experiment`)."""
+                   world: str = "studio", workers: int | None = None, scheduler: str | None = None) -> dict:
+    """Run the experiment on the PyBullet sim (see :func:`experiment.run_experiment`).
+
+    ``workers`` (an embedded Dask ``LocalCluster`` of that many processes) or ``scheduler`` (an
+    existing cluster's address) run each flight (a method's pass over the grid, a sweep tension) as
+    one task; the result equals the serial run's apart from ``wall_time_s``. A flight whose task
+    fails has its trials reported failed with the task's error; the others go on.
+    """
     from tether_localizer import estimate
 
     with tempfile.TemporaryDirectory(prefix="paper-grid-") as tmp:
         make_sim, targets, setup, sim_cfg = prepare_setup(config, world, Path(tmp))
         params, noise = localizer_models(sim_cfg)
+        fly_all = None
+        if workers is not None or scheduler is not None:
+            from marsupial_core.distributed import TaskRunner
+
+            def fly_all(specs):
+                def report(done: int, total: int, key: str) -> None:
+                    if progress is not None:
+                        progress(f"[{done}/{total}] {key} done")
+
+                with TaskRunner(workers=workers, scheduler=scheduler, name="paper-grid") as runner:
+                    if progress is not None:
+                        progress(f"{len(specs)} flights on {runner.where}")
+                    batch = runner.map(fly_flight_task, specs, keys=[f"{i:02d}-{s.key}" for i, s in enumerate(specs)],
+                                       describe=lambda s: {"method": s.method, "tension_n": s.tension_n,
+                                                           "sweep": s.sweep, "seed": config.seed, "world": world},
+                                       progress=report, extra_args=(config, world))
+                return [o.value if o.ok else _failed_flight(spec, config, targets, f"task failed: {o.failure.error}")
+                        for spec, o in zip(specs, batch.outcomes)]
+
         return run_experiment(config, make_sim, estimate, targets, localizer_params=params,
-                              localizer_noise=noise, setup=setup, floor_z=setup["floor_z_m"], progress=progress)
+                              localizer_noise=noise, setup=setup, floor_z=setup["floor_z_m"], progress=progress,
+                              fly_all=fly_all)
