@@ -28,6 +28,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "tether_planner.cli",
     "marsupial.mission_cli",
     "marsupial.paper_experiment.cli",
+    "marsupial.distributed_cli",
 )
 
 
