@@ -130,7 +130,7 @@ class TaskRunner:
         except ImportError as exc:  # pragma: no cover - dask is a dependency of the project
             raise DistributedSetupError(f"--workers/--scheduler need dask[distributed] ({exc})") from None
         dlog = logging.getLogger("distributed")
-        if dlog.level == logging.NOTSET and not logging.getLogger().isEnabledFor(logging.DEBUG):
+        if not logging.getLogger().isEnabledFor(logging.DEBUG):
             dlog.setLevel(logging.WARNING)   # Dask's INFO chatter (workers joining, closing) off the terminal
         try:
             if self.scheduler is not None:
