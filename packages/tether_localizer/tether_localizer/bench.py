@@ -44,3 +44,37 @@ def bench_localizer(batch: int = 1_000_000, repeat: int = 3, single_calls: int =
             best_single = min(best_single, (time.perf_counter() - t0) / single_calls)
         out[method] = {"batch_per_s": batch / best, "single_us": best_single * 1e6}
     return out
+
+
+def throughput_curve(batches: tuple[int, ...] = (1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000),
+                     seed: int = 0, min_time_s: float = 0.2, max_repeat: int = 1000) -> dict[str, list[dict[str, float]]]:
+    """Throughput of one ``estimate`` call against its batch size, for each method (``catenary``
+    with reel tension), on noisy studio readings.
+
+    Each size is timed by calling ``estimate`` on that many readings repeatedly until ``min_time_s``
+    [s] has passed (at least once, at most ``max_repeat`` calls), taking the best call.
+
+    Returns ``{method: [{"batch": n, "per_s": readings per second, "call_s": best call [s]}, ...]}``.
+    """
+    rng = np.random.default_rng(seed)
+    n_max = max(int(b) for b in batches)
+    r = add_noise(studio_readings(n_max, rng), SensorNoise(), rng)
+    out: dict[str, list[dict[str, float]]] = {}
+    for method in METHODS:
+        rows = []
+        for n in sorted(int(b) for b in batches):
+            args = (r.length[:n], r.elevation[:n], r.azimuth[:n], r.quat[:n])
+            tension = r.tension[:n] if method == "catenary" else None
+            best = float("inf")
+            spent = 0.0
+            calls = 0
+            while calls < 1 or (spent < min_time_s and calls < max_repeat):
+                t0 = time.perf_counter()
+                estimate(method, *args, tension=tension)
+                dt = time.perf_counter() - t0
+                best = min(best, dt)
+                spent += dt
+                calls += 1
+            rows.append({"batch": n, "per_s": n / best, "call_s": best})
+        out[method] = rows
+    return out
