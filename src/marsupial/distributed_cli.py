@@ -123,6 +123,41 @@ def add_bench_commands(bench_sub: argparse._SubParsersAction) -> None:
     add_distributed_args(p, "the planner runs")
     p.set_defaults(func=_scaling)
 
+    d = bench_sub.add_parser(
+        "distributed", help="speed-up of Dask over the serial run (planner benchmark, paper grid)",
+        description="Run the planner benchmark (cluttered queries and random worlds, default planners, both "
+                    "modes, 1 s) and a short paper grid (UGV setup, 8 flights) serially, then on --workers N "
+                    "(default 2; an embedded LocalCluster, start-up included) and/or --scheduler ADDRESS; print "
+                    "wall times, speed-ups, the load average and whether the answers were the same.")
+    d.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                   help="embedded LocalCluster size (default 2 unless only --scheduler is given)")
+    d.add_argument("--scheduler", default=None, metavar="ADDRESS", help="also run on this existing cluster")
+    d.add_argument("--parts", nargs="+", choices=("planners", "paper-grid"), default=["planners", "paper-grid"])
+    d.add_argument("--queries", type=int, default=4, help="planner queries in cluttered (default 4)")
+    d.add_argument("--random", type=int, default=4, help="random worlds of the planner workload (default 4)")
+    d.add_argument("--json", action="store_true", help="print one JSON object")
+    d.set_defaults(func=_distributed)
+
+
+def _distributed(args: argparse.Namespace) -> int:
+    from marsupial.distributed_bench import format_distributed, run_distributed_bench
+    from marsupial_core.distributed import DistributedSetupError
+
+    workers = args.workers if args.workers is not None else (None if args.scheduler else 2)
+    if args.queries < 0 or args.random < 0 or args.queries + args.random < 1:
+        print("marsupial bench distributed: --queries and --random >= 0, at least one query", file=sys.stderr)
+        return 2
+    try:
+        result = run_distributed_bench(workers=workers, scheduler=args.scheduler, parts=tuple(args.parts),
+                                       queries=args.queries, random_worlds=args.random,
+                                       progress=None if args.json else
+                                       (lambda line: print(line, file=sys.stderr, flush=True)))
+    except DistributedSetupError as exc:
+        print(f"marsupial bench distributed: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(result) if args.json else format_distributed(result))
+    return 0
+
 
 def _scaling(args: argparse.Namespace) -> int:
     from marsupial.scaling import ScalingOptions, format_scaling, run_scaling
