@@ -79,6 +79,18 @@ class BatchResult:
 
 ProgressFn = Callable[[int, int, str], None]
 
+#: Dask settings for workers that run GIL-bound Python (OMPL's validity callbacks, the sim loop): the
+#: worker's statistical profiler (a thread waking every 10 ms), its 20 ms event-loop tick and its GIL
+#: monitor each take the GIL; on a loaded machine every hand-over waits for the OS to schedule the
+#: other thread, which doubled the wall time of planner tasks here. Off, and a 1 s tick. Applied to
+#: the embedded cluster; for ``dask worker`` processes set them in the environment, e.g.
+#: ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL=1s``.
+GIL_FRIENDLY_CONFIG: dict[str, Any] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.gil.enabled": False,
+}
+
 
 def validate_options(workers: int | None, scheduler: str | None) -> None:
     """Raise ``ValueError`` (one line) for ``--workers``/``--scheduler`` values that cannot work."""
@@ -136,10 +148,14 @@ class TaskRunner:
             if self.scheduler is not None:
                 self.client = Client(self.scheduler, timeout="20s")
             else:
-                # the workers inherit this process's environment, plus ``worker_env`` (the nannies' ``env``)
-                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=logging.CRITICAL,
-                                            env=self.worker_env)
+                import dask
+
+                # the workers inherit this process's environment, plus ``worker_env`` (the nannies'
+                # ``env``), and the Dask configuration in force here (the nannies pass it on)
+                with dask.config.set(GIL_FRIENDLY_CONFIG):
+                    self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                                dashboard_address=None, silence_logs=logging.CRITICAL,
+                                                env=self.worker_env)
                 self.client = Client(self.cluster)
         except (OSError, TimeoutError) as exc:
             self.close()
