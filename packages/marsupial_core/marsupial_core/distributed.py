@@ -84,11 +84,15 @@ ProgressFn = Callable[[int, int, str], None]
 #: monitor each take the GIL; on a loaded machine every hand-over waits for the OS to schedule the
 #: other thread, which doubled the wall time of planner tasks here. Off, and a 1 s tick. Applied to
 #: the embedded cluster; for ``dask worker`` processes set them in the environment, e.g.
-#: ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL=1s``.
+#: ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL=1s``
+#: (and the others, README "Distributed runs"). The system monitor (psutil every 500 ms) and the memory
+#: monitor (every 100 ms) polled less often: with them, planner tasks took 1.3-1.7x the CPU time here.
 GIL_FRIENDLY_CONFIG: dict[str, Any] = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
 }
 
 
