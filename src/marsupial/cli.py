@@ -29,6 +29,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "marsupial.mission_cli",
     "marsupial.paper_experiment.cli",
     "marsupial.viz.cli",
+    "marsupial.distributed_cli",
 )
 
 
