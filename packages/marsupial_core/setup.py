@@ -28,7 +28,8 @@ setup(
         "numpy>=2.0",
         "pyyaml>=6",
     ],
-    extras_require={"test": ["pytest>=8"]},
+    # distributed.py imports dask lazily: the core works without it
+    extras_require={"test": ["pytest>=8"], "distributed": ["dask[distributed]>=2024.8"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
