@@ -165,51 +165,17 @@ def sim_segments_curve(opts: ScalingOptions) -> list[dict]:
     return rows
 
 
-def _reel_rtf(speed: float, seconds: float) -> dict:
-    """RTF of the benchmark world while the reel pays out at ``speed`` [m/s] (length mode) and the
-    UAV flies away from the reel at the same speed along the tether's chord (so the tether stays
-    about as slack as it starts); the chain is rebuilt whenever the length moved 1 mm."""
-    import numpy as np
-
-    from marsupial_sim.bench import bench_config
-    from marsupial_sim.client import connect
-    from marsupial_sim.simulation import MarsupialSim
-
-    cfg = bench_config(None)
-    cfg = replace(cfg, tether=replace(cfg.tether, initial_length_m=3.0),
-                  uav=replace(cfg.uav, start_offset_reel_m=(2.4, 0.0, 1.2)))
-    client = connect()
-    try:
-        sim = MarsupialSim(client, cfg)
-        sim.run_for(1.0)
-        gt = sim.ground_truth()
-        reel = np.array(gt.reel_position)
-        start = np.array(sim.uav_setpoint, float)
-        direction = (start - reel) / np.linalg.norm(start - reel)
-        length0 = 3.0
-        steps = int(round(seconds / sim.control_period))
-        rebuilds0 = getattr(getattr(sim, "_chain", None), "rebuilds", None)   # diagnostic only
-        cpu0, wall0 = time.process_time(), time.perf_counter()
-        for i in range(steps):
-            t = (i + 1) * sim.control_period
-            sim.set_reel_length_cmd(length0 + speed * t)
-            sim.set_uav_setpoint(start + direction * speed * t, direction * speed)
-            sim.step()
-            sim.read_sensors()
-        cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
-        simulated = steps * sim.control_period
-        rebuilds = getattr(getattr(sim, "_chain", None), "rebuilds", None)
-        return {"speed_m_s": speed, "rtf": simulated / max(cpu, 1e-9), "rtf_wall": simulated / max(wall, 1e-9),
-                "paid_out_m": speed * simulated, "sim_s": simulated,
-                "rebuilds": None if rebuilds is None or rebuilds0 is None else int(rebuilds - rebuilds0)}
-    finally:
-        client.disconnect()
-
-
 def sim_reel_curve(opts: ScalingOptions) -> list[dict]:
-    """RTF against the reel's pay-out speed (see :func:`_reel_rtf`)."""
+    """RTF against the reel's speed: the sim's own benchmark of a reel paying out and reeling in
+    without a pause between 4.8 and 6.0 m (:func:`marsupial_sim.bench.rtf_curve`), one row per
+    speed with ``speed_m_s``, ``rtf`` / ``rtf_wall``, ``rebuilds_per_s`` and the chain's length
+    and the UAV's errors meanwhile."""
+    from marsupial_sim.bench import rtf_curve
+
     seconds = 2.0 if opts.quick else 6.0
-    return [_reel_rtf(v, seconds) for v in ((0.0, 0.2) if opts.quick else REEL_SPEEDS_M_S)]
+    speeds = (0.0, 0.2) if opts.quick else REEL_SPEEDS_M_S
+    rows = rtf_curve(segments=(), reel_speeds=speeds, seconds=seconds)["reel_speed"]
+    return [{"speed_m_s": r["reel_speed_m_s"], **r} for r in rows]
 
 
 # --------------------------------------------------------------------------- plots and the command
@@ -337,7 +303,7 @@ def format_scaling(result: dict) -> str:
                      f"shape error {r['shape_error_pct']:.3f} %")
     for r in sim.get("reel", []):
         lines.append(f"sim reel {r['speed_m_s']:.2f} m/s: RTF {r['rtf']:.1f} (wall {r['rtf_wall']:.1f}), "
-                     f"rebuilds {r['rebuilds']}")
+                     f"rebuilds {r['rebuilds_per_s']:.1f}/s")
     for p in result.get("plots", []):
         lines.append(f"plot: {p}")
     return "\n".join(lines)

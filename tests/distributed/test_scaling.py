@@ -47,5 +47,4 @@ def test_sim_curves(tmp_path) -> None:
     assert all(r["rtf_hover"] > 0 and r["rtf_driving"] > 0 for r in seg)
     reel = res["sim"]["reel"]
     assert [r["speed_m_s"] for r in reel] == [0.0, 0.2]
-    assert reel[1]["paid_out_m"] == pytest.approx(0.4)
-    assert reel[0]["rebuilds"] == 0 and reel[1]["rebuilds"] > 0   # paying out rebuilds the chain
+    assert reel[0]["rebuilds_per_s"] == 0 and reel[1]["rebuilds_per_s"] > 0   # a moving reel rebuilds the chain
