@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["BridgeLoop", "StepActions"]
+__all__ = ["BridgeLoop", "BridgeTeam", "StepActions", "parse_bridge_teams"]
 
 
 @dataclass(frozen=True)
@@ -52,8 +52,9 @@ class BridgeLoop:
         self.speed, self.duration, self.pause_at, self.cmd_timeout = speed, duration, pause_at, cmd_timeout
         self.paused = paused
         self.steps = 0
-        self.last_ugv_cmd = -math.inf
-        self.ugv_moving = False
+        #: per team (index into the sim's teams): sim time of the last UGV command, and whether it moves
+        self._last_cmd: dict[int, float] = {}
+        self._moving: dict[int, bool] = {}
         self._wall0 = self._sim0 = 0.0
         self._diag_wall = self._diag_sim = 0.0
 
@@ -66,15 +67,25 @@ class BridgeLoop:
         self.start(wall, sim_time)
         self._diag_wall, self._diag_sim = wall, sim_time
 
-    def on_ugv_cmd(self, sim_time: float) -> None:
-        """A UGV command arrived at ``sim_time`` [s]."""
-        self.last_ugv_cmd = sim_time
-        self.ugv_moving = True
+    @property
+    def last_ugv_cmd(self) -> float:
+        """Sim time [s] of the first team's last UGV command (-inf: none yet)."""
+        return self._last_cmd.get(0, -math.inf)
 
-    def ugv_cmd_timed_out(self, sim_time: float) -> bool:
-        """True once (then the UGV must be stopped) when the last UGV command is too old."""
-        if self.ugv_moving and sim_time - self.last_ugv_cmd > self.cmd_timeout:
-            self.ugv_moving = False
+    @property
+    def ugv_moving(self) -> bool:
+        """Whether the first team's UGV runs on a command that has not timed out."""
+        return self._moving.get(0, False)
+
+    def on_ugv_cmd(self, sim_time: float, team: int = 0) -> None:
+        """A UGV command for ``team`` (index) arrived at ``sim_time`` [s]."""
+        self._last_cmd[team] = sim_time
+        self._moving[team] = True
+
+    def ugv_cmd_timed_out(self, sim_time: float, team: int = 0) -> bool:
+        """True once (then the UGV must be stopped) when ``team``'s last UGV command is too old."""
+        if self._moving.get(team, False) and sim_time - self._last_cmd[team] > self.cmd_timeout:
+            self._moving[team] = False
             return True
         return False
 
@@ -98,3 +109,80 @@ class BridgeLoop:
         if self.speed <= 0:
             return None
         return self._wall0 + (sim_time - self._sim0) / self.speed
+
+
+# ---------------------------------------------------------------------------- the team list
+
+
+@dataclass(frozen=True)
+class BridgeTeam:
+    """One team of a several-team bridge (read from the ``teams_file`` the launcher writes).
+
+    Attributes:
+        name: the team's name: its topics are ``<name>/...`` (relative to the bridge's namespace),
+            its frames ``<name>/odom``, ``<name>/base_link``, ``<name>/reel``.
+        start: UGV start pose ``(x [m], y [m], yaw [rad])`` in ``map``; None: the world's
+            ``ugv_start`` (the first team only).
+        reel_mount: ``base_link`` -> reel, xyz [m] (+ rpy [rad]); None: the bridge's parameter.
+        uav_start: UAV start offset from the reel, reel frame [m]; None: the bridge's parameter.
+        tether_initial_length: initial paid-out length [m]; None or 0: the bridge's parameter.
+        reel_tension_gain: constant-tension winch gain [m/s/N]; None: the bridge's parameter.
+    """
+
+    name: str
+    start: tuple[float, float, float] | None = None
+    reel_mount: tuple[float, ...] | None = None
+    uav_start: tuple[float, float, float] | None = None
+    tether_initial_length: float | None = None
+    reel_tension_gain: float | None = None
+
+
+_TEAM_KEYS = {"name", "start", "reel_mount", "uav_start", "tether_initial_length", "reel_tension_gain"}
+
+
+def parse_bridge_teams(data, source: str = "teams_file") -> list[BridgeTeam]:
+    """The team list of a teams file (``{teams: [{name, start, reel_mount, uav_start,
+    tether_initial_length, reel_tension_gain}, ...]}``); ``ValueError`` naming the team and the
+    field otherwise (names: a letter, then letters, digits or ``_``; unique)."""
+    import re
+
+    from marsupial_core import validate
+
+    if not isinstance(data, dict) or set(data) != {"teams"}:
+        raise ValueError(f"{source}: expected a mapping with one key 'teams' (a list of teams)")
+    items = data["teams"]
+    if not isinstance(items, list) or not items:
+        raise ValueError(f"{source}: teams: expected a non-empty list")
+    out: list[BridgeTeam] = []
+    for i, item in enumerate(items):
+        where = f"{source}: teams[{i}]"
+        item = validate.mapping(item, where, _TEAM_KEYS, {"name"}, error=ValueError)
+        name = item["name"]
+        if not isinstance(name, str) or not re.match(r"^[A-Za-z][A-Za-z0-9_]*$", name):
+            raise ValueError(f"{where}.name: expected a letter then letters, digits or '_', got {name!r}")
+        if any(t.name == name for t in out):
+            raise ValueError(f"{where}.name: {name!r} is used by an earlier team")
+        where = f"{source}: team {name!r}"
+
+        def vec(key, n):
+            v = item.get(key)
+            if v is None:
+                return None
+            if isinstance(n, tuple):
+                if not isinstance(v, list) or len(v) not in n:
+                    raise ValueError(f"{where}.{key}: expected {' or '.join(map(str, n))} numbers, got {v!r}")
+                n = len(v)
+            return tuple(validate.vector(v, f"{where}.{key}", n, error=ValueError))
+
+        def num(key, positive=False):
+            v = item.get(key)
+            return None if v is None else validate.number(v, f"{where}.{key}", positive=positive, nonneg=True,
+                                                          error=ValueError)
+
+        start = vec("start", 3)
+        if start is None and i > 0:
+            raise ValueError(f"{where}.start: required (x, y, yaw) for every team but the first")
+        out.append(BridgeTeam(name=name, start=start, reel_mount=vec("reel_mount", (3, 6)),
+                              uav_start=vec("uav_start", 3), tether_initial_length=num("tether_initial_length"),
+                              reel_tension_gain=num("reel_tension_gain", positive=True)))
+    return out

@@ -11,6 +11,15 @@ stamps for the team (``team1/reel`` on ``tether/state``, ``team1/uav`` on ``uav/
 and the tether chain are in the shared ``map``. Every parameter has a descriptor (units, range,
 read-only: the sim is built once) and a bad value is one line and exit 2, never a traceback.
 
+Several teams: ``teams_file`` names a YAML file (``{teams: [{name, start, reel_mount, uav_start,
+tether_initial_length, reel_tension_gain}, ...]}``, :func:`marsupial_sim.bridge_loop.parse_bridge_teams`;
+the launcher writes it) and the world holds one team per item. Team ``team1``'s topics are the
+names below under ``team1/`` (``team1/tether/state``, ``team1/uav/cmd``, ``team1/sim/ground_truth/uav``,
+...), its frames ``team1/reel``, ``team1/uav``, ``team1/odom`` (its odometry origin: the team's own
+start pose); ``map``, ``/clock`` and ``/diagnostics`` are shared, with one status per team
+(``team1/sim_bridge: simulation``, its own published counts and output health). Without a teams
+file there is one unnamed team and everything is as described below.
+
 Publishes (system default QoS: reliable, depth 10, so any subscriber connects (REP-2003)):
   ``/clock`` (rosgraph_msgs/Clock, reliable depth 10), ``/tether/state`` (sensor_msgs/JointState:
   ``tether_length`` [m], ``tether_elevation`` [rad], ``tether_azimuth`` [rad] in the reel frame;
@@ -80,8 +89,8 @@ from marsupial_ros.health import OutputHealth
 from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_PUB
 from marsupial_ros.messages import pose_stamped, tether_state_msg
 from marsupial_ros.node_main import run_node
-from marsupial_sim.bridge_loop import BridgeLoop
-from marsupial_sim.config import GustConfig, ReelConfig, SimConfig, UavConfig
+from marsupial_sim.bridge_loop import BridgeLoop, BridgeTeam, parse_bridge_teams
+from marsupial_sim.config import GustConfig, ReelConfig, SimConfig, TeamConfig, UavConfig
 
 SENSOR_QOS = SENSOR_PUB
 _BASE = SimConfig()
@@ -119,6 +128,7 @@ PARAMS: tuple[rp.Spec, ...] = (
             low_open=True),
     rp.Spec("start_paused", False, "start paused (sim/pause False runs it)"),
     rp.Spec("tether_shape_rate", 5.0, "rate of sim/tether [Hz]", low=0.0, high=10000.0, low_open=True),
+    rp.Spec("teams_file", "", "YAML with the team list (several teams; see parse_bridge_teams); \"\" = one team"),
     rp.FRAME_PREFIX,
     *rp.health_specs(warn_age=1.0, error_age=3.0),
 )
@@ -126,9 +136,11 @@ PARAMS: tuple[rp.Spec, ...] = (
 GROUND_TRUTH_KEYS = ("ugv", "reel", "uav", "tether_end")
 
 
-def build_config(get) -> SimConfig:
-    """A :class:`SimConfig` from parameter values (``get(name, default)``); ValueError names the field
-    (the shared validators of :mod:`marsupial_core.validate`)."""
+def build_config(get, teams: list[BridgeTeam] | None = None) -> SimConfig:
+    """A :class:`SimConfig` from parameter values (``get(name, default)``) and, for several teams,
+    the team list (each team's own start, reel mount, UAV start, initial length and winch gain over
+    the parameters); ValueError names the field (the shared validators of
+    :mod:`marsupial_core.validate`)."""
     base = SimConfig()
     n = base.noise
 
@@ -163,13 +175,78 @@ def build_config(get) -> SimConfig:
                   physics_hz=float(get("physics_rate", base.physics_hz)),
                   control_hz=float(get("control_rate", base.control_hz)),
                   noise=noise, gusts=gusts, reel=reel, uav=uav)
+    if teams:
+        cfg = replace(cfg, teams=[_team_config(cfg, t) for t in teams])
     cfg.validate()
     return cfg
+
+
+def _team_config(cfg: SimConfig, t: BridgeTeam) -> TeamConfig:
+    """A sim team from a bridge team: every field it leaves out is the bridge's parameter."""
+    reel = cfg.reel
+    if t.reel_mount is not None:
+        reel = replace(reel, mount_xyz_m=tuple(t.reel_mount[:3]),
+                       mount_rpy_rad=tuple(t.reel_mount[3:6]) if len(t.reel_mount) == 6 else (0.0, 0.0, 0.0))
+    if t.reel_tension_gain is not None:
+        reel = replace(reel, tension_gain_m_s_per_n=float(t.reel_tension_gain))
+    uav = cfg.uav if t.uav_start is None else replace(cfg.uav, start_offset_reel_m=tuple(t.uav_start))
+    tether = cfg.tether
+    if t.tether_initial_length:
+        tether = replace(tether, initial_length_m=float(t.tether_initial_length))
+    return TeamConfig(name=t.name, start=t.start, tether=tether, reel=reel, uav=uav)
+
+
+def read_teams_file(path: str) -> list[BridgeTeam]:
+    """The team list of ``path`` (:func:`parse_bridge_teams`); ValueError naming the file."""
+    from marsupial_core.validate import load_yaml
+
+    try:
+        text = open(path, "rb").read()
+    except OSError as exc:
+        raise ValueError(f"parameter teams_file: cannot read {path!r}: {exc.strerror or exc}") from None
+    return parse_bridge_teams(load_yaml(text, path, error=ValueError), f"teams_file {path}")
 
 
 def wheel_speeds_to_twist(left: float, right: float, radius: float, track: float) -> tuple[float, float]:
     """Wheel angular speeds [rad/s] -> (forward speed [m/s], yaw rate [rad/s]) of a diff drive."""
     return 0.5 * radius * (left + right), radius * (right - left) / track
+
+
+class _TeamIO:
+    """One team's side of the bridge: its topics (``<name>/...``; the root names for the unnamed
+    team), frame prefix, odometry origin (the team's start pose), output health and rejected
+    commands. ``index`` is the team's place in ``sim.teams``."""
+
+    def __init__(self, node: "SimBridge", team, index: int, decl: dict) -> None:
+        self.team, self.index = team, index
+        ns = f"{team.name}/" if team.name else ""
+        self.ns = ns
+        self.prefix = frames.normalize_prefix(node.prefix + team.name) if team.name else node.prefix
+        #: the team's namespace (for the diagnostics status name): the node's, then the team's
+        base = node.get_namespace().rstrip("/")
+        self.namespace = f"{base}/{team.name}" if team.name else (node.get_namespace() or "/")
+        # odom frame = the carrier's start pose (where its odometry starts at zero)
+        self.odom_origin = frames.odom_in_map(team.start)
+        self.pub_tether = node.create_publisher(JointState, f"{ns}tether/state", SENSOR_QOS)
+        self.pub_imu = node.create_publisher(Imu, f"{ns}uav/imu", SENSOR_QOS)
+        self.pub_wheels = node.create_publisher(JointState, f"{ns}ugv/wheel_states", SENSOR_QOS)
+        self.pub_gt = {k: node.create_publisher(PoseStamped, f"{ns}sim/ground_truth/{k}", SENSOR_QOS)
+                       for k in GROUND_TRUTH_KEYS}
+        self.pub_tether_shape = node.create_publisher(PathMsg, f"{ns}sim/tether", SENSOR_QOS)
+        self.topics = [p.topic_name for p in (self.pub_tether, self.pub_imu, self.pub_wheels,
+                                              *self.pub_gt.values(), self.pub_tether_shape)]
+        self.health = OutputHealth(f"{ns}tether/state", rp.thresholds_of(decl), start=0.0)
+        self.rejected_cmds = 0
+        if node.ugv_input == "wheel_cmd":
+            node.create_subscription(JointState, f"{ns}ugv/wheel_cmd", lambda m: node.on_wheel_cmd(m, self),
+                                     RELIABLE)
+        else:
+            node.create_subscription(Twist, f"{ns}ugv/cmd_vel", lambda m: node.on_cmd_vel(m, self), RELIABLE)
+        node.create_subscription(Float64, f"{ns}tether/length_cmd",
+                                 lambda m: team.set_reel_length_cmd(float(m.data)), RELIABLE)
+        node.create_subscription(Float64, f"{ns}tether/tension_cmd",
+                                 lambda m: team.set_reel_tension_cmd(float(m.data)), RELIABLE)
+        node.create_subscription(PoseStamped, f"{ns}uav/cmd", lambda m: node.on_uav_cmd(m, self), RELIABLE)
 
 
 class SimBridge(Node):
@@ -185,7 +262,9 @@ class SimBridge(Node):
         def get(name, default):
             return decl[name]
 
-        self.cfg = build_config(get)
+        teams_file = str(get("teams_file", ""))
+        teams = read_teams_file(teams_file) if teams_file else None
+        self.cfg = build_config(get, teams)
         speed = float(get("speed", 1.0))
         self.sensor_rate = float(get("sensor_rate", 0.0)) or self.cfg.control_hz / 2.0
         duration = float(get("duration", 0.0))
@@ -211,8 +290,6 @@ class SimBridge(Node):
         except ValueError as exc:
             raise ValueError(f"parameter {exc}") from None
         self.sim = MarsupialSim(self.client, self.cfg)
-        # odom frame = the carrier's start pose (where its odometry starts at zero)
-        self.odom_origin = frames.odom_in_map(self.sim.world.ugv_start)
         if gui and speed <= 0:
             speed = 1.0
         self.loop = BridgeLoop(sensor_every=int(round(ratio)), shape_every=shape_every,
@@ -220,51 +297,50 @@ class SimBridge(Node):
                                duration=duration, pause_at=pause_at, cmd_timeout=cmd_timeout, paused=paused)
 
         self.pub_clock = self.create_publisher(Clock, "/clock", RELIABLE)
-        self.pub_tether = self.create_publisher(JointState, "tether/state", SENSOR_QOS)
-        self.pub_imu = self.create_publisher(Imu, "uav/imu", SENSOR_QOS)
-        self.pub_wheels = self.create_publisher(JointState, "ugv/wheel_states", SENSOR_QOS)
-        self.pub_gt = {k: self.create_publisher(PoseStamped, f"sim/ground_truth/{k}", SENSOR_QOS)
-                       for k in GROUND_TRUTH_KEYS}
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
-        self.pub_tether_shape = self.create_publisher(PathMsg, "sim/tether", SENSOR_QOS)
         self.counts: dict[str, int] = {}
-        self.sensor_health = OutputHealth("tether/state", rp.thresholds_of(decl), start=0.0)
-        if self.ugv_input == "wheel_cmd":
-            self.create_subscription(JointState, "ugv/wheel_cmd", self.on_wheel_cmd, RELIABLE)
-        else:
-            self.create_subscription(Twist, "ugv/cmd_vel", self.on_cmd_vel, RELIABLE)
-        self.create_subscription(Float64, "tether/length_cmd", self.on_length_cmd, RELIABLE)
-        self.create_subscription(Float64, "tether/tension_cmd", self.on_tension_cmd, RELIABLE)
-        self.create_subscription(PoseStamped, "uav/cmd", self.on_uav_cmd, RELIABLE)
+        self.io = [_TeamIO(self, team, i, decl) for i, team in enumerate(self.sim.teams)]
+        # the single-team names of before (tests and tools read them)
+        first = self.io[0]
+        self.odom_origin = first.odom_origin
+        self.pub_tether, self.pub_imu, self.pub_wheels = first.pub_tether, first.pub_imu, first.pub_wheels
+        self.pub_gt, self.pub_tether_shape, self.sensor_health = first.pub_gt, first.pub_tether_shape, first.health
         self.create_subscription(Bool, "sim/pause", self.on_pause, LATCHED)
-        self.rejected_cmds = 0
+        names = ", ".join(t.name for t in self.sim.teams if t.name)
         self.get_logger().info(
             f"world {self.cfg.world}, {self.cfg.control_hz:g} Hz steps, sensors {self.sensor_rate:g} Hz, "
-            f"speed {'max' if speed <= 0 else speed}, ugv input /ugv/{self.ugv_input}"
-            + (", paused" if paused else ""))
+            f"speed {'max' if speed <= 0 else speed}, ugv input {self.ugv_input}"
+            + (f", teams {names}" if names else "") + (", paused" if paused else ""))
 
     @property
     def paused(self) -> bool:
         return self.loop.paused
 
+    @property
+    def rejected_cmds(self) -> int:
+        """Rejected commands of every team."""
+        return sum(io.rejected_cmds for io in self.io)
+
     # ------------------------------------------------------------------ commands
-    def on_wheel_cmd(self, msg) -> None:
+    def on_wheel_cmd(self, msg, io: _TeamIO | None = None) -> None:
+        io = io or self.io[0]
         try:
             il, ir = list(msg.name).index("left_wheel"), list(msg.name).index("right_wheel")
             left, right = float(msg.velocity[il]), float(msg.velocity[ir])
         except (ValueError, IndexError):
-            self.rejected_cmds += 1
-            self.get_logger().warning("ugv/wheel_cmd needs velocity for left_wheel and right_wheel",
+            io.rejected_cmds += 1
+            self.get_logger().warning(f"{io.ns}ugv/wheel_cmd needs velocity for left_wheel and right_wheel",
                                       throttle_duration_sec=5.0)
             return
-        u = self.cfg.ugv
+        u = io.team.config.ugv
         v, w = wheel_speeds_to_twist(left, right, u.wheel_radius_m, u.track_width_m)
-        self.sim.set_ugv_cmd(v, w)
-        self.loop.on_ugv_cmd(self.sim.time)
+        io.team.set_ugv_cmd(v, w)
+        self.loop.on_ugv_cmd(self.sim.time, io.index)
 
-    def on_cmd_vel(self, msg) -> None:
-        self.sim.set_ugv_cmd(float(msg.linear.x), float(msg.angular.z))
-        self.loop.on_ugv_cmd(self.sim.time)
+    def on_cmd_vel(self, msg, io: _TeamIO | None = None) -> None:
+        io = io or self.io[0]
+        io.team.set_ugv_cmd(float(msg.linear.x), float(msg.angular.z))
+        self.loop.on_ugv_cmd(self.sim.time, io.index)
 
     def on_length_cmd(self, msg) -> None:
         self.sim.set_reel_length_cmd(float(msg.data))
@@ -272,19 +348,20 @@ class SimBridge(Node):
     def on_tension_cmd(self, msg) -> None:
         self.sim.set_reel_tension_cmd(float(msg.data))
 
-    def on_uav_cmd(self, msg) -> None:
+    def on_uav_cmd(self, msg, io: _TeamIO | None = None) -> None:
+        io = io or self.io[0]
         p = msg.pose.position
         pos = np.array([p.x, p.y, p.z], dtype=float)
-        frame = frames.unprefixed(msg.header.frame_id or frames.MAP, self.prefix)
+        frame = frames.unprefixed(msg.header.frame_id or frames.MAP, io.prefix)
         if frame == frames.ODOM:
-            t0, q0 = self.odom_origin
+            t0, q0 = io.odom_origin
             pos = t0 + quat_to_matrix(q0) @ pos
         elif frame != frames.MAP:
-            self.rejected_cmds += 1
-            self.get_logger().warning(f"uav/cmd in frame {msg.header.frame_id!r} rejected: use map or "
-                                      f"{frames.prefixed(frames.ODOM, self.prefix)}", throttle_duration_sec=5.0)
+            io.rejected_cmds += 1
+            self.get_logger().warning(f"{io.ns}uav/cmd in frame {msg.header.frame_id!r} rejected: use map or "
+                                      f"{frames.prefixed(frames.ODOM, io.prefix)}", throttle_duration_sec=5.0)
             return
-        self.sim.set_uav_setpoint(pos)
+        io.team.set_uav_setpoint(pos)
 
     def on_pause(self, msg) -> None:
         if bool(msg.data) != self.loop.paused:
@@ -309,28 +386,33 @@ class SimBridge(Node):
 
     def publish_sensors(self) -> None:
         stamp = self._stamp()
-        s = self.sim.read_sensors()
+        for io in self.io:
+            self._publish_team_sensors(io, stamp)
+
+    def _publish_team_sensors(self, io: _TeamIO, stamp) -> None:
+        s = io.team.read_sensors()
+        cfg = io.team.config
         reading = TetherReading(s.tether_length, s.tether_elevation, s.tether_azimuth, s.tension)
-        self._pub(self.pub_tether, "/tether/state",
-                  tether_state_msg(reading, stamp, frames.prefixed(TETHER_FRAME, self.prefix)))
-        self.sensor_health.published(self.sim.time)
+        self._pub(io.pub_tether, "/tether/state",
+                  tether_state_msg(reading, stamp, frames.prefixed(TETHER_FRAME, io.prefix)))
+        io.health.published(self.sim.time)
         imu = Imu()
         imu.header.stamp = stamp
-        imu.header.frame_id = frames.prefixed(frames.UAV, self.prefix)
+        imu.header.frame_id = frames.prefixed(frames.UAV, io.prefix)
         (imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w) = s.imu_orientation
         (imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z) = s.imu_angular_velocity
-        var_a = self.cfg.noise.imu_attitude_noise_rad ** 2
+        var_a = cfg.noise.imu_attitude_noise_rad ** 2
         imu.orientation_covariance = [var_a, 0.0, 0.0, 0.0, var_a, 0.0, 0.0, 0.0, var_a]
-        var_g = self.cfg.noise.gyro_noise_rad_s ** 2
+        var_g = cfg.noise.gyro_noise_rad_s ** 2
         imu.angular_velocity_covariance = [var_g, 0.0, 0.0, 0.0, var_g, 0.0, 0.0, 0.0, var_g]
         imu.linear_acceleration_covariance = [-1.0] + [0.0] * 8  # not provided
-        self._pub(self.pub_imu, "/uav/imu", imu)
+        self._pub(io.pub_imu, "/uav/imu", imu)
         wh = JointState()
         wh.header.stamp = stamp
         wh.name = ["left_wheel", "right_wheel"]
         wh.position = [s.wheel_left_angle, s.wheel_right_angle]
-        self._pub(self.pub_wheels, "/ugv/wheel_states", wh)
-        gt = self.sim.ground_truth()
+        self._pub(io.pub_wheels, "/ugv/wheel_states", wh)
+        gt = io.team.ground_truth()
         # the tether attachment point on the UAV: the point the localizer estimates
         attach = np.array(gt.reel_position) + quat_to_matrix(np.array(gt.reel_orientation)) @ \
             np.array(gt.uav_position_reel)
@@ -338,28 +420,35 @@ class SimBridge(Node):
                                 ("reel", (gt.reel_position, gt.reel_orientation)),
                                 ("uav", (gt.uav_position, gt.uav_orientation)),
                                 ("tether_end", (tuple(attach), gt.uav_orientation))):
-            self._pub(self.pub_gt[key], f"/sim/ground_truth/{key}", pose_stamped(pos, frames.MAP, stamp, orn))
+            self._pub(io.pub_gt[key], f"/sim/ground_truth/{key}", pose_stamped(pos, frames.MAP, stamp, orn))
 
     def publish_tether_shape(self) -> None:
-        path = PathMsg()
-        path.header.stamp = self._stamp()
-        path.header.frame_id = frames.MAP
-        for pt in self.sim.tether_points():
-            ps = pose_stamped(pt, frames.MAP, path.header.stamp)
-            path.poses.append(ps)
-        self._pub(self.pub_tether_shape, "/sim/tether", path)
+        for io in self.io:
+            path = PathMsg()
+            path.header.stamp = self._stamp()
+            path.header.frame_id = frames.MAP
+            for pt in io.team.tether_points():
+                path.poses.append(pose_stamped(pt, frames.MAP, path.header.stamp))
+            self._pub(io.pub_tether_shape, "/sim/tether", path)
 
     def publish_diagnostics(self, rtf: float) -> None:
-        values = {"sim_time": f"{self.sim.time:.3f}", "real_time_factor": f"{rtf:.3f}",
-                  "reel_mode": self.sim.reel_mode, "reel_length": f"{self.sim.reel_length:.3f}",
-                  "rejected_commands": self.rejected_cmds}
-        values.update({f"published.{k}": v for k, v in sorted(self.counts.items())})
-        # sim time: a paused sim is never late
-        level, why, out = self.sensor_health.evaluate(self.sim.time, expected=not self.loop.paused)
-        values.update({f"output.{k}": v for k, v in out.items()})
-        message = "paused" if self.loop.paused else f"running x{rtf:.2f}" + (f"; {why}" if why else "")
-        st = diagnostics.status(diagnostics.qualified("sim_bridge: simulation", self.get_namespace()), level, message, values, hardware_id="pybullet")
-        self.pub_diag.publish(diagnostics.diagnostic_array(self._stamp(), st))
+        """One status per team (``sim_bridge: simulation``, ``team1/sim_bridge: simulation``):
+        the shared clock's figures, the team's reel, rejected commands and published counts."""
+        statuses = []
+        for io in self.io:
+            values = {"sim_time": f"{self.sim.time:.3f}", "real_time_factor": f"{rtf:.3f}",
+                      "reel_mode": io.team.reel_mode, "reel_length": f"{io.team.reel_length:.3f}",
+                      "rejected_commands": io.rejected_cmds}
+            mine = set(io.topics) | {self.pub_clock.topic_name}
+            values.update({f"published.{k}": v for k, v in sorted(self.counts.items())
+                           if len(self.io) == 1 or k in mine})
+            # sim time: a paused sim is never late
+            level, why, out = io.health.evaluate(self.sim.time, expected=not self.loop.paused)
+            values.update({f"output.{k}": v for k, v in out.items()})
+            message = "paused" if self.loop.paused else f"running x{rtf:.2f}" + (f"; {why}" if why else "")
+            statuses.append(diagnostics.status(diagnostics.qualified("sim_bridge: simulation", io.namespace),
+                                               level, message, values, hardware_id="pybullet"))
+        self.pub_diag.publish(diagnostics.diagnostic_array(self._stamp(), *statuses))
 
     # ------------------------------------------------------------------ loop
     def run(self, stop=lambda: False) -> int:
@@ -378,8 +467,9 @@ class SimBridge(Node):
                     executor.spin_once(timeout_sec=0.05)
                     loop.start(time.monotonic(), self.sim.time)
                     continue
-                if loop.ugv_cmd_timed_out(self.sim.time):
-                    self.sim.set_ugv_cmd(0.0, 0.0)  # command timeout: stop the carrier
+                for io in self.io:
+                    if loop.ugv_cmd_timed_out(self.sim.time, io.index):
+                        io.team.set_ugv_cmd(0.0, 0.0)  # command timeout: stop the carrier
                 self.sim.step()
                 due = loop.after_step(self.sim.time, time.monotonic())
                 self.publish_clock()

@@ -13,8 +13,9 @@ A malformed file raises :class:`MissionError` whose message names the file and t
 
 from __future__ import annotations
 
+import math
 import sys
-from dataclasses import MISSING, Field, dataclass, field, fields
+from dataclasses import MISSING, Field, dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -132,6 +133,10 @@ class UgvSettings:
 
     route: tuple[tuple[float, float], ...] = spec(
         (), unit="m", doc="waypoints `{x, y}` in map, driven in order (empty: stay)")
+    start: tuple[float, float, float] | None = spec(
+        None, unit="m, rad", optional=True, high=MAX_COORD,
+        doc="start pose `[x, y, yaw]` in map (the team's odom origin); null: the world's ugv_start "
+            "(with teams: the first team only)")
     max_speed: float = spec(0.2, unit="m/s", check="positive", high=5.0, doc="forward speed limit")
     max_turn_rate: float = spec(0.8, unit="rad/s", check="positive", high=10.0, doc="yaw rate limit")
 
@@ -273,6 +278,44 @@ class Mission:
     planner: PlannerSettings = field(default_factory=PlannerSettings)
     navigation: NavigationSettings = field(default_factory=NavigationSettings)
     expect: ExpectSettings = field(default_factory=ExpectSettings)
+    #: the team this view is of ("" = the single team of a file without ``teams``)
+    team: str = ""
+    #: a file with ``teams``: every team's view (each a whole single-team Mission with ``team`` set);
+    #: the Mission itself is then the first team's view with ``team`` ""
+    teams: tuple["Mission", ...] = ()
+
+    @property
+    def namespace(self) -> str:
+        """The team's ROS namespace: ``/team1``, or ``/`` for the single team."""
+        return f"/{self.team}" if self.team else "/"
+
+    @property
+    def frame_prefix(self) -> str:
+        """The team's frame prefix: ``team1/``, or ``""`` for the single team."""
+        return f"{self.team}/" if self.team else ""
+
+    def team_views(self) -> list["Mission"]:
+        """Every team's mission (``[self]`` for a single-team file)."""
+        return list(self.teams) or [self]
+
+    def team_view(self, name: str) -> "Mission":
+        """The mission of team ``name`` ("" = the single team); MissionError naming the teams."""
+        for view in self.team_views():
+            if view.team == name:
+                return view
+        raise MissionError(f"{self.source or self.name}: no team {name!r}; teams: "
+                           f"{[v.team for v in self.team_views()]}")
+
+    def ugv_start(self, world=None) -> tuple[float, float, float]:
+        """The UGV's start pose ``(x [m], y [m], yaw [rad])`` in map: ``ugv.start``, else the
+        world's ``ugv_start`` (``world``: the loaded world, else it is loaded)."""
+        if self.ugv.start is not None:
+            return tuple(float(v) for v in self.ugv.start)
+        if world is None:
+            from marsupial_core.world import load_world
+
+            world = load_world(self.world)
+        return tuple(float(v) for v in world.ugv_start.as_tuple())
 
     @property
     def planned(self) -> bool:
@@ -303,6 +346,13 @@ class Mission:
 TOP_LEVEL = ("name", "description", "world", "duration", "seed", "settle_time")
 #: keys a mission file must have
 REQUIRED = ("name", "world", "duration", "uav")
+#: the sections each team of a ``teams`` file has (the others are shared by every team)
+TEAM_SECTIONS = ("localizer", "reel_mount", "ugv", "uav", "planner", "navigation", "tether")
+#: a team's name: its ROS namespace and frame prefix
+TEAM_NAME = r"^[A-Za-z][A-Za-z0-9_]*$"
+MAX_TEAMS = 16
+#: the closest two teams' UGVs may start [m] (centre to centre: the Huskies would overlap)
+MIN_TEAM_SEPARATION = 1.5
 
 
 # --------------------------------------------------------------------------- schema-driven parsing
@@ -421,6 +471,8 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     """
     if not isinstance(data, dict):
         raise MissionError(f"{source}: top level must be a mapping, got {type(data).__name__}")
+    if "teams" in data:
+        return _parse_teams(data, source, base_dir, check_world)
     data = _mapping(data, source, set(TOP_LEVEL) | set(SECTIONS), set(REQUIRED))
     s = f"{source}: "
     mf = Mission.__dataclass_fields__
@@ -439,7 +491,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
         if cls is UavSettings:   # with its lists: below
             continue
         sections[key], raw_sections[key] = _section(data.get(key), f"{s}{key}", cls,
-                                                    skip=("route",) if cls is UgvSettings else ())
+                                                    skip=("route", "start") if cls is UgvSettings else ())
     sim = SimSettings(**sections["sim"])
     for fast, slow in (("physics_rate", "control_rate"), ("control_rate", "sensor_rate")):
         ratio = getattr(sim, fast) / getattr(sim, slow)
@@ -458,7 +510,15 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
         wp = _mapping(wp, where, {"x", "y"}, {"x", "y"})
         route.append((validate.number(wp["x"], f"{where}.x", error=MissionError),
                       validate.number(wp["y"], f"{where}.y", error=MissionError)))
-    ugv = UgvSettings(route=tuple(route), **sections["ugv"])
+    start_raw = raw_sections["ugv"].get("start")
+    ugv_start = None
+    if start_raw is not None:
+        ugv_start = tuple(validate.vector(start_raw, f"{s}ugv.start", 3, error=MissionError))
+        for k, bound in ((0, MAX_COORD), (1, MAX_COORD), (2, 10.0)):
+            if abs(ugv_start[k]) > bound:
+                raise MissionError(f"{s}ugv.start[{k}]: expected a number in [-{bound:g}, {bound:g}], "
+                                   f"got {ugv_start[k]!r}")
+    ugv = UgvSettings(route=tuple(route), start=ugv_start, **sections["ugv"])
 
     uav_raw = _mapping(data["uav"], f"{s}uav", {f.name for f in fields(UavSettings)} | {"targets", "goals"},
                        {"targets"})
@@ -512,6 +572,9 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     if check_world:
         world, w = _resolve_world(world, base_dir, f"{s}world")
         lo, hi = w.bounds_min, w.bounds_max
+        if ugv_start is not None and not (lo[0] <= ugv_start[0] <= hi[0] and lo[1] <= ugv_start[1] <= hi[1]):
+            raise MissionError(f"{s}ugv.start: ({ugv_start[0]}, {ugv_start[1]}) is outside world {w.name!r} "
+                               f"bounds x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]}")
         for i, (x, y) in enumerate(route):
             if not (lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]):
                 raise MissionError(f"{s}ugv.route[{i}]: ({x}, {y}) is outside world {w.name!r} bounds "
@@ -525,7 +588,7 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
     tether = TetherSettings(**sections["tether"])
     mount = ReelMountSettings(**sections["reel_mount"])
     _check_reach(s, targets, goals, route, tether, mount, planner, spool,
-                 w if check_world else None)
+                 w if check_world else None, ugv_start)
 
     return Mission(world=world, **top, sim=sim, noise=NoiseSettings(**sections["noise"]),
                    wind=WindSettings(**sections["wind"]), localizer=LocalizerSettings(**sections["localizer"]),
@@ -534,6 +597,51 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                    goals=tuple(goals), closed_loop=bool(uav.closed_loop or goals), uav_max_speed=uav.max_speed,
                    planner=planner, navigation=NavigationSettings(**sections["navigation"]),
                    expect=ExpectSettings(**sections["expect"]))
+
+
+def _parse_teams(data: dict, source: str, base_dir: Path | None, check_world: bool) -> Mission:
+    """A file with ``teams``: the shared keys at the top, each team's sections in its item; every
+    team is validated as a single-team mission of its own (messages say ``team 'team1': ...``)."""
+    import re
+
+    shared = set(TOP_LEVEL) | (set(SECTIONS) - set(TEAM_SECTIONS))
+    misplaced = sorted(k for k in data if k in TEAM_SECTIONS)
+    if misplaced:
+        raise MissionError(f"{source}: {misplaced[0]}: with teams, each team has its own {misplaced[0]} section "
+                           f"(teams[].{misplaced[0]}); the top level holds only {', '.join(sorted(shared))}")
+    data = _mapping(data, source, shared | {"teams"}, {"name", "world", "duration", "teams"})
+    items = data["teams"]
+    if not isinstance(items, list) or not items:
+        raise MissionError(f"{source}: teams: expected a non-empty list of teams")
+    if len(items) > MAX_TEAMS:
+        raise MissionError(f"{source}: teams: at most {MAX_TEAMS} teams, got {len(items)}")
+    common = {k: v for k, v in data.items() if k != "teams"}
+    views: list[Mission] = []
+    for i, item in enumerate(items):
+        where = f"{source}: teams[{i}]"
+        item = _mapping(item, where, {"name", *TEAM_SECTIONS}, {"name", "uav"})
+        name = item["name"]
+        if not isinstance(name, str) or not re.match(TEAM_NAME, name) or len(name) > 64:
+            raise MissionError(f"{where}.name: expected a ROS name: a letter, then letters, digits or '_' "
+                               f"(at most 64), got {name!r}")
+        if any(v.team == name for v in views):
+            raise MissionError(f"{where}.name: {name!r} is used by an earlier team")
+        ugv_item = item.get("ugv")
+        if i > 0 and (ugv_item is None or (isinstance(ugv_item, dict) and ugv_item.get("start") is None)):
+            raise MissionError(f"{source}: team {name!r}: ugv.start: required [x, y, yaw] for every team but "
+                               f"the first (the first may start at the world's ugv_start)")
+        team_data = {**common, **{k: v for k, v in item.items() if k != "name"}}
+        view = parse_mission(team_data, f"{source}: team {name!r}", base_dir, check_world)
+        views.append(replace(view, team=name, source=source))
+    starts = [v.ugv_start() if check_world or v.ugv.start is not None else None for v in views]
+    for i, a in enumerate(starts):
+        for j in range(i):
+            b = starts[j]
+            if a is not None and b is not None and math.hypot(a[0] - b[0], a[1] - b[1]) < MIN_TEAM_SEPARATION:
+                raise MissionError(f"{source}: team {views[i].team!r}: ugv.start: ({a[0]:g}, {a[1]:g}) is "
+                                   f"{math.hypot(a[0] - b[0], a[1] - b[1]):.2f} m from team {views[j].team!r}'s "
+                                   f"start; the UGVs need {MIN_TEAM_SEPARATION:g} m")
+    return replace(views[0], team="", teams=tuple(views))
 
 
 def spool_capacity() -> float:
@@ -550,7 +658,7 @@ def spool_range() -> tuple[float, float]:
 
 
 def _check_reach(s: str, targets, goals, route, tether: TetherSettings, mount: ReelMountSettings,
-                 planner: PlannerSettings, spool: float, world) -> None:
+                 planner: PlannerSettings, spool: float, world, ugv_start=None) -> None:
     """Targets and goals the tether can reach, and inside the world: what would otherwise fail
     only at run time (a target 30 m out on a 6 m spool, a reel-frame target outside the room).
 
@@ -569,7 +677,8 @@ def _check_reach(s: str, targets, goals, route, tether: TetherSettings, mount: R
             return chord, chord * (1.0 + tether.slack) + tether.extra
         return chord, chord
 
-    start = world.ugv_start.as_tuple() if world is not None else (0.0, 0.0, 0.0)
+    start = ugv_start if ugv_start is not None else (
+        world.ugv_start.as_tuple() if world is not None else (0.0, 0.0, 0.0))
     base_start = frames.odom_in_map(start)
     m_tq = frames.reel_mount(mount.xyz, mount.rpy)
     reel_start = tf.compose(*base_start, *m_tq)
@@ -706,6 +815,12 @@ def schema_rows() -> list[tuple[str, str, str, str, str]]:
                 for f in fields(item):
                     rows.append((f"uav.{lst}[].{f.name}", _fmt_default(f), f.metadata["unit"], _allowed(f),
                                  f.metadata["doc"]))
+    rows.append(("teams", "`null`", "", f"1..{MAX_TEAMS} items",
+                 "several teams in one world: each item has `name` and its own " +
+                 ", ".join(f"`{k}`" for k in TEAM_SECTIONS) + " sections (as above; then not at the top "
+                 "level); every other key is shared"))
+    rows.append(("teams[].name", "required", "", "a letter, then letters, digits, `_`; unique",
+                 "the team's ROS namespace (`/team1`) and frame prefix (`team1/`)"))
     return rows
 
 
