@@ -17,6 +17,7 @@ or ``odom``: each planned goal, once per attempt), ``/tether/length_cmd`` / ``/t
 reason when planning failed, and exit code 3).
 
 Parameters: ``mission`` (built-in name or path; required), ``rate`` [Hz] (20, in 0.1..1000),
+``team`` ("": the team of a ``teams`` mission file to execute; required for such a file),
 ``frame_prefix`` ("": prefixes the ``odom`` frame of its set points and goals; ``map`` is shared),
 ``use_sim_time``; all read-only, with descriptors. Topic names are relative (a namespace moves
 them; ``/diagnostics`` is global, and the planner status it follows is the one of its own
@@ -49,6 +50,7 @@ from marsupial.mission_executor import HOLD_TOPIC, MissionExecutor
 PARAMS: tuple[rp.Spec, ...] = (
     rp.Spec("mission", "", "mission file: built-in name or path (required)"),
     rp.Spec("rate", 20.0, "command rate [Hz]", low=0.1, high=1000.0),
+    rp.Spec("team", "", "the team of a several-team mission file to execute (\"\" = the single team)"),
     rp.FRAME_PREFIX,
 )
 #: diagnostic status name of the executor (in the root namespace)
@@ -72,6 +74,8 @@ class MissionExecutorNode(Node):
         self.status_name = diagnostics.qualified(STATUS_NAME, self.get_namespace())
         self.planner_status = diagnostics.qualified("planner", self.get_namespace())
         mission = load_mission(name)
+        if mission.teams or p["team"]:
+            mission = mission.team_view(p["team"])   # MissionError (a ValueError) naming the teams
         rate = p["rate"]
         self.core = MissionExecutor(mission, load_world(mission.world))
         self.health = OutputHealth("commands", start=self.now())

@@ -95,21 +95,38 @@ class RunResult:
     report: Path | None = None
 
 
+def process_name(base: str, team: str = "") -> str:
+    """The supervisor's name of a team's process: ``localizer`` (single team), ``team1.localizer``."""
+    return f"{team}.{base}" if team else base
+
+
+def split_process(name: str) -> tuple[str, str]:
+    """``(team, base)`` of a process name (``("", "sim")``, ``("team1", "localizer")``)."""
+    team, _, base = name.rpartition(".")
+    return team, base
+
+
+def node_full_name(name: str) -> str:
+    """The ROS node (``/team1/tether_localizer``, ``/sim_bridge``) a process of the run is."""
+    team, base = split_process(name)
+    return (f"/{team}/" if team else "/") + NODE_NAMES[base]
+
+
 def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], float]:
     """UAV start offset in the reel frame [m] (at the first target, so the run starts in hover) and
-    the initial paid-out length [m] (the executor's length policy, never shorter than the chord)."""
+    the initial paid-out length [m] (the executor's length policy, never shorter than the chord).
+    ``mission``: a single team's view (its ``ugv.start`` places map-frame targets)."""
     import numpy as np
 
     from marsupial_core import frames
     from marsupial_core import transforms as tf
-    from marsupial_core.world import load_world
 
     first = mission.targets[0]
     p = np.asarray(first.position, dtype=float)
     if first.frame != "reel":
         mount = frames.reel_mount(mission.reel_mount.xyz, mission.reel_mount.rpy)
         if first.frame == "map":
-            base = frames.odom_in_map(load_world(mission.world).ugv_start)
+            base = frames.odom_in_map(mission.ugv_start())
             p = tf.transform_point(*tf.invert(*tf.compose(*base, *mount)), p)
         else:  # odom = the start pose
             p = tf.transform_point(*tf.invert(*mount), p)
@@ -120,8 +137,10 @@ def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], flo
     return (float(p[0]), float(p[1]), float(p[2])), length
 
 
-def _ros_args(params: dict[str, Any], remap: dict[str, str] | None = None) -> list[str]:
+def _ros_args(params: dict[str, Any], remap: dict[str, str] | None = None, namespace: str = "/") -> list[str]:
     out = ["--ros-args"]
+    if namespace.strip("/"):
+        out += ["-r", f"__ns:=/{namespace.strip('/')}"]
     for src, dst in (remap or {}).items():
         out += ["-r", f"{src}:={dst}"]
     for k, v in params.items():
@@ -135,34 +154,37 @@ def _ros_args(params: dict[str, Any], remap: dict[str, str] | None = None) -> li
     return out
 
 
-def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dict[str, list[str]]:
-    """Command line of every process of the run (start order)."""
-    n = mission.noise
-    mount6 = list(mission.reel_mount.xyz) + list(mission.reel_mount.rpy)
-    w = mission.wind
-    start, length0 = initial_uav_state(mission)
-    sim_params = {
-        "world": mission.world, "seed": mission.seed, "physics_rate": mission.sim.physics_rate,
-        "control_rate": mission.sim.control_rate, "sensor_rate": mission.sim.sensor_rate,
-        "speed": opts.speed if opts.speed > 0 else 0.0, "gui": opts.gui,
-        "noise_length": n.length, "noise_angle": n.angle, "noise_tension": n.tension,
-        "noise_attitude": n.attitude, "wind_mean": list(w.mean), "wind_turbulence": w.turbulence,
-        "reel_mount": mount6, "ugv_input": "wheel_cmd", "start_paused": True,
-        "uav_start": list(start), "tether_initial_length": length0,
-        # hold the clock at the mission's end even if the executor lags behind a fast sim
-        "pause_at": mission.duration + 0.1,
-    }
-    if mission.tether.winch_gain > 0:
-        sim_params["reel_tension_gain"] = mission.tether.winch_gain
+def teams_file_data(mission: Mission) -> dict[str, Any]:
+    """The sim bridge's team list (``teams_file``) of a several-team mission: each team's name,
+    start, reel mount, UAV start and initial tether length (and winch gain)."""
+    items = []
+    for view in mission.team_views():
+        start, length0 = initial_uav_state(view)
+        item = {"name": view.team, "start": [float(v) for v in view.ugv_start()],
+                "reel_mount": [float(v) for v in (*view.reel_mount.xyz, *view.reel_mount.rpy)],
+                "uav_start": list(start), "tether_initial_length": float(length0)}
+        if view.tether.winch_gain > 0:
+            item["reel_tension_gain"] = float(view.tether.winch_gain)
+        items.append(item)
+    return {"teams": items}
+
+
+def _team_commands(view: Mission, mission_file: Path, opts: RunOptions) -> dict[str, list[str]]:
+    """The command lines of one team's nodes (localizer, carrier, planner, navigation, executor),
+    in the team's namespace with its frame prefix (the single team: the root, no prefix)."""
+    ns, prefix = view.namespace, view.frame_prefix
+    named = {"frame_prefix": prefix} if prefix else {}
+    mount6 = list(view.reel_mount.xyz) + list(view.reel_mount.rpy)
     phys = physical_params()
+    loc = view.localizer
     localizer_params = {
         "use_sim_time": True, "uav_weight": phys.uav_weight_n, "tether_density": phys.tether_density_kg_m,
-        "gravity": phys.gravity_m_s2, "method": mission.localizer.method, "max_skew": mission.localizer.max_skew,
-        "stale_timeout": mission.localizer.stale_timeout, "imu_reference": "reel",
+        "gravity": phys.gravity_m_s2, "method": loc.method, "max_skew": loc.max_skew,
+        "stale_timeout": loc.stale_timeout, "imu_reference": "reel",
         # the localizer's own noise model (not the sim's sensor noise: see LocalizerSettings)
-        "noise_length": mission.localizer.noise_length, "noise_elevation": mission.localizer.noise_angle,
-        "noise_azimuth": mission.localizer.noise_angle, "noise_lean": mission.localizer.noise_lean,
-        "noise_tension": mission.localizer.noise_tension, "reel_mount": mount6,
+        "noise_length": loc.noise_length, "noise_elevation": loc.noise_angle,
+        "noise_azimuth": loc.noise_angle, "noise_lean": loc.noise_lean,
+        "noise_tension": loc.noise_tension, "reel_mount": mount6, **named,
     }
     from marsupial_sim.config import SimConfig
 
@@ -173,42 +195,89 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions) -> dic
                       # geometric 0.57 m track the odometry's yaw ran ~1.9x ahead of the truth.
                       "wheel_radius": ugv_cfg.wheel_radius_m,
                       "track_width": ugv_cfg.track_width_m * ugv_cfg.skid_factor,
-                      "max_linear_speed": max(mission.ugv.max_speed, 0.01),
-                      "max_angular_speed": max(mission.ugv.max_turn_rate, 0.01)}
+                      "max_linear_speed": max(view.ugv.max_speed, 0.01),
+                      "max_angular_speed": max(view.ugv.max_turn_rate, 0.01), **named}
+    executor_params = {"use_sim_time": True, "mission": str(mission_file), **named}
+    if view.team:
+        executor_params["team"] = view.team
     cmds = {
-        "recorder": python_target("marsupial.recorder_node:main", *_ros_args(
-            {"use_sim_time": True, "output": str(bag_path(opts.out_dir))})),
-        "localizer": python_target("tether_localizer.node:main", *_ros_args(localizer_params)),
-        "carrier": python_target("ugv_carrier.node:main", *_ros_args(carrier_params)),
-        "executor": python_target("marsupial.executor_node:main", *_ros_args(
-            {"use_sim_time": True, "mission": str(mission_file)})),
-        "sim": python_target("marsupial_sim.bridge_node:main", *_ros_args(sim_params)),
+        "localizer": python_target("tether_localizer.node:main", *_ros_args(localizer_params, namespace=ns)),
+        "carrier": python_target("ugv_carrier.node:main", *_ros_args(carrier_params, namespace=ns)),
+        "executor": python_target("marsupial.executor_node:main", *_ros_args(executor_params, namespace=ns)),
     }
-    from marsupial_core.world import load_world
-
-    map_to_odom = list(load_world(mission.world).ugv_start.as_tuple())
-    if mission.planned:
-        pl = mission.planner
+    map_to_odom = [float(v) for v in view.ugv_start()]
+    if view.planned:
+        pl = view.planner
         cmds["planner"] = python_target("tether_planner.node:main", *_ros_args({
-            "use_sim_time": True, "world": mission.world, "planner": pl.planner, "time_budget": pl.time_budget,
+            "use_sim_time": True, "world": view.world, "planner": pl.planner, "time_budget": pl.time_budget,
             "kind": pl.kind, "clearance": pl.clearance, "max_tether_length": pl.max_tether_length,
-            "slack": pl.slack, "tether_model": "catenary", "reel_offset": list(mission.reel_mount.xyz),
-            "path_step": 0.25, "map_to_odom": map_to_odom, "frame_id": "odom"}))
-    if mission.uses_navigation:
+            "slack": pl.slack, "tether_model": "catenary", "reel_offset": list(view.reel_mount.xyz),
+            "path_step": 0.25, "map_to_odom": map_to_odom, "frame_id": "odom", **named}, namespace=ns))
+    if view.uses_navigation:
         from marsupial.mission_executor import HOLD_TOPIC
         from marsupial_core.frames import UAV_TETHER_ATTACHMENT
 
-        nav = mission.navigation
+        nav = view.navigation
         attach = UAV_TETHER_ATTACHMENT
+        # a relative remap: an absolute one only matches in the root namespace
         cmds["navigation"] = python_target("marsupial.navigation.node:main", *_ros_args({
-            "use_sim_time": True, "mode": "position", "world": mission.world, "map_to_odom": map_to_odom,
-            "ki": nav.ki, "kp": 0.0, "reel_mount": list(mission.reel_mount.xyz),
-            "command_reel": mission.tether.mode == "length", "length_slack": mission.tether.slack,
-            "lookahead": nav.lookahead, "max_linear": mission.ugv.max_speed,
-            "max_angular": mission.ugv.max_turn_rate, "cruise_speed": nav.cruise_speed,
-            "max_rate": max(mission.uav_max_speed, 2.0 * nav.cruise_speed), "estimate_offset": [-float(a) for a in attach],
-            "stale_timeout": max(1.0, mission.localizer.stale_timeout)}, remap={"/uav/goal": HOLD_TOPIC}))
-    return {name: cmds[name] for name in START_ORDER if name in cmds}
+            "use_sim_time": True, "mode": "position", "world": view.world, "map_to_odom": map_to_odom,
+            "ki": nav.ki, "kp": 0.0, "reel_mount": list(view.reel_mount.xyz),
+            "command_reel": view.tether.mode == "length", "length_slack": view.tether.slack,
+            "lookahead": nav.lookahead, "max_linear": view.ugv.max_speed,
+            "max_angular": view.ugv.max_turn_rate, "cruise_speed": nav.cruise_speed,
+            "max_rate": max(view.uav_max_speed, 2.0 * nav.cruise_speed),
+            "estimate_offset": [-float(a) for a in attach],
+            "stale_timeout": max(1.0, view.localizer.stale_timeout), **named},
+            remap={"uav/goal": HOLD_TOPIC.lstrip("/")}, namespace=ns))
+    return cmds
+
+
+def node_commands(mission: Mission, mission_file: Path, opts: RunOptions,
+                  teams_file: Path | None = None) -> dict[str, list[str]]:
+    """Command line of every process of the run (start order): the recorder, every team's nodes
+    (``team1.localizer``, ... in ``/team1``; the single team's as ``localizer``, ... in the root),
+    the one sim bridge last. A several-team mission needs ``teams_file`` (where
+    :func:`teams_file_data` is written for the bridge)."""
+    n = mission.noise
+    w = mission.wind
+    sim_params = {
+        "world": mission.world, "seed": mission.seed, "physics_rate": mission.sim.physics_rate,
+        "control_rate": mission.sim.control_rate, "sensor_rate": mission.sim.sensor_rate,
+        "speed": opts.speed if opts.speed > 0 else 0.0, "gui": opts.gui,
+        "noise_length": n.length, "noise_angle": n.angle, "noise_tension": n.tension,
+        "noise_attitude": n.attitude, "wind_mean": list(w.mean), "wind_turbulence": w.turbulence,
+        "ugv_input": "wheel_cmd", "start_paused": True,
+        # hold the clock at the mission's end even if the executor lags behind a fast sim
+        "pause_at": mission.duration + 0.1,
+    }
+    if mission.teams:
+        if teams_file is None:
+            raise ValueError("node_commands: a several-team mission needs teams_file")
+        sim_params["teams_file"] = str(teams_file)
+    else:
+        start, length0 = initial_uav_state(mission)
+        sim_params.update({"reel_mount": list(mission.reel_mount.xyz) + list(mission.reel_mount.rpy),
+                           "uav_start": list(start), "tether_initial_length": length0})
+        if mission.tether.winch_gain > 0:
+            sim_params["reel_tension_gain"] = mission.tether.winch_gain
+    cmds: dict[str, list[str]] = {
+        "recorder": python_target("marsupial.recorder_node:main", *_ros_args(
+            {"use_sim_time": True, "output": str(bag_path(opts.out_dir))})),
+    }
+    for view in mission.team_views():
+        team_cmds = _team_commands(view, mission_file, opts)
+        for base in START_ORDER:
+            if base in team_cmds:
+                cmds[process_name(base, view.team)] = team_cmds[base]
+    cmds["sim"] = python_target("marsupial_sim.bridge_node:main", *_ros_args(sim_params))
+    return cmds
+
+
+def stop_order(names) -> list[str]:
+    """The processes ``names`` in stop order (:data:`STOP_ORDER` by kind, every team's alike)."""
+    rank = {base: i for i, base in enumerate(STOP_ORDER)}
+    return sorted(names, key=lambda n: (rank.get(split_process(n)[1], len(rank)), n))
 
 
 #: wall seconds an output may pause at least before the watchdog blames its node (a loaded machine
@@ -221,17 +290,25 @@ def watch_rules(mission: Mission, speed: float) -> list[WatchRule]:
     the localizer poses while tether readings arrive, the carrier odometry while wheel states
     arrive, the sim ``/clock``, the recorder and the executor their diagnostics. Empty when
     ``limits.stall_timeout`` is 0."""
+    from marsupial_core.frames import team_topic
+    from marsupial_ros.diagnostics import qualified
+
     stall = mission.limits.stall_timeout
     if stall <= 0:
         return []
     wall = max(MIN_STALL_WALL_S, 1.5 * stall / speed if speed > 0 else MIN_STALL_WALL_S)
-    rules = [
-        WatchRule("localizer", "/uav/pose_reel", "/tether/state", wall, stall, "poses (/uav/pose_reel)"),
-        WatchRule("carrier", "/ugv/odom", "/ugv/wheel_states", wall, stall, "odometry (/ugv/odom)"),
-        WatchRule("sim", "/clock", None, wall, None, "/clock"),
-        WatchRule("recorder", "diag:mission_recorder", None, wall, None, "its diagnostics"),
-        WatchRule("executor", "diag:mission_executor", None, wall, stall, "its diagnostics"),
-    ]
+    rules = [WatchRule("sim", "/clock", None, wall, None, "/clock"),
+             WatchRule("recorder", "diag:mission_recorder", None, wall, None, "its diagnostics")]
+    for view in mission.team_views():
+        ns, team = view.namespace, view.team
+        pose, tether = team_topic("/uav/pose_reel", ns), team_topic("/tether/state", ns)
+        odom, wheels = team_topic("/ugv/odom", ns), team_topic("/ugv/wheel_states", ns)
+        rules += [
+            WatchRule(process_name("localizer", team), pose, tether, wall, stall, f"poses ({pose})"),
+            WatchRule(process_name("carrier", team), odom, wheels, wall, stall, f"odometry ({odom})"),
+            WatchRule(process_name("executor", team), "diag:" + qualified("mission_executor", ns), None, wall,
+                      stall, "its diagnostics"),
+        ]
     return rules
 
 
@@ -242,11 +319,27 @@ _WATCH_TYPES = {"/uav/pose_reel": ("geometry_msgs.msg", "PoseWithCovarianceStamp
                 "/ugv/wheel_states": ("sensor_msgs.msg", "JointState")}
 
 
+def _watch_type(topic: str) -> tuple[str, str] | None:
+    """The message type of a watched topic, in any team's namespace (``/team1/ugv/odom``)."""
+    for root, typ in _WATCH_TYPES.items():
+        if topic == root or topic.endswith(root):
+            return typ
+    return None
+
+
 class _LauncherNode:
     """The launcher's own ROS participant: graph checks, /sim/pause, /clock for progress."""
 
-    def __init__(self, env: dict[str, str], watchdog: Watchdog | None = None) -> None:
+    def __init__(self, env: dict[str, str], watchdog: Watchdog | None = None,
+                 namespaces: tuple[str, ...] = ("/",)) -> None:
         self.watchdog = watchdog
+        from marsupial_ros.diagnostics import qualified
+
+        #: status name -> team namespace, for the executors' and planners' errors of every team
+        self._executor_status = {qualified("mission_executor: mission", ns): ns for ns in namespaces}
+        self._planner_status = {qualified("planner", ns): ns for ns in namespaces}
+        self.executor_errors: dict[str, str] = {}
+        self.planner_errors: dict[str, str] = {}
         for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "RMW_IMPLEMENTATION"):
             os.environ[key] = env[key]
         os.environ.pop("ROS_LOCALHOST_ONLY", None)
@@ -279,9 +372,9 @@ class _LauncherNode:
             import importlib
 
             from rclpy.qos import qos_profile_sensor_data
-            topics = {n for r in watchdog.rules for n in (r.output, r.input) if n in _WATCH_TYPES}
+            topics = {n for r in watchdog.rules for n in (r.output, r.input) if n and _watch_type(n)}
             for topic in sorted(topics):
-                module, cls = _WATCH_TYPES[topic]
+                module, cls = _watch_type(topic)
                 msg_type = getattr(importlib.import_module(module), cls)
                 self.node.create_subscription(msg_type, topic, lambda _m, t=topic: self._saw(t),
                                               qos_profile_sensor_data)
@@ -295,13 +388,15 @@ class _LauncherNode:
 
         for st in msg.status:
             self._saw("diag:" + st.name.split(":", 1)[0])
-            if st.name.startswith("sim_bridge") and st.message == "paused":
+            if st.name.split(":", 1)[0].rpartition("/")[2] == "sim_bridge" and st.message == "paused":
                 self.sim_paused_ack = True
             level = level_of(st)
-            if level >= 2 and st.name == "mission_executor: mission":
+            if level >= 2 and st.name in self._executor_status:
                 self.executor_error = st.message
-            elif level >= 2 and st.name == "planner":
+                self.executor_errors[self._executor_status[st.name]] = st.message
+            elif level >= 2 and st.name in self._planner_status:
                 self.planner_error = st.message
+                self.planner_errors[self._planner_status[st.name]] = st.message
 
     def _on_clock(self, msg) -> None:
         self.sim_time = msg.clock.sec + 1e-9 * msg.clock.nanosec
@@ -311,7 +406,8 @@ class _LauncherNode:
         self.executor.spin_once(timeout_sec=timeout)
 
     def nodes(self) -> set[str]:
-        return {name for name, _ in self.node.get_node_names_and_namespaces()}
+        """Full names of the nodes in the graph (``/sim_bridge``, ``/team1/tether_localizer``)."""
+        return {(ns.rstrip("/") + "/" + name) for name, ns in self.node.get_node_names_and_namespaces()}
 
     def subscribers(self, topic: str) -> int:
         """Subscribers of ``topic`` other than this launcher's own (its watchdog listens too)."""
@@ -372,7 +468,14 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
         data = load_yaml(mission_text, "mission.yaml")   # as the mission was read (5e-1 a number)
         data["world"] = str(Path(mission.world).resolve())
         mission_file.write_text(yaml.safe_dump(data, sort_keys=False))
-    cmds = node_commands(mission, mission_file, opts)
+    teams_file = None
+    if mission.teams:
+        import yaml
+
+        teams_file = out / "sim_teams.yaml"
+        teams_file.write_text(yaml.safe_dump(teams_file_data(mission), sort_keys=False))
+    cmds = node_commands(mission, mission_file, opts, teams_file)
+    namespaces = tuple(v.namespace for v in mission.team_views())
 
     t_wall0 = time.monotonic()
     timings: dict[str, float] = {}
@@ -397,20 +500,23 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
     bar = None
     watchdog = Watchdog([r for r in watch_rules(mission, opts.speed) if r.node in cmds])
     try:
-        ros = _LauncherNode(env, watchdog)
+        from marsupial_core.frames import team_topic
+
+        ros = _LauncherNode(env, watchdog, namespaces)
         for name in cmds:
             sup.start(name, cmds[name], env=env)
         # ---- wait until every node is up (bounded)
-        expect = {NODE_NAMES[name] for name in cmds}
-        one_shot = ONE_SHOT_TOPICS if mission.planned else ()
+        expect = {node_full_name(name) for name in cmds}
+        sensor_topics = [(team_topic(t, v.namespace), t) for v in mission.team_views() for t in SENSOR_TOPICS]
+        one_shot = [team_topic(t, v.namespace) for v in mission.team_views() if v.planned for t in ONE_SHOT_TOPICS]
 
         def ready() -> bool:
             ros.spin(0.02)
             if not expect <= ros.nodes():
                 return False
             # one-shot messages (a planned goal is sent once) must not go out before the recorder listens
-            return all(ros.subscribers(t) >= (2 if t in ("/tether/state", "/uav/imu") else 1)
-                       for t in SENSOR_TOPICS) and all(ros.recorded(t) for t in one_shot)
+            return all(ros.subscribers(full) >= (2 if t in ("/tether/state", "/uav/imu") else 1)
+                       for full, t in sensor_topics) and all(ros.recorded(t) for t in one_shot)
 
         if not sup.wait_until(ready, mission.limits.startup_timeout, poll=0.05):
             missing = sorted(expect - ros.nodes())
@@ -426,23 +532,27 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
             bar = tqdm(total=round(mission.duration, 1), unit="s sim", desc=mission.name,
                        bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s sim [{elapsed}<{remaining}]",
                        file=sys.stderr, disable=None)
-        executor = sup.children["executor"]
+        executors = {v.namespace: sup.children[process_name("executor", v.team)] for v in mission.team_views()}
         while True:
             ros.spin(0.05)
             if bar is not None:
                 bar.n = round(min(ros.sim_time, mission.duration), 1)
                 bar.refresh()
-            if not executor.alive():
-                if executor.returncode == 0:
-                    ros.pause()
-                    break
+            for ns, executor in executors.items():
+                if executor.alive() or executor.returncode == 0:
+                    continue
+                team = ns.strip("/")
+                who = f"team {team}: " if team else ""
                 if executor.returncode == EXIT_PLAN_FAILED:
-                    why = ros.executor_error or _last_line(executor.log_tail(2000), "mission_executor: ") \
-                        or ros.planner_error or "planning failed"
-                    raise MissionFailed(f"planning failed at sim time {ros.sim_time:.2f} s: "
-                                        f"{why.removeprefix('failed: ')}", "executor")
-                raise MissionFailed(f"mission executor exited with code {executor.returncode}", "executor")
-            dead = [c for c in sup.children.values() if c.name != "executor" and not c.alive()]
+                    why = ros.executor_errors.get(ns) or _last_line(executor.log_tail(2000), "mission_executor: ") \
+                        or ros.planner_errors.get(ns) or "planning failed"
+                    raise MissionFailed(f"{who}planning failed at sim time {ros.sim_time:.2f} s: "
+                                        f"{why.removeprefix('failed: ')}", executor.name)
+                raise MissionFailed(f"{who}mission executor exited with code {executor.returncode}", executor.name)
+            if all(not e.alive() and e.returncode == 0 for e in executors.values()):
+                ros.pause()
+                break
+            dead = [c for c in sup.children.values() if split_process(c.name)[1] != "executor" and not c.alive()]
             if dead:
                 c = dead[0]
                 raise MissionFailed(f"{c.name} exited with code {c.returncode} at sim time "
@@ -477,7 +587,7 @@ def _run_mission(mission: Mission, mission_text: str, opts: RunOptions,
         if bar is not None:
             bar.close()
         try:
-            children = sup.stop([n for n in STOP_ORDER if n in sup.children])
+            children = sup.stop(stop_order(sup.children))
         finally:
             sup.stop()  # anything not in the order
             if ros is not None:
@@ -551,8 +661,26 @@ def _defer_signals() -> _DeferredSignals:
 
 def _verdict(mission: Mission, out: Path, summary: dict[str, Any]):
     """:func:`marsupial.verdict.judge` of a run that went to its end, with the true tracks of the
-    recording (``/sim/ground_truth/uav`` and ``ugv``)."""
-    from marsupial.verdict import Check, Verdict, judge
+    recording (``/sim/ground_truth/uav`` and ``ugv``). Several teams: each team judged on its own
+    section of the summary (its verdict written there), the run's verdict the worst of them
+    (:func:`marsupial.verdict.combine`)."""
+    if not mission.teams:
+        return _team_verdict(mission, out, summary)
+    from marsupial.verdict import combine
+
+    verdicts = {}
+    for view in mission.team_views():
+        section = summary.setdefault("teams", {}).setdefault(view.team, {})
+        shared = {k: summary[k] for k in ("bag_error", "evaluation_error", "bag") if k in summary}
+        v = _team_verdict(view, out, {**shared, **section}, view.namespace)
+        section["status"], section["verdict"] = v.status, v.as_dict()
+        verdicts[view.team] = v
+    return combine(verdicts)
+
+
+def _team_verdict(mission: Mission, out: Path, summary: dict[str, Any], namespace: str = "/"):
+    """:func:`marsupial.verdict.judge` of one team (the tracks under ``namespace``)."""
+    from marsupial.verdict import Check, judge
 
     world = uav = ugv = None
     try:
@@ -563,7 +691,7 @@ def _verdict(mission: Mission, out: Path, summary: dict[str, Any]):
         if bag.exists() and not summary.get("bag_error"):
             from marsupial.evaluation import load_recording
 
-            rec = load_recording(bag)
+            rec = load_recording(bag, namespace)
             uav = [p for p, _ in rec.uav.values()]
             ugv = [p for p, _ in rec.ugv.values()]
     except Exception as exc:  # noqa: BLE001 - a verdict that cannot look is not ok
@@ -636,13 +764,31 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
     if not bag.exists():
         summary["bag_error"] = "no recording"
         return summary
+    if not mission.teams:
+        _evaluate_team(mission, bag, code, summary)
+        summary["durations"]["sim_s"] = summary.get("sim_time_s")
+        return summary
+    # several teams: one section per team (its namespace's topics), the shared figures at the top
+    summary["teams"] = {}
+    for view in mission.team_views():
+        section: dict[str, Any] = {"namespace": view.namespace, "frame_prefix": view.frame_prefix,
+                                   "localizer_method": view.localizer.method}
+        _evaluate_team(view, bag, code, section, view.namespace)
+        summary["teams"][view.team] = section
+        if section.get("sim_time_s") is not None:
+            summary["sim_time_s"] = max(summary.get("sim_time_s") or 0.0, section["sim_time_s"])
+    summary["durations"]["sim_s"] = summary.get("sim_time_s")
+    return summary
+
+
+def _evaluate_team(view: Mission, bag: Path, code: int, summary: dict[str, Any], namespace: str = "/") -> None:
+    """One team's evaluation (and planning figures) into ``summary`` (errors as ``*_error`` keys)."""
     try:
         from marsupial.evaluation import evaluate, localizer_noise
 
-        result = evaluate(bag, physical_params(), localizer_noise(mission.localizer), in_loop_method=mission.localizer.method,
-                          settle_time=mission.settle_time)
+        result = evaluate(bag, physical_params(), localizer_noise(view.localizer), in_loop_method=view.localizer.method,
+                          settle_time=view.settle_time, namespace=namespace)
         summary.update(result)
-        summary["durations"]["sim_s"] = result.get("sim_time_s")
     except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
         log.exception("evaluation failed")
         summary["evaluation_error"] = f"{type(exc).__name__}: {exc}"
@@ -652,16 +798,19 @@ def _summarize(mission: Mission, out: Path, reason: str, code: int, timings: dic
             # stop): the recorded count is the better lower bound
             d["published_at_least"] = d["recorded"]
             d["published_count_is_stale"] = True
-    if not mission.planned:
-        return summary
+    if not view.planned:
+        return
+    if namespace.strip("/"):
+        # marsupial.planning_eval reads the root namespace's topics only (see the report of #11)
+        summary["planning_not_evaluated"] = "planning figures of a team in a namespace are not evaluated yet"
+        return
     try:
         from marsupial.planning_eval import planning_summary
 
-        summary["planning"] = planning_summary(bag, mission)
+        summary["planning"] = planning_summary(bag, view)
     except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
         log.exception("planning evaluation failed")
         summary["planning_error"] = f"{type(exc).__name__}: {exc}"
-    return summary
 
 
 def _free_name(path: Path) -> Path:

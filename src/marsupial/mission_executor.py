@@ -163,12 +163,14 @@ class MissionExecutor:
 
     Args:
         mission: the validated mission.
-        world: its world (for the UGV start pose, i.e. where ``odom`` is in ``map``).
+        world: its world (for the UGV start pose, i.e. where ``odom`` is in ``map``, unless the
+            mission's ``ugv.start`` says it).
     """
 
     def __init__(self, mission: Mission, world: World) -> None:
         self.mission = mission
-        self.odom_in_map = frames.odom_in_map(world.ugv_start)
+        # odom starts at the UGV's start pose: the team's ugv.start, else the world's
+        self.odom_in_map = frames.odom_in_map(mission.ugv_start(world))
         self.mount = frames.reel_mount(mission.reel_mount.xyz, mission.reel_mount.rpy)
         map_to_odom = tf.invert(*self.odom_in_map)
         self.route_odom: list[tuple[float, float]] = []

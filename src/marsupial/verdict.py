@@ -184,3 +184,17 @@ def judge(summary: dict[str, Any], mission, world=None, uav_track=None, ugv_trac
 
 
 __all__ = ["Check", "Verdict", "judge", "outside_distance", "EXIT_CODES", "OK", "DEGRADED", "FAILED"]
+
+
+def combine(verdicts: dict[str, Verdict]) -> Verdict:
+    """The verdict of a run of several teams: the worst team's status, every team's reasons and
+    checks named ``team1: ...`` (a team named "" keeps its own)."""
+    out = Verdict()
+    for team, v in verdicts.items():
+        for c in v.checks:
+            out.add(Check(f"{team}: {c.name}" if team else c.name, c.passed, c.value, c.bound, c.severity,
+                          f"{team}: {c.reason}" if team else c.reason))
+    return out
+
+
+__all__ += ["combine"]
