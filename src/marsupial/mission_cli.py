@@ -123,16 +123,13 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
-        print(format_table(result.summary))
-        planning = result.summary.get("planning")
-        if planning:
-            for i, g in enumerate(planning["goals"]):
-                fin = g.get("final_m")
-                print(f"goal {i} at t = {g['t_s']:g} s {g['position']} ({g['frame']}): "
-                      + ("reached" if g["reached"] else "NOT reached")
-                      + (f", final distance {fin:.2f} m" if fin is not None else ""))
-            print(f"planner: {len(planning['planner_answers'])} answer(s), {planning['planner_failures']} failure(s), "
-                  f"{len(planning['uav_paths'])} UAV path(s)")
+        teams = result.summary.get("teams")
+        sections = [(f"team {name} ({sec.get('namespace', '')}): {sec.get('status', '?')}", sec)
+                    for name, sec in teams.items()] if isinstance(teams, dict) else [("", result.summary)]
+        for title, sec in sections:
+            if title:
+                print(title)
+            _print_team(sec)
         print(f"status: {result.summary['status']} ({result.reason}); summary: {out / 'summary.json'}")
     if result.report is not None:
         print(f"report: {result.report} (and {result.report.with_suffix('.html')})")
@@ -144,14 +141,33 @@ def _run(args: argparse.Namespace) -> int:
     return result.code
 
 
+def _print_team(summary: dict) -> None:
+    """The error table and the planned goals of one team's section of summary.json."""
+    from marsupial.evaluation import format_table
+
+    print(format_table(summary))
+    planning = summary.get("planning")
+    if planning:
+        for i, g in enumerate(planning["goals"]):
+            fin = g.get("final_m")
+            print(f"goal {i} at t = {g['t_s']:g} s {g['position']} ({g['frame']}): "
+                  + ("reached" if g["reached"] else "NOT reached")
+                  + (f", final distance {fin:.2f} m" if fin is not None else ""))
+        print(f"planner: {len(planning['planner_answers'])} answer(s), {planning['planner_failures']} failure(s), "
+              f"{len(planning['uav_paths'])} UAV path(s)")
+
+
 def _validate(args: argparse.Namespace) -> int:
     mission, error = _load(args.mission)
     if error:
         print(f"invalid: {error}", file=sys.stderr)
         return 2
-    print(f"ok: {mission.name} ({mission.duration:g} s, world {mission.world}, "
-          f"{len(mission.ugv.route)} waypoints, {len(mission.targets)} UAV targets, {len(mission.goals)} planned goals, "
-          f"method {mission.localizer.method})")
+    teams = [v for v in mission.team_views()]
+    for v in teams:
+        who = f"team {v.team}: " if v.team else ""
+        print(f"ok: {who}{mission.name} ({mission.duration:g} s, world {mission.world}, "
+              f"{len(v.ugv.route)} waypoints, {len(v.targets)} UAV targets, {len(v.goals)} planned goals, "
+              f"method {v.localizer.method})")
     return 0
 
 

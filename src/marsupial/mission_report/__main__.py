@@ -12,8 +12,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m marsupial.mission_report",
                                      description="Write report.md and report.html into mission output folders.")
     parser.add_argument("folders", nargs="+", help="mission output folder(s)")
-    parser.add_argument("--namespace", default="/", help="the team to report on in a several-team recording "
-                        "(e.g. /team1; default: the root namespace)")
+    parser.add_argument("--namespace", default=None, help="the team to report on in a several-team recording "
+                        "(e.g. /team1; default: every team of summary.json, else the root namespace)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     from pathlib import Path

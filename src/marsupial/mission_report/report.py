@@ -375,30 +375,57 @@ def _headline(an: Analysis, stats: dict) -> str:
     return "; ".join(parts) + "."
 
 
-def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS, namespace: str = "/") -> Path:
+def _summary_teams(out: Path) -> dict[str, dict]:
+    """The ``teams`` sections of ``out/summary.json`` (empty: a single-team run or no summary)."""
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    teams = summary.get("teams") if isinstance(summary, dict) else None
+    return {str(k): v for k, v in teams.items() if isinstance(v, dict)} if isinstance(teams, dict) else {}
+
+
+def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS, namespace: str | None = None) -> Path:
     """Write ``report.md``, ``report.html`` and the report PNGs into the mission folder.
 
     Args:
         out_dir: a mission output folder (``bag/`` recording and ``summary.json``).
         methods: estimators re-run offline on the recorded tether stream.
-        namespace: the team to report on in a several-team recording (``/team1``; ``/`` = the root).
+        namespace: the team to report on in a several-team recording (``/team1``; ``/`` = the
+            root). None (default): every team of summary.json's ``teams`` -- one report per team
+            (``report_team1.md``, ...) and ``report.md`` over all of them (a map with every team's
+            paths, each team's errors and verdict) --, else the root namespace.
 
     Returns:
         Path of ``report.md``. A folder with missing parts still gets a report that lists what
         is missing.
     """
     out = Path(out_dir)
+    teams = _summary_teams(out) if namespace is None else {}
+    if teams:
+        return _write_teams_report(out, methods, teams)
+    return _write_team_report(out, methods, namespace or "/")
+
+
+def _write_team_report(out: Path, methods: tuple[str, ...], namespace: str, stem: str = "report",
+                       team: str = "") -> Path:
+    """One team's report (``stem``.md/.html and ``stem``_*.png); ``team``: its section of
+    summary.json's ``teams`` replaces the run's figures."""
     data = load_mission(out, namespace=namespace)
+    if team and isinstance(data.summary.get("teams"), dict):
+        section = data.summary["teams"].get(team) or {}
+        data.summary = {**{k: v for k, v in data.summary.items() if k not in ("teams", "verdict", "status")},
+                        **section, "team": team}
     an = Analysis(data, methods)
     stats = an.stats()
     figs = {
-        "map": plot_map(an, out / "report_map.png"),
-        "errors": plot_errors(an, out / "report_localization_error.png"),
-        "tether": plot_tether(an, out / "report_tether.png"),
+        "map": plot_map(an, out / f"{stem}_map.png"),
+        "errors": plot_errors(an, out / f"{stem}_localization_error.png"),
+        "tether": plot_tether(an, out / f"{stem}_tether.png"),
     }
     name = data.summary.get("mission") if isinstance(data.summary.get("mission"), str) else \
         (data.summary.get("name") or out.name)
-    title = f"Mission report: {name}"
+    title = f"Mission report: {name}" + (f", team {team}" if team else "")
     headline = _headline(an, stats)
     rows = [("| series | mean [m] | median [m] | p95 [m] | RMS [m] | max [m] | final [m] | NEES | samples |",
              "|---|---|---|---|---|---|---|---|---|")]
@@ -409,12 +436,12 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS, namesp
     summary_items = _flatten({k: v for k, v in data.summary.items() if k not in skip})
     loc_rows = _summary_localization(data.summary)
     md = [f"# {title}", "", f"**At a glance:** {headline}", "", f"World: `{data.world or 'unknown'}`", "",
-          "![top-down map](report_map.png)", "", "## Localization error", "",
+          f"![top-down map]({stem}_map.png)", "", "## Localization error", "",
           "Online = the mission's own estimate as published (mapped to `map` with the start-time "
           "odom alignment, so odometry drift counts). Offline = each estimator re-run on the recorded "
           "tether and IMU messages, placed with the true reel pose (localizer error only).", "",
-          *rows[0], *table, "", "![localization error](report_localization_error.png)", "",
-          "## Tether", "", "![tether](report_tether.png)", ""]
+          *rows[0], *table, "", f"![localization error]({stem}_localization_error.png)", "",
+          "## Tether", "", f"![tether]({stem}_tether.png)", ""]
     if loc_rows:
         md += ["## Localization in summary.json (the launcher's offline evaluation)", "",
                "| series | n | mean [m] | median [m] | p95 [m] | max [m] |", "|---|---|---|---|---|---|"]
@@ -448,7 +475,7 @@ def write_report(out_dir: Path | str, methods: tuple[str, ...] = METHODS, namesp
     md.append("")
     if problems:
         md += ["## Problems", ""] + [f"- {p}" for p in problems] + [""]
-    md_path = out / "report.md"
+    md_path = out / f"{stem}.md"
     md_path.write_text("\n".join(md))
 
     def img(p: Path) -> str:
@@ -492,8 +519,113 @@ img{{max-width:100%}}</style></head><body>
 {"<h2>Problems</h2><ul>" + "".join(f"<li>{html.escape(p)}</li>" for p in problems) + "</ul>" if problems else ""}
 </body></html>
 """
-    (out / "report.html").write_text(page)
-    (out / "report_stats.json").write_text(json.dumps(
+    (out / f"{stem}.html").write_text(page)
+    (out / f"{stem}_stats.json").write_text(json.dumps(
         {k: {kk: (vv if not (isinstance(vv, float) and not math.isfinite(vv)) else None) for kk, vv in v.items()}
          for k, v in stats.items()}, indent=1))
+    return md_path
+
+
+def plot_teams_map(analyses: dict[str, Analysis], world_name: str | None, path: Path) -> Path:
+    """Top-down map of a several-team run: the world and every team's UGV and UAV paths (truth
+    solid, the online estimate thin), one colour per team."""
+    plt = _plt()
+    from matplotlib.patches import Polygon, Rectangle
+
+    world = _load_world(world_name)
+    fig, ax = plt.subplots(figsize=(9.5, 6))
+    if world is not None:
+        lo, hi = world.bounds_min, world.bounds_max
+        ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, ls="--",
+                               color="0.5", label=f"world '{world.name}' bounds"))
+        for box in world.obstacles:
+            hx, hy = box.size[0] / 2, box.size[1] / 2
+            c, s = math.cos(box.yaw), math.sin(box.yaw)
+            corners = [(box.center[0] + c * x - s * y, box.center[1] + s * x + c * y)
+                       for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+            ax.add_patch(Polygon(corners, closed=True, color="0.55" if box.kind == "wall" else "tan", alpha=0.8))
+    palette = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown"]
+    for i, (team, an) in enumerate(analyses.items()):
+        col = palette[i % len(palette)]
+        d = an.data
+        if len(d.gt_ugv):
+            ax.plot(d.gt_ugv.v[:, 0], d.gt_ugv.v[:, 1], color=col, lw=3, alpha=0.6, label=f"{team} UGV truth")
+            ax.plot(*d.gt_ugv.v[0, :2], "s", color=col, ms=7)
+        if len(d.gt_uav):
+            truth = an.uav_truth_at(d.gt_uav.t)
+            ax.plot(truth[:, 0], truth[:, 1], color=col, lw=1.8, label=f"{team} UAV truth")
+            ax.plot(*truth[-1, :2], "^", color=col, ms=7)
+        if "online" in an.estimates_map:
+            pts = an.estimates_map["online"][1]
+            ax.plot(pts[:, 0], pts[:, 1], color=col, lw=0.8, ls=":", alpha=0.9, label=f"{team} UAV estimate (online)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (map)")
+    ax.set_ylabel("y [m] (map)")
+    ax.set_title("Top-down map, every team")
+    _legend_grid(ax, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return _save(plt, fig, path)
+
+
+def _write_teams_report(out: Path, methods: tuple[str, ...], teams: dict[str, dict]) -> Path:
+    """``report.md``/``.html`` over every team (map with all paths, errors and verdict per team),
+    and each team's own report (``report_<team>.md``/``.html``)."""
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        summary = {}
+    analyses: dict[str, Analysis] = {}
+    stats: dict[str, dict] = {}
+    pages: dict[str, Path] = {}
+    world = None
+    for team, section in teams.items():
+        ns = section.get("namespace") or f"/{team}"
+        pages[team] = _write_team_report(out, methods, ns, stem=f"report_{team}", team=team)
+        data = load_mission(out, namespace=ns)
+        world = world or data.world
+        analyses[team] = Analysis(data, methods)
+        stats[team] = analyses[team].stats()
+    fig = plot_teams_map(analyses, world, out / "report_map.png")
+    name = summary.get("mission") or out.name
+    title = f"Mission report: {name} ({len(teams)} teams)"
+    head = ["| team | namespace | status | online error mean [m] | p95 [m] | max [m] | poses | in-loop pose_reel "
+            "mean [m] (summary.json) | reasons |", "|---|---|---|---|---|---|---|---|---|"]
+    rows = []
+    for team, section in teams.items():
+        online = next((v for k, v in stats[team].items() if k.startswith("online")), None)
+        il = ((section.get("localization") or {}).get("settled") or (section.get("localization") or {})).get(
+            "in_loop") or {}
+        reasons = "; ".join((section.get("verdict") or {}).get("reasons") or []) or "-"
+        rows.append((team, section.get("namespace", f"/{team}"), section.get("status", "?"),
+                     online, (il.get("pose_reel") or {}).get("mean"), reasons))
+    md = [f"# {title}", "", f"Overall status: **{summary.get('status', '?')}** ({summary.get('reason', '')})", "",
+          f"World: `{world or 'unknown'}`", "", "![top-down map, every team](report_map.png)", "",
+          "## Every team", "", *head]
+    for team, ns, status, online, il_mean, reasons in rows:
+        o = online or {}
+        md.append(f"| [{team}](report_{team}.md) | `{ns}` | {status} | {_fmt(o.get('mean_m'))} | {_fmt(o.get('p95'))} | "
+                  f"{_fmt(o.get('max_m'))} | {o.get('n', 0)} | {_fmt(il_mean)} | {reasons} |")
+    md += ["", "Each team's own report (its map, errors over time, tether, summary): "
+           + ", ".join(f"[{t}](report_{t}.md)" for t in teams), ""]
+    md_path = out / "report.md"
+    md_path.write_text("\n".join(md))
+    img = base64.b64encode(fig.read_bytes()).decode()
+    trs = "".join(
+        f"<tr><td><a href='report_{html.escape(t)}.html'>{html.escape(t)}</a></td><td>{html.escape(ns)}</td>"
+        f"<td>{html.escape(str(st))}</td><td>{_fmt((o or {}).get('mean_m'))}</td><td>{_fmt((o or {}).get('p95'))}</td>"
+        f"<td>{_fmt((o or {}).get('max_m'))}</td><td>{(o or {}).get('n', 0)}</td><td>{_fmt(il)}</td>"
+        f"<td>{html.escape(r)}</td></tr>" for t, ns, st, o, il, r in rows)
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #ccc;padding:3px 8px;text-align:right}}td:first-child{{text-align:left}}
+img{{max-width:100%}}</style></head><body>
+<h1>{html.escape(title)}</h1>
+<p>Overall status: <b>{html.escape(str(summary.get('status', '?')))}</b> ({html.escape(str(summary.get('reason', '')))})</p>
+<p>World: <code>{html.escape(world or 'unknown')}</code></p>
+<img alt="map" src="data:image/png;base64,{img}">
+<h2>Every team</h2><table><tr><th>team</th><th>namespace</th><th>status</th><th>online error mean [m]</th><th>p95 [m]</th>
+<th>max [m]</th><th>poses</th><th>in-loop pose_reel mean [m] (summary.json)</th><th>reasons</th></tr>{trs}</table>
+</body></html>
+"""
+    (out / "report.html").write_text(page)
     return md_path
