@@ -189,10 +189,15 @@ def _evaluate(args: argparse.Namespace) -> int:
         print(f"marsupial mission evaluate: {bag} is not a recording (a rosbag2 folder with an .mcap "
               f"file, e.g. OUT/bag)", file=sys.stderr)
         return 2
-    # the noise model of the mission that ran (OUT/mission.yaml), as in its summary.json
+    # the noise model of the mission that ran (OUT/mission.yaml), as in its summary.json; a team's
+    # own localizer section in a several-team file
+    ns = "/" + (args.namespace or "").strip("/")
+    recorded = mission_of_bag(bag)
+    if ns != "/" and isinstance(recorded, dict) and isinstance(recorded.get("teams"), list):
+        recorded = next((t for t in recorded["teams"] if isinstance(t, dict) and t.get("name") == ns.strip("/")), {})
     try:
-        result = evaluate(bag, physical_params(), recorded_mission_noise(mission_of_bag(bag)),
-                          in_loop_method=args.method)
+        result = evaluate(bag, physical_params(), recorded_mission_noise(recorded),
+                          in_loop_method=args.method, namespace=ns)
     except Exception as exc:  # noqa: BLE001 - a broken recording is a message, not a traceback
         print(f"marsupial mission evaluate: cannot evaluate {bag}: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
@@ -252,4 +257,6 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     ev.add_argument("bag", help="rosbag2 folder (OUT/bag)")
     ev.add_argument("--method", default=None, help="method the in-loop localizer used (label only)")
     ev.add_argument("--json", action="store_true")
+    ev.add_argument("--namespace", default="/", help="the team of a several-team recording (e.g. /team1; "
+                    "default: the root namespace)")
     ev.set_defaults(func=_evaluate)
