@@ -21,8 +21,17 @@ Order of events:
    holds. While it runs, a watchdog (:func:`watch_rules`) fails the run when a node stops
    producing its output (stopped, hung, starved) and names it.
 
+Several teams (a mission file with ``teams:``): one recorder and one sim bridge (its team list in
+``sim_teams.yaml``, :func:`teams_file_data`) for the run, and each team's localizer, carrier,
+executor (planner, navigation) in the team's namespace with its frame prefix
+(``-r __ns:=/team1 -p frame_prefix:=team1/``; processes ``team1.localizer``, ...). Readiness, the
+watchdog and the executors' exits are per team; the run succeeds when every team's executor has
+finished. ``summary.json`` gets one section per team (``teams.team1``: localization, odometry,
+drops, status, verdict) and the run's verdict is the worst team's
+(:func:`marsupial.verdict.combine`).
+
 Output folder: ``bag/`` (rosbag2, MCAP), ``summary.json``, ``mission.yaml`` (the file that ran),
-``logs/NAME.log`` (each process's output).
+``logs/NAME.log`` (each process's output), ``sim_teams.yaml`` (several teams).
 """
 
 from __future__ import annotations

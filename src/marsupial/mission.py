@@ -9,6 +9,13 @@ angles in radians, times in seconds of simulated time, rates in Hz.
 
 A malformed file raises :class:`MissionError` whose message names the file and the field
 (``short_hover.yaml: uav.targets[1].position[2]: expected a finite number, got 'x'``).
+
+Several teams: a file with ``teams:`` (a list; each item ``name`` plus that team's
+:data:`TEAM_SECTIONS`) keeps the shared keys at the top. Each team is parsed as a single-team
+mission of its own (errors say ``team 'team1': ...``); the result is the first team's view with
+``teams`` holding every team's view (:meth:`Mission.team_views`, :meth:`Mission.team_view`), each a
+whole :class:`Mission` with ``team`` set (its ``namespace`` ``/team1`` and ``frame_prefix``
+``team1/``). A file without ``teams`` gives one view, ``team`` "".
 """
 
 from __future__ import annotations
