@@ -142,8 +142,8 @@ class UgvSettings:
         (), unit="m", doc="waypoints `{x, y}` in map, driven in order (empty: stay)")
     start: tuple[float, float, float] | None = spec(
         None, unit="m, rad", optional=True, high=MAX_COORD,
-        doc="start pose `[x, y, yaw]` in map (the team's odom origin); null: the world's ugv_start "
-            "(with teams: the first team only)")
+        doc="teams only: the team's start pose `[x, y, yaw]` in map (its odom origin); null: the world's "
+            "ugv_start (the first team only)")
     max_speed: float = spec(0.2, unit="m/s", check="positive", high=5.0, doc="forward speed limit")
     max_turn_rate: float = spec(0.8, unit="rad/s", check="positive", high=10.0, doc="yaw rate limit")
 
@@ -463,7 +463,7 @@ def _resolve_world(world: str, base: Path | None, where: str):
 
 
 def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = None,
-                  check_world: bool = True) -> Mission:
+                  check_world: bool = True, _team: bool = False) -> Mission:
     """Validate a parsed YAML mapping and build a :class:`Mission`.
 
     Args:
@@ -519,6 +519,10 @@ def parse_mission(data: Any, source: str = "<mission>", base_dir: Path | None = 
                       validate.number(wp["y"], f"{where}.y", error=MissionError)))
     start_raw = raw_sections["ugv"].get("start")
     ugv_start = None
+    if start_raw is not None and not _team:
+        raise MissionError(f"{s}ugv.start: only a team of a `teams:` file has its own start; a single-team "
+                           f"mission starts at the world's ugv_start (give the start in a world file, or "
+                           f"write the mission as `teams:` with one team)")
     if start_raw is not None:
         ugv_start = tuple(validate.vector(start_raw, f"{s}ugv.start", 3, error=MissionError))
         for k, bound in ((0, MAX_COORD), (1, MAX_COORD), (2, 10.0)):
@@ -638,7 +642,7 @@ def _parse_teams(data: dict, source: str, base_dir: Path | None, check_world: bo
             raise MissionError(f"{source}: team {name!r}: ugv.start: required [x, y, yaw] for every team but "
                                f"the first (the first may start at the world's ugv_start)")
         team_data = {**common, **{k: v for k, v in item.items() if k != "name"}}
-        view = parse_mission(team_data, f"{source}: team {name!r}", base_dir, check_world)
+        view = parse_mission(team_data, f"{source}: team {name!r}", base_dir, check_world, _team=True)
         views.append(replace(view, team=name, source=source))
     starts = [v.ugv_start() if check_world or v.ugv.start is not None else None for v in views]
     for i, a in enumerate(starts):

@@ -9,7 +9,7 @@ messages.
 What it does (see :mod:`marsupial.executor_node` for the topics):
 
 - the UGV route: a turn-then-drive waypoint follower (:func:`follow_waypoint`) on the odometry,
-  the ``map`` waypoints converted into ``odom`` with the world's UGV start pose (where odometry
+  the ``map`` waypoints converted into ``odom`` with the UGV start pose (a team's ``ugv.start``, else the world's; where odometry
   starts, :func:`marsupial_core.frames.odom_in_map`), so odometry drift shows as route error;
 - the UAV: the active target, reel-frame targets moving with the carrier (odometry and reel
   mount), rate-limited at ``uav.max_speed`` [m/s] so set points never jump. Open loop: the set

@@ -36,6 +36,17 @@ def test_two_teams_builtin_is_two_views_with_their_own_starts() -> None:
 def test_single_team_file_unchanged() -> None:
     m = load_mission("demo")
     assert m.teams == () and m.team == "" and m.team_views() == [m] and m.namespace == "/"
+    assert m.ugv_start() == (-2.5, 0.0, 0.0)   # the world's
+
+
+def test_ugv_start_only_in_a_team() -> None:
+    data = {"name": "m", "world": "cluttered", "duration": 10.0, "ugv": {"start": [1.0, 0.0, 0.0]},
+            "uav": {"targets": [{"t": 0.0, "position": [0.5, 0.0, 1.0]}]}}
+    with pytest.raises(MissionError, match="ugv.start: only a team of a `teams:` file"):
+        _parse(data)
+    one = {"name": "m", "world": "cluttered", "duration": 10.0,
+           "teams": [{"name": "solo", "ugv": {"start": [1.0, 0.0, 0.0]}, "uav": data["uav"]}]}
+    assert _parse(one).team_view("solo").ugv_start() == (1.0, 0.0, 0.0)
 
 
 @pytest.mark.parametrize("edit, words", [
