@@ -3,6 +3,7 @@ its own odometry origin and diagnostics status; one /clock (issue #11)."""
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -17,6 +18,10 @@ pytestmark = pytest.mark.ros
 TEAMS = {"teams": [{"name": "team1", "start": [-4.0, 0.0, 0.0], "uav_start": [0.5, 0.0, 1.0]},
                    {"name": "team2", "start": [4.0, 0.0, 3.14159], "reel_mount": [0.0, 0.0, 0.5],
                     "tether_initial_length": 2.0}]}
+
+
+#: team2/odom (1, 0, 1.2) in map: team2 starts at (4, 0) facing -x
+TEAM2_UAV_GOAL = (3.0, 0.0, 1.2)
 
 
 def test_team_list_parsed_and_named_errors() -> None:
@@ -75,7 +80,8 @@ def test_bridge_publishes_every_team_under_its_name(ros_env: dict[str, str], tmp
     for team in ("team1", "team2"):
         for key, typ, topic in (("tether", JointState, "tether/state"), ("imu", Imu, "uav/imu"),
                                 ("wheels", JointState, "ugv/wheel_states"),
-                                ("ugv", PoseStamped, "sim/ground_truth/ugv")):
+                                ("ugv", PoseStamped, "sim/ground_truth/ugv"),
+                                ("uav", PoseStamped, "sim/ground_truth/uav")):
             got[f"{team}/{key}"] = []
             node.create_subscription(typ, f"/{team}/{topic}", lambda m, k=f"{team}/{key}": got[k].append(m),
                                      qos_profile_sensor_data)
@@ -97,7 +103,9 @@ def test_bridge_publishes_every_team_under_its_name(ros_env: dict[str, str], tmp
                 cmd.publish(msg)
                 executor.spin_once(timeout_sec=0.05)
                 names = {st.name for st in got["diag"]}
-                if all(len(got[k]) >= 5 for k in got if k.startswith("team")) and \
+                uav2 = got["team2/uav"][-1].pose.position if got["team2/uav"] else None
+                there = uav2 is not None and math.dist((uav2.x, uav2.y, uav2.z), TEAM2_UAV_GOAL) < 0.25
+                if all(len(got[k]) >= 5 for k in got if k.startswith("team")) and there and \
                         {"team1/sim_bridge: simulation", "team2/sim_bridge: simulation"} <= names and \
                         len(got["diag"]) >= 6:
                     break
@@ -111,6 +119,11 @@ def test_bridge_publishes_every_team_under_its_name(ros_env: dict[str, str], tmp
             x2 = got["team2/ugv"][-1].pose.position.x
             assert x1 == pytest.approx(-4.0, abs=0.3) and x2 == pytest.approx(4.0, abs=0.3)
             assert {"team1/sim_bridge: simulation", "team2/sim_bridge: simulation"} <= names
+            # team2's set point in team2/odom (its start (4, 0, yaw pi)) reached team2's UAV only
+            p2 = got["team2/uav"][-1].pose.position
+            assert math.dist((p2.x, p2.y, p2.z), TEAM2_UAV_GOAL) < 0.25, (p2, bridge.log_tail())
+            p1 = got["team1/uav"][-1].pose.position
+            assert p1.x < -2.0, p1   # team1's UAV stays over its own carrier in room A
             st2 = [st for st in got["diag"] if st.name == "team2/sim_bridge: simulation"][-1]
             keys = {kv.key for kv in st2.values}
             assert "published./team2/tether/state" in keys and "published./team1/tether/state" not in keys
