@@ -19,7 +19,7 @@ import yaml
 from marsupial.mission import read_mission_text
 from marsupial.recording import read_messages, topic_counts
 
-pytestmark = pytest.mark.ros   # about 45 s on the 2-core machine: not marked slow, it runs in CI
+pytestmark = pytest.mark.ros   # about 30 s on the 2-core machine: not marked slow, it runs in CI
 
 SHORT_S = 14.0
 
@@ -38,7 +38,9 @@ def test_two_teams_short_run(ros_env: dict[str, str], tmp_path: Path) -> None:
     mission = short_two_teams(tmp_path / "two_teams_short.yaml")
     out = tmp_path / "out"
     proc = subprocess.run([sys.executable, "-m", "marsupial.cli", "mission", "run", str(mission), "--out", str(out),
-                           "--speed", "0", "--no-progress", "--domain-id", ros_env["ROS_DOMAIN_ID"]],
+                           # real time: flat out, the sim outruns the nodes on a loaded machine (20 % of
+                           # the poses seen once under load, README_ros *Run a mission*)
+                           "--speed", "1", "--no-progress", "--domain-id", ros_env["ROS_DOMAIN_ID"]],
                           capture_output=True, text=True, timeout=600)
     summary = json.loads((out / "summary.json").read_text())
     assert proc.returncode == 0, (proc.stdout[-3000:], proc.stderr[-3000:], summary.get("reason"))
