@@ -123,16 +123,13 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
-        print(format_table(result.summary))
-        planning = result.summary.get("planning")
-        if planning:
-            for i, g in enumerate(planning["goals"]):
-                fin = g.get("final_m")
-                print(f"goal {i} at t = {g['t_s']:g} s {g['position']} ({g['frame']}): "
-                      + ("reached" if g["reached"] else "NOT reached")
-                      + (f", final distance {fin:.2f} m" if fin is not None else ""))
-            print(f"planner: {len(planning['planner_answers'])} answer(s), {planning['planner_failures']} failure(s), "
-                  f"{len(planning['uav_paths'])} UAV path(s)")
+        teams = result.summary.get("teams")
+        sections = [(f"team {name} ({sec.get('namespace', '')}): {sec.get('status', '?')}", sec)
+                    for name, sec in teams.items()] if isinstance(teams, dict) else [("", result.summary)]
+        for title, sec in sections:
+            if title:
+                print(title)
+            _print_team(sec)
         print(f"status: {result.summary['status']} ({result.reason}); summary: {out / 'summary.json'}")
     if result.report is not None:
         print(f"report: {result.report} (and {result.report.with_suffix('.html')})")
@@ -144,14 +141,33 @@ def _run(args: argparse.Namespace) -> int:
     return result.code
 
 
+def _print_team(summary: dict) -> None:
+    """The error table and the planned goals of one team's section of summary.json."""
+    from marsupial.evaluation import format_table
+
+    print(format_table(summary))
+    planning = summary.get("planning")
+    if planning:
+        for i, g in enumerate(planning["goals"]):
+            fin = g.get("final_m")
+            print(f"goal {i} at t = {g['t_s']:g} s {g['position']} ({g['frame']}): "
+                  + ("reached" if g["reached"] else "NOT reached")
+                  + (f", final distance {fin:.2f} m" if fin is not None else ""))
+        print(f"planner: {len(planning['planner_answers'])} answer(s), {planning['planner_failures']} failure(s), "
+              f"{len(planning['uav_paths'])} UAV path(s)")
+
+
 def _validate(args: argparse.Namespace) -> int:
     mission, error = _load(args.mission)
     if error:
         print(f"invalid: {error}", file=sys.stderr)
         return 2
-    print(f"ok: {mission.name} ({mission.duration:g} s, world {mission.world}, "
-          f"{len(mission.ugv.route)} waypoints, {len(mission.targets)} UAV targets, {len(mission.goals)} planned goals, "
-          f"method {mission.localizer.method})")
+    teams = [v for v in mission.team_views()]
+    for v in teams:
+        who = f"team {v.team}: " if v.team else ""
+        print(f"ok: {who}{mission.name} ({mission.duration:g} s, world {mission.world}, "
+              f"{len(v.ugv.route)} waypoints, {len(v.targets)} UAV targets, {len(v.goals)} planned goals, "
+              f"method {v.localizer.method})")
     return 0
 
 
@@ -173,10 +189,15 @@ def _evaluate(args: argparse.Namespace) -> int:
         print(f"marsupial mission evaluate: {bag} is not a recording (a rosbag2 folder with an .mcap "
               f"file, e.g. OUT/bag)", file=sys.stderr)
         return 2
-    # the noise model of the mission that ran (OUT/mission.yaml), as in its summary.json
+    # the noise model of the mission that ran (OUT/mission.yaml), as in its summary.json; a team's
+    # own localizer section in a several-team file
+    ns = "/" + (args.namespace or "").strip("/")
+    recorded = mission_of_bag(bag)
+    if ns != "/" and isinstance(recorded, dict) and isinstance(recorded.get("teams"), list):
+        recorded = next((t for t in recorded["teams"] if isinstance(t, dict) and t.get("name") == ns.strip("/")), {})
     try:
-        result = evaluate(bag, physical_params(), recorded_mission_noise(mission_of_bag(bag)),
-                          in_loop_method=args.method)
+        result = evaluate(bag, physical_params(), recorded_mission_noise(recorded),
+                          in_loop_method=args.method, namespace=ns)
     except Exception as exc:  # noqa: BLE001 - a broken recording is a message, not a traceback
         print(f"marsupial mission evaluate: cannot evaluate {bag}: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
@@ -236,4 +257,6 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     ev.add_argument("bag", help="rosbag2 folder (OUT/bag)")
     ev.add_argument("--method", default=None, help="method the in-loop localizer used (label only)")
     ev.add_argument("--json", action="store_true")
+    ev.add_argument("--namespace", default="/", help="the team of a several-team recording (e.g. /team1; "
+                    "default: the root namespace)")
     ev.set_defaults(func=_evaluate)

@@ -9,7 +9,7 @@ messages.
 What it does (see :mod:`marsupial.executor_node` for the topics):
 
 - the UGV route: a turn-then-drive waypoint follower (:func:`follow_waypoint`) on the odometry,
-  the ``map`` waypoints converted into ``odom`` with the world's UGV start pose (where odometry
+  the ``map`` waypoints converted into ``odom`` with the UGV start pose (a team's ``ugv.start``, else the world's; where odometry
   starts, :func:`marsupial_core.frames.odom_in_map`), so odometry drift shows as route error;
 - the UAV: the active target, reel-frame targets moving with the carrier (odometry and reel
   mount), rate-limited at ``uav.max_speed`` [m/s] so set points never jump. Open loop: the set
@@ -163,12 +163,14 @@ class MissionExecutor:
 
     Args:
         mission: the validated mission.
-        world: its world (for the UGV start pose, i.e. where ``odom`` is in ``map``).
+        world: its world (for the UGV start pose, i.e. where ``odom`` is in ``map``, unless the
+            mission's ``ugv.start`` says it).
     """
 
     def __init__(self, mission: Mission, world: World) -> None:
         self.mission = mission
-        self.odom_in_map = frames.odom_in_map(world.ugv_start)
+        # odom starts at the UGV's start pose: the team's ugv.start, else the world's
+        self.odom_in_map = frames.odom_in_map(mission.ugv_start(world))
         self.mount = frames.reel_mount(mission.reel_mount.xyz, mission.reel_mount.rpy)
         map_to_odom = tf.invert(*self.odom_in_map)
         self.route_odom: list[tuple[float, float]] = []
