@@ -809,14 +809,10 @@ def _evaluate_team(view: Mission, bag: Path, code: int, summary: dict[str, Any],
             d["published_count_is_stale"] = True
     if not view.planned:
         return
-    if namespace.strip("/"):
-        # marsupial.planning_eval reads the root namespace's topics only (see the report of #11)
-        summary["planning_not_evaluated"] = "planning figures of a team in a namespace are not evaluated yet"
-        return
     try:
         from marsupial.planning_eval import planning_summary
 
-        summary["planning"] = planning_summary(bag, view)
+        summary["planning"] = planning_summary(bag, view, namespace)
     except Exception as exc:  # noqa: BLE001 - a summary with the error beats no summary
         log.exception("planning evaluation failed")
         summary["planning_error"] = f"{type(exc).__name__}: {exc}"

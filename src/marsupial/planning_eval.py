@@ -43,22 +43,27 @@ def goal_in_map(goal, reel_pose: tuple[np.ndarray, np.ndarray] | None,
     return tf.transform_point(*reel_pose, p)
 
 
-def planning_summary(bag: Path | str, mission) -> dict[str, Any]:
-    """JSON-ready ``planning`` section of ``summary.json`` (see the module docstring)."""
-    from marsupial_core.world import load_world
+def planning_summary(bag: Path | str, mission, namespace: str = "/") -> dict[str, Any]:
+    """JSON-ready ``planning`` section of ``summary.json`` (see the module docstring) for the team
+    in ``namespace`` (its topics ``/<team>/uav/path`` ..., its planner's status
+    ``<team>/planner``; ``/`` = the single team)."""
+    from marsupial_ros.diagnostics import qualified
 
+    names = {frames.team_topic(t, namespace): t for t in TOPICS}
+    planner_status = qualified("planner", namespace)
     answers: list[dict[str, Any]] = []
     paths: list[dict[str, Any]] = []
     ugv_paths = 0
     schedules: list[list[float]] = []
     uav_t, uav_p, reel = [], [], {}
     end_ns = 0
-    for topic, _, log_ns, msg in read_messages(bag, TOPICS):
+    for full, _, log_ns, msg in read_messages(bag, list(names)):
+        topic = names.get(full, full)
         if topic == "/clock":
             end_ns = max(end_ns, int(msg.clock.sec) * 1_000_000_000 + int(msg.clock.nanosec))
         elif topic == "/diagnostics":
             for st in msg.status:
-                if st.name == "planner":
+                if st.name == planner_status:
                     vals = {kv.key: kv.value for kv in st.values}
                     answers.append({"t_s": log_ns * 1e-9, "ok": _level(st) == 0, "message": st.message,
                                     **{k: vals[k] for k in ("status", "solve_time_s", "waypoints", "path_length_m",
@@ -77,7 +82,7 @@ def planning_summary(bag: Path | str, mission) -> dict[str, Any]:
             uav_p.append(np_vec(msg.pose.position))
         elif topic == "/sim/ground_truth/reel":
             reel[stamp_ns(msg.header)] = (np_vec(msg.pose.position), np_quat(msg.pose.orientation))
-    odom_in_map = frames.odom_in_map(load_world(mission.world).ugv_start)
+    odom_in_map = frames.odom_in_map(mission.ugv_start())
     ut = np.asarray(uav_t, dtype=np.int64)
     up = np.asarray(uav_p, dtype=float).reshape(-1, 3)
     reel_t = np.array(sorted(reel), dtype=np.int64)
