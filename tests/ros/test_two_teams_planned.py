@@ -62,3 +62,9 @@ def test_two_teams_each_plan_in_their_namespace(ros_env: dict[str, str], tmp_pat
     assert frames == {"team1": {"team1/odom"}, "team2": {"team2/odom"}}
     for team, d in closest.items():
         assert d < 0.4, (team, d)   # navigation.goal_tolerance 0.3 m, plus the odometry's drift
+    # and summary.json scores each team's own goal from its own topics and planner status
+    for team in ("team1", "team2"):
+        planning = summary["teams"][team]["planning"]
+        assert planning["planner_answers"], (team, planning)
+        assert planning["uav_paths"], (team, planning)
+        assert planning["goals"][0]["closest_m"] is not None and planning["goals"][0]["closest_m"] < 0.4, planning
