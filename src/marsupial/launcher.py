@@ -59,11 +59,11 @@ log = logging.getLogger(__name__)
 #: process name -> ROS node name
 NODE_NAMES = {"recorder": "mission_recorder", "localizer": "tether_localizer", "carrier": "ugv_carrier",
               "planner": "planner", "navigation": "navigation", "executor": "mission_executor",
-              "sim": "sim_bridge"}
+              "sim": "sim_bridge", "viz": "viz"}
 #: start order (the sim last, paused); planner and navigation only when the mission needs them
-START_ORDER = ("recorder", "localizer", "carrier", "planner", "navigation", "executor", "sim")
+START_ORDER = ("recorder", "viz", "localizer", "carrier", "planner", "navigation", "executor", "sim")
 #: stop order: the commanders first, then the sim (time stops), the recorder last (it must see everything)
-STOP_ORDER = ("executor", "navigation", "planner", "sim", "localizer", "carrier", "recorder")
+STOP_ORDER = ("executor", "navigation", "planner", "sim", "localizer", "carrier", "viz", "recorder")
 SENSOR_TOPICS = ("/tether/state", "/uav/imu", "/ugv/wheel_states", "/sim/ground_truth/tether_end")
 #: topics whose messages are sent once (planned missions): the recorder must listen before the start
 ONE_SHOT_TOPICS = ("/uav/goal",)
@@ -80,7 +80,8 @@ class MissionFailed(RuntimeError):
 @dataclass
 class RunOptions:
     """How to run a mission: output folder, ``speed`` (sim/wall; <= 0 = as fast as possible),
-    ``gui``, ``progress`` bar, and the stop timeouts."""
+    ``gui``, ``progress`` bar, the stop timeouts, the ROS domain and ``viz_port``: the Foxglove live
+    view's WebSocket port (``marsupial.viz``; None = no live view)."""
 
     out_dir: Path
     speed: float = 1.0
@@ -88,6 +89,7 @@ class RunOptions:
     progress: bool = True
     timeouts: StopTimeouts = field(default_factory=StopTimeouts)
     domain_id: int | None = None
+    viz_port: int | None = None
 
 
 @dataclass
@@ -272,8 +274,13 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions,
             sim_params["reel_tension_gain"] = mission.tether.winch_gain
     cmds: dict[str, list[str]] = {
         "recorder": python_target("marsupial.recorder_node:main", *_ros_args(
-            {"use_sim_time": True, "output": str(bag_path(opts.out_dir))})),
+            {"use_sim_time": True, "output": str(bag_path(opts.out_dir)), "world": mission.world})),
     }
+    if opts.viz_port is not None:
+        from marsupial.viz.cli import viz_ros_args
+
+        cmds["viz"] = python_target("marsupial.viz.node:main",
+                                    *viz_ros_args(opts.viz_port, world=mission.world, use_sim_time=True))
     for view in mission.team_views():
         team_cmds = _team_commands(view, mission_file, opts)
         for base in START_ORDER:

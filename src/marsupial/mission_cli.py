@@ -50,6 +50,17 @@ def _mission_text(name: str) -> str:
     return read_mission_text(name)
 
 
+def _port(text: str) -> int:
+    """``--viz PORT``: a TCP port, 1..65535."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"expected a port in 1..65535, got {value}")
+    return value
+
+
 def _domain_id(text: str) -> int:
     """``--domain-id``: an integer in the range :func:`marsupial.ros_env.isolated_ros_env` takes."""
     from marsupial.ros_env import DOMAIN_RANGE
@@ -112,9 +123,12 @@ def _run(args: argparse.Namespace) -> int:
         print(f"marsupial mission run: {exc}", file=sys.stderr)
         return 2
     opts = RunOptions(out_dir=out, speed=speed, gui=args.gui, progress=not args.no_progress,
-                      domain_id=args.domain_id)
+                      domain_id=args.domain_id, viz_port=getattr(args, "viz", None))
     print(f"mission {mission.name}: {mission.duration:g} s sim, speed "
           f"{'max' if speed <= 0 else speed}, output {out}", file=sys.stderr)
+    if opts.viz_port is not None:
+        print(f"live view: ws://127.0.0.1:{opts.viz_port} (Foxglove: Open connection, Foxglove WebSocket)",
+              file=sys.stderr)
     try:
         result = run_mission(mission, text, opts)
     except (RuntimeError, ValueError, OSError) as exc:   # e.g. no free ROS_DOMAIN_ID, out not writable
@@ -241,6 +255,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--speed", type=float, default=None,
                      help="sim time per wall time (default 1: real time; 0 = as fast as possible)")
     run.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    run.add_argument("--viz", nargs="?", type=_port, const=8765, default=None, metavar="PORT",
+                     help="Foxglove live view on ws://127.0.0.1:PORT (default port 8765): every topic, /tf "
+                          "and the 3-D scene; open it in Foxglove (Open connection, Foxglove WebSocket)")
     run.add_argument("--json", action="store_true", help="print summary.json instead of the table")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.add_argument("--domain-id", type=_domain_id, default=None, metavar="1..101",

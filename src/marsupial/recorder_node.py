@@ -50,6 +50,8 @@ _DEFAULT_EXCLUDE = ("/parameter_events",)
 #: the node's parameters (read-only)
 PARAMS: tuple[rp.Spec, ...] = (
     rp.Spec("output", "", "bag folder to create (must not exist; required)"),
+    rp.Spec("world", "", "world (built-in name or file) recorded as the latched /viz/world MarkerArray, so a "
+            "recording shows the scene in Foxglove's 3-D panel; empty = none"),
     rp.Spec("topics", [""], "topics to record (full names); empty = all", kind="strings"),
     rp.Spec("exclude", list(_DEFAULT_EXCLUDE), "topics not to record (full names)", kind="strings"),
     rp.Spec("discovery_period", 0.5, "period of the topic discovery [s, wall]", low=0.05, high=60.0),
@@ -99,6 +101,13 @@ class RecorderNode(Node):
         self.writer = BagWriter(output, flush_period=flush)
         self.writer.add_topic("/tf", "tf2_msgs/msg/TFMessage")
         self.writer.add_topic("/tf_static", "tf2_msgs/msg/TFMessage", transient_local=True)
+        if p["world"]:
+            from marsupial_core.world import load_world
+
+            try:
+                self.writer.add_world(load_world(p["world"]), 0)
+            except (OSError, ValueError) as exc:   # the recording goes on without the scene
+                self.get_logger().warning(f"world {p['world']!r} not recorded: {exc}")
         self.subs: dict[str, object] = {}
         self.pair_tolerance_ns = int(1e9 * p["tf_pair_tolerance"])
         self.pairings: dict[str, MapOdomPairing] = {}   # one per team namespace
