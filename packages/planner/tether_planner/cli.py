@@ -11,29 +11,96 @@ import math
 import sys
 
 
-def _float_list(n: int):
-    def conv(text: str) -> float:
+def _finite(text: str) -> float:
+    """argparse type: a finite float (NaN and inf are refused with the flag named by argparse)."""
+    try:
         v = float(text)
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-        return v
-    return conv
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+#: Bounds of the flags (inclusive unless said): one message naming the flag for anything outside.
+MAX_TIME_S = 1e9           # planning budget (planning.MAX_TIME_BUDGET): 'until Ctrl-C'
+MIN_STEP_M, MAX_STEP_M = 0.01, 100.0
+MAX_SLACK = 5.0
+MAX_TETHER_M = 1000.0
+MAX_CLEARANCE_M = 1.0
+MAX_REEL_M = 10.0
+
+
+def _flag_errors(args) -> list[str]:
+    """Messages for the flags out of their bounds (empty when all are fine)."""
+    errs: list[str] = []
+    if hasattr(args, "time") and not (0 < args.time <= MAX_TIME_S):
+        errs.append(f"--time: expected 0 < seconds <= {MAX_TIME_S:g}, got {args.time:g}")
+    if hasattr(args, "seed") and args.seed < 0:
+        errs.append(f"--seed: expected an integer >= 0, got {args.seed}")
+    if getattr(args, "step", 0.0) != 0.0 and not (MIN_STEP_M <= args.step <= MAX_STEP_M):
+        errs.append(f"--step: expected 0 (vertices only) or {MIN_STEP_M:g} <= metres <= {MAX_STEP_M:g}, "
+                    f"got {args.step:g}")
+    if hasattr(args, "slack") and not (0 <= args.slack <= MAX_SLACK):
+        errs.append(f"--slack: expected 0 <= slack <= {MAX_SLACK:g}, got {args.slack:g}")
+    if hasattr(args, "max_length") and not (0.3 < args.max_length <= MAX_TETHER_M):
+        errs.append(f"--max-length: expected 0.3 (the shortest paid-out length) < metres <= {MAX_TETHER_M:g}, "
+                    f"got {args.max_length:g}")
+    if hasattr(args, "clearance") and not (0 <= args.clearance <= MAX_CLEARANCE_M):
+        errs.append(f"--clearance: expected 0 <= metres <= {MAX_CLEARANCE_M:g}, got {args.clearance:g}")
+    if hasattr(args, "reel_offset") and not all(abs(v) <= MAX_REEL_M for v in args.reel_offset):
+        errs.append(f"--reel-offset: expected each |value| <= {MAX_REEL_M:g} m, got {list(args.reel_offset)}")
+    if getattr(args, "reel_height", None) is not None and not (0 <= args.reel_height <= MAX_REEL_M):
+        errs.append(f"--reel-height: expected 0 <= metres <= {MAX_REEL_M:g}, got {args.reel_height:g}")
+    return errs
+
+
+class _StopOnSigint:
+    """While active, the first Ctrl-C (SIGINT) only sets :attr:`stopped` (the planner polls it and ends
+    its solve); a second one raises ``KeyboardInterrupt`` as usual."""
+
+    def __init__(self) -> None:
+        self.stopped = False
+        self._old = None
+
+    def __call__(self) -> bool:
+        return self.stopped
+
+    def _handle(self, signum, frame) -> None:
+        if self.stopped:
+            raise KeyboardInterrupt
+        self.stopped = True
+        print("marsupial plan: interrupted, stopping the planner (Ctrl-C again to abort)", file=sys.stderr, flush=True)
+
+    def __enter__(self) -> "_StopOnSigint":
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
 
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("robots and tether")
     g.add_argument("--tether-model", choices=("catenary", "straight"), default="catenary",
                    help="tether shape used for validity (default: catenary)")
-    g.add_argument("--slack", type=float, default=0.05, help="planned length = chord * (1 + slack) (default 0.05)")
-    g.add_argument("--max-length", type=float, default=10.0, help="maximum paid-out tether length [m] (default 10)")
+    g.add_argument("--slack", type=_finite, default=0.05, help="planned length = chord * (1 + slack) (default 0.05)")
+    g.add_argument("--max-length", type=_finite, default=10.0, help="maximum paid-out tether length [m] (default 10)")
     g.add_argument("--length-rule", choices=("slack", "tapered"), default="slack",
                    help="slack: chord * (1 + slack) capped at the maximum (default); tapered: the slack shrinks "
                         "linearly with the chord to none at the maximum length")
-    g.add_argument("--clearance", type=float, default=0.05,
+    g.add_argument("--clearance", type=_finite, default=0.05,
                    help="clearance of UAV, UGV and tether from obstacles [m] (default 0.05)")
-    g.add_argument("--reel-offset", type=float, nargs=3, metavar=("X", "Y", "Z"), default=(0.0, 0.0, 0.45),
+    g.add_argument("--reel-offset", type=_finite, nargs=3, metavar=("X", "Y", "Z"), default=(0.0, 0.0, 0.45),
                    help="reel exit in base_link [m] (default 0 0 0.45)")
-    g.add_argument("--reel-height", type=float, default=None, metavar="Z",
+    g.add_argument("--reel-height", type=_finite, default=None, metavar="Z",
                    help="reel exit height above the floor [m] (overrides the Z of --reel-offset)")
     o = p.add_argument_group("objective")
     o.add_argument("--objective", choices=("length", "team"), default="length",
@@ -66,22 +133,25 @@ def add_commands(subparsers) -> None:
                     "prints waypoints with the planned tether length of each. Exit code 0 when a "
                     "tether-valid path was found and passed the dense re-check, 1 otherwise.")
     p.add_argument("--world", default="cluttered", help="built-in world name or YAML path (default: cluttered)")
-    p.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV start [m]")
-    p.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV goal [m]")
-    p.add_argument("--ugv-start", type=float, nargs=3, metavar=("X", "Y", "YAW"), default=None,
+    p.add_argument("--start", type=_finite, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV start [m]")
+    p.add_argument("--goal", type=_finite, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV goal [m]")
+    p.add_argument("--ugv-start", type=_finite, nargs=3, metavar=("X", "Y", "YAW"), default=None,
                    help="UGV start pose [m, m, rad] (default: the world's ugv_start)")
-    p.add_argument("--ugv-goal", type=float, nargs=3, metavar=("X", "Y", "YAW"), default=None,
+    p.add_argument("--ugv-goal", type=_finite, nargs=3, metavar=("X", "Y", "YAW"), default=None,
                    help="UGV goal pose (marsupial; default: chosen so the goal's tether is valid)")
     p.add_argument("--kind", choices=("uav", "marsupial"), default="marsupial",
                    help="uav: UGV parked, reel fixed; marsupial: plan UGV and UAV together (default)")
     p.add_argument("--planner", choices=PLANNER_NAMES, default="RRTConnect", help="OMPL planner (default RRTConnect)")
-    p.add_argument("--time", type=float, default=1.0, help="planning time budget [s] (default 1)")
+    p.add_argument("--time", type=_finite, default=1.0,
+                   help=f"planning time budget [s], at most {MAX_TIME_S:g} (default 1); Ctrl-C stops the "
+                        "planner early (with --optimize: keeps the best path so far)")
     p.add_argument("--mode", choices=("tether-aware", "baseline"), default="tether-aware",
                    help="baseline ignores the tether while planning and checks it afterwards")
     p.add_argument("--optimize", action="store_true", help="let optimizing planners use the whole budget")
-    p.add_argument("--step", type=float, default=0.0,
-                   help="densify the output so waypoints are at most STEP metres apart (default: vertices only)")
-    p.add_argument("--seed", type=int, default=0, help="seed for the UGV goal choice")
+    p.add_argument("--step", type=_finite, default=0.0,
+                   help=f"densify the output so waypoints are at most STEP metres apart, {MIN_STEP_M:g}-{MAX_STEP_M:g} "
+                        "(default 0: vertices only)")
+    p.add_argument("--seed", type=int, default=0, help="seed for the UGV goal choice (>= 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     _add_model_args(p)
     p.set_defaults(func=_plan)
@@ -95,6 +165,11 @@ def _plan(args) -> int:
     from tether_planner.planning import PlanRequest, densify, plan
     from tether_planner.revalidate import revalidate_path
 
+    errs = _flag_errors(args)
+    if errs:
+        for e in errs:
+            print(f"marsupial plan: {e}", file=sys.stderr)
+        return 2
     try:
         world = load_world(args.world)
         model = _model_from_args(args)
@@ -106,7 +181,8 @@ def _plan(args) -> int:
                       ugv_goal=tuple(args.ugv_goal) if args.ugv_goal else None, kind=args.kind,
                       planner=args.planner, time_budget=args.time, mode=args.mode, optimize=args.optimize,
                       seed=args.seed, objective=args.objective, reference=args.kind == "marsupial")
-    result = plan(world, req, model)
+    with _StopOnSigint() as stop:
+        result = plan(world, req, model, stop=stop)
     truth = TeamChecker(world, model, tether_aware=True, check_ugv=args.kind == "marsupial")
     recheck = None
     if result.waypoints:
@@ -167,7 +243,7 @@ def add_bench_commands(subparsers) -> None:
                    help=f"planners (default: {' '.join(DEFAULT_PLANNERS)})")
     p.add_argument("--modes", nargs="+", choices=("tether-aware", "baseline"), default=["tether-aware", "baseline"])
     p.add_argument("--runs", type=int, default=1, help="runs per planner and query (default 1)")
-    p.add_argument("--time", type=float, default=1.0, help="time budget per run [s] (default 1)")
+    p.add_argument("--time", type=_finite, default=1.0, help="time budget per run [s] (default 1)")
     p.add_argument("--optimize", action="store_true", help="optimizing planners use the whole budget")
     p.add_argument("--out", default="bench-planners", help="output folder (default ./bench-planners)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
@@ -247,10 +323,15 @@ def _bench(args) -> int:
     from tether_planner.benchmark import BenchmarkConfig, run_benchmark
     from tether_planner.problems import make_large_problems, make_problems
 
-    if (args.runs < 1 or args.queries < 0 or args.random < 0 or args.large < 0 or not (args.time > 0)
+    if (args.runs < 1 or args.queries < 0 or args.random < 0 or args.large < 0
             or not (args.large_size is None or 20 <= args.large_size <= 1000)):
-        print("marsupial bench planners: --runs >= 1, --queries >= 0, --random >= 0, --large >= 0, --time > 0, "
+        print("marsupial bench planners: --runs >= 1, --queries >= 0, --random >= 0, --large >= 0, "
               "20 <= --large-size <= 1000", file=sys.stderr)
+        return 2
+    errs = _flag_errors(args)
+    if errs:
+        for e in errs:
+            print(f"marsupial bench planners: {e}", file=sys.stderr)
         return 2
     names = args.world if args.world is not None else ([] if args.random or args.large else ["cluttered"])
     try:

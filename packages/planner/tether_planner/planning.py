@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,6 +28,10 @@ from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS,
 LOG = logging.getLogger(__name__)
 
 MODES: tuple[str, ...] = ("tether-aware", "baseline")
+#: Largest accepted planning time budget [s] (about 31 years: "until stopped"). OMPL's own timed
+#: termination turns the budget into a clock deadline that overflows near 1e10 s (the solve returned at
+#: once with no solution), so :func:`solve_until` keeps the deadline itself.
+MAX_TIME_BUDGET: float = 1e9
 
 
 @dataclass(frozen=True)
@@ -87,7 +92,8 @@ class PlanResult:
     Attributes:
         status: ``"solved"``, ``"no_solution"`` (none within the budget), ``"invalid_start"``,
             ``"invalid_goal"``, ``"goal_out_of_reach"``, ``"tether_invalid"`` (baseline path whose
-            tether fails the check) or ``"error"`` (bad request).
+            tether fails the check), ``"interrupted"`` (``stop`` before a solution) or ``"error"``
+            (bad request).
         reason: human-readable explanation (names the rule and the box that failed).
         waypoints: path vertices with tether lengths (empty unless a path was found).
         planner, mode, kind: what was run.
@@ -151,16 +157,18 @@ def _vec(v: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     return a
 
 
-def choose_ugv_goal(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayLike,
-                    samples: int = 400, seed: int = 0) -> tuple[NDArray[np.float64] | None, int]:
-    """Pick a UGV goal pose from which the UAV goal is valid (tether included).
+def ugv_goal_candidates(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayLike,
+                        samples: int = 400, seed: int = 0) -> tuple[NDArray[np.float64], int]:
+    """Every valid UGV goal pose from which the UAV goal is valid (tether included), nearest first.
 
-    Candidates: the UGV start pose first (no driving), then poses sampled on discs around the UAV
+    Candidates: the UGV start pose first (no driving), then poses sampled on a disc around the UAV
     goal's ground projection (radius up to the tether reach), headed from the start toward the
-    candidate. The valid candidate nearest to the UGV start wins.
+    candidate. When none of those is valid and the disc reaches outside the world (a long tether in a
+    small world: most samples land outside the bounds), ``samples`` more are drawn uniformly in the
+    part of the disc inside the world's plan bounds, so a reachable goal is not reported out of reach.
 
     Returns:
-        ``(pose or None, reason code of the start-pose candidate)``; None when no candidate is valid.
+        ``((M, 3) valid poses sorted by plan distance to the UGV start, reason code of the start pose)``.
     """
     g0 = np.asarray(ugv_start, dtype=float)
     goal = np.asarray(uav_goal, dtype=float)
@@ -177,22 +185,60 @@ def choose_ugv_goal(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayL
     cand[0] = g0
     cand[1:, 0] = goal[0] + r * np.cos(phi)
     cand[1:, 1] = goal[1] + r * np.sin(phi)
-    cand[1:, 2] = np.arctan2(cand[1:, 1] - g0[1], cand[1:, 0] - g0[0])
-    codes = checker.reasons(cand, np.broadcast_to(goal, cand.shape))
+    codes = checker.reasons(_headed(cand, g0), np.broadcast_to(goal, cand.shape))
     ok = np.flatnonzero(codes == 0)
-    if ok.size == 0:
-        return None, int(codes[0])
+    if ok.size == 0 and samples > 0 and r_max > 0:
+        lo, hi = checker.bounds_min[:2], checker.bounds_max[:2]
+        box_lo = np.maximum(lo, goal[:2] - r_max)
+        box_hi = np.minimum(hi, goal[:2] + r_max)
+        if np.all(box_hi > box_lo) and (np.any(box_lo > goal[:2] - r_max) or np.any(box_hi < goal[:2] + r_max)):
+            xy = rng.uniform(box_lo, box_hi, (4 * samples, 2))
+            xy = xy[np.hypot(xy[:, 0] - goal[0], xy[:, 1] - goal[1]) <= r_max][:samples]
+            extra = np.zeros((xy.shape[0], 3))
+            extra[:, :2] = xy
+            extra = _headed(extra, g0)
+            ecodes = checker.reasons(extra, np.broadcast_to(goal, extra.shape))
+            cand = np.vstack([cand[:1], extra])
+            codes = np.concatenate([codes[:1], ecodes])
+            ok = np.flatnonzero(codes == 0)
+    cand = _headed(cand, g0)
     dist = np.hypot(cand[ok, 0] - g0[0], cand[ok, 1] - g0[1])
-    return cand[ok[int(np.argmin(dist))]].copy(), int(codes[0])
+    order = ok[np.argsort(dist, kind="stable")]
+    return cand[order].copy(), int(codes[0])
 
 
-def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> PlanResult:
+def _headed(cand: NDArray[np.float64], g0: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Candidates (row 0 the start pose, kept) headed from the start toward each of them [rad]."""
+    out = np.array(cand, dtype=float)
+    out[0] = g0
+    out[1:, 2] = np.arctan2(out[1:, 1] - g0[1], out[1:, 0] - g0[0])
+    return out
+
+
+def choose_ugv_goal(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: ArrayLike,
+                    samples: int = 400, seed: int = 0) -> tuple[NDArray[np.float64] | None, int]:
+    """Pick a UGV goal pose from which the UAV goal is valid (tether included): the valid candidate of
+    :func:`ugv_goal_candidates` nearest to the UGV start.
+
+    Returns:
+        ``(pose or None, reason code of the start-pose candidate)``; None when no candidate is valid.
+    """
+    poses, code = ugv_goal_candidates(checker, ugv_start, uav_goal, samples=samples, seed=seed)
+    if poses.shape[0] == 0:
+        return None, code
+    return poses[0].copy(), code
+
+
+def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
+         stop: Callable[[], bool] | None = None) -> PlanResult:
     """Plan ``request`` in ``world``; see the module docstring.
 
     Args:
         world: the scene.
         request: the query (units in :class:`PlanRequest`).
         model: robots and tether (defaults of :class:`~tether_planner.model.TeamModel`).
+        stop: polled while OMPL solves; returning True ends the solve early (Ctrl-C in the CLI), the
+            result is then ``"interrupted"`` (or the best path so far with ``optimize``).
 
     Returns:
         A :class:`PlanResult`; ``status`` says whether and why it failed.
@@ -211,8 +257,11 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
             raise ValueError(f"mode: expected one of {MODES}, got {request.mode!r}")
         if request.objective not in OBJECTIVES:
             raise ValueError(f"objective: expected one of {OBJECTIVES}, got {request.objective!r}")
-        if not (math.isfinite(request.time_budget) and request.time_budget > 0):
-            raise ValueError(f"time_budget: expected a positive number of seconds, got {request.time_budget!r}")
+        if not (isinstance(request.time_budget, (int, float)) and math.isfinite(request.time_budget)
+                and 0 < request.time_budget <= MAX_TIME_BUDGET):
+            raise ValueError(f"time_budget: expected 0 < seconds <= {MAX_TIME_BUDGET:g}, got {request.time_budget!r}")
+        if isinstance(request.seed, bool) or not isinstance(request.seed, (int, np.integer)) or request.seed < 0:
+            raise ValueError(f"seed: expected an integer >= 0, got {request.seed!r}")
     except ValueError as exc:
         base.reason = str(exc)
         return base
@@ -269,13 +318,27 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None) -> 
         ref = shortest_ground_path(full, ugv_start, ugv_goal)
         base.ugv_reference_length = ref.length if ref is not None else float("nan")
     try:
-        return _solve(bundle, request, checker, full, base)
+        return _solve(bundle, request, checker, full, base, stop)
     finally:
         del ss, si
         bundle.release()
 
 
-def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker, base: PlanResult) -> PlanResult:
+def solve_until(ss, budget: float, stop: Callable[[], bool] | None = None):
+    """``ss.solve`` for ``budget`` seconds [s], ended early when ``stop()`` turns True.
+
+    The deadline is kept here (``time.monotonic``) and polled by OMPL through a
+    ``PlannerTerminationCondition``, so any budget up to :data:`MAX_TIME_BUDGET` works."""
+    import ompl.base as ob
+
+    deadline = time.monotonic() + float(budget)
+    if stop is None:
+        return ss.solve(ob.PlannerTerminationCondition(lambda: time.monotonic() >= deadline))
+    return ss.solve(ob.PlannerTerminationCondition(lambda: bool(stop()) or time.monotonic() >= deadline))
+
+
+def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker, base: PlanResult,
+           stop: Callable[[], bool] | None = None) -> PlanResult:
     import ompl.geometric as og
 
     ss = bundle.ss
@@ -289,12 +352,16 @@ def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker
             guided = ground_guided_path(bundle, bundle.ugv_start, bundle.uav_start, bundle.ugv_goal,
                                         bundle.uav_goal, float(request.time_budget))
         else:
-            ss.solve(float(request.time_budget))
+            solve_until(ss, request.time_budget, stop)
     except RuntimeError as exc:  # OMPL reports setup problems as exceptions
         base.reason = f"OMPL error in {request.planner}: {exc}"
         return base
     wall = time.perf_counter() - t0
     solved = guided is not None if request.planner in PYTHON_PLANNERS else ss.haveExactSolutionPath()
+    if not solved and stop is not None and stop():
+        base.status = "interrupted"
+        base.reason = f"interrupted after {wall:.1f} s ({request.planner}, {request.mode})"
+        return base
     if not solved:
         base.status = "no_solution"
         base.reason = f"no solution within the {request.time_budget:g} s budget ({request.planner}, {request.mode})"
