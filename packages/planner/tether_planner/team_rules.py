@@ -1,0 +1,448 @@
+"""Validity between marsupial teams sharing a world: tethers that never cross, UAVs that keep apart.
+
+Each team (UGV + reel + tether + UAV) is checked on its own by a
+:class:`~tether_planner.checker.TeamChecker`; :class:`MultiTeamChecker` adds the rules between teams
+``i != j`` at the same instant (all in ``map``, metres):
+
+1. UGV bodies: the footprints grown by half the inter-team clearance each do not overlap
+   (separating-axis test of two rectangles; bodies share the floor, so no height test);
+2. UAV ``i`` keeps ``uav.radius + clearance`` from UGV ``j``'s body (a box ``length x width x height``);
+3. UAV ``i`` keeps ``2 * uav.radius + clearance`` from UAV ``j``;
+4. tether ``i`` keeps ``clearance`` from UGV ``j``'s body;
+5. UAV ``i`` keeps ``uav.radius + clearance`` from tether ``j`` (its catenary);
+6. tether ``i`` keeps ``clearance`` from tether ``j`` (catenary against catenary).
+
+Tether-unaware (baseline) checking applies rules 1-3 only. Along a motion of the joint state every team
+moves on its straight motion with the same fraction ``t``; the rules are checked at ``t = k / n`` with
+``n`` the largest step count of the teams' motions (no robot point moves more than
+``motion_resolution`` between checked states).
+
+Curves (tethers, UAV centres as degenerate curves) are compared in three levels, each conservative:
+(0) a tether lies in the vertical strip over its plan chord, between the lowest point of its focal
+spheroid (:func:`~tether_planner.tether_shape.lowest_bound`) and its higher end, so the plan distance
+of the chords and the gap of the height ranges bound the distance from below;
+(1) ``ARC_POINTS`` points of the curve split it into sub-arcs, each in a narrower strip
+(:func:`~tether_planner.tether_shape.arc_bounds`); only sub-arc pairs that level cannot clear go on;
+(2) those sub-arcs are sampled every ``TetherOptions.resolution`` (same shape code as the planner) and
+the polylines compared segment against segment (exact distance of 3-D segments).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tether_planner.checker import TeamChecker, interpolate_states
+from tether_planner.enclosures import ARC_POINTS, BOUND_MARGIN
+from tether_planner.options import TeamModel
+from tether_planner.tether_shape import arc_bounds, catenary_shapes, lowest_bound, straight_shapes
+from tether_planner.world import World
+
+#: Inter-team reason codes (0 = valid), after the per-team :class:`~tether_planner.checker.Reason` codes.
+TEAM_REASON_TEXT: dict[int, str] = {
+    0: "valid",
+    20: "UGVs of two teams collide",
+    21: "a UAV comes within the clearance of another team's UGV",
+    22: "two UAVs come within the clearance of each other",
+    23: "a tether comes within the clearance of another team's UGV",
+    24: "a UAV comes within the clearance of another team's tether",
+    25: "two teams' tethers come within the clearance of each other",
+}
+UGV_UGV, UAV_UGV, UAV_UAV, TETHER_UGV, UAV_TETHER, TETHER_TETHER = 20, 21, 22, 23, 24, 25
+
+
+@dataclass(frozen=True)
+class InterTeamRules:
+    """Clearances between teams [m].
+
+    Attributes:
+        clearance: least distance between a team's tether and another team's tether or UGV body, and
+            between a UAV's sphere and another team's tether, UAV or UGV body (default 0.10 m).
+    """
+
+    clearance: float = 0.10
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.clearance, (int, float)) and math.isfinite(self.clearance) and 0 <= self.clearance <= 1):
+            raise ValueError(f"InterTeamRules.clearance: expected 0 <= metres <= 1, got {self.clearance!r}")
+
+
+def segment_distance_2d(a0: NDArray, a1: NDArray, b0: NDArray, b1: NDArray) -> NDArray[np.float64]:
+    """Plan-view distance [m] between segments ``a0 -> a1`` and ``b0 -> b1`` (``(..., 2)`` arrays)."""
+    def pt_seg(p, s0, s1):
+        d = s1 - s0
+        den = (d * d).sum(-1)
+        t = np.clip(np.where(den > 0, ((p - s0) * d).sum(-1) / np.where(den > 0, den, 1.0), 0.0), 0.0, 1.0)
+        q = s0 + d * t[..., None]
+        return np.sqrt(((p - q) ** 2).sum(-1))
+
+    def cross(o, a, b):
+        return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
+
+    d1, d2 = cross(b0, b1, a0), cross(b0, b1, a1)
+    d3, d4 = cross(a0, a1, b0), cross(a0, a1, b1)
+    proper = (d1 * d2 < 0) & (d3 * d4 < 0)
+    d = np.minimum(np.minimum(pt_seg(a0, b0, b1), pt_seg(a1, b0, b1)),
+                   np.minimum(pt_seg(b0, a0, a1), pt_seg(b1, a0, a1)))
+    return np.where(proper, 0.0, d)
+
+
+def segment_distance_3d(p0: NDArray, p1: NDArray, q0: NDArray, q1: NDArray) -> NDArray[np.float64]:
+    """Distance [m] between 3-D segments ``p0 -> p1`` and ``q0 -> q1`` (broadcast ``(..., 3)`` arrays),
+    by the clamped closest-point parameters (Ericson, Real-Time Collision Detection 5.1.9)."""
+    d1 = p1 - p0
+    d2 = q1 - q0
+    r = p0 - q0
+    a = (d1 * d1).sum(-1)
+    e = (d2 * d2).sum(-1)
+    f = (d2 * r).sum(-1)
+    c = (d1 * r).sum(-1)
+    b = (d1 * d2).sum(-1)
+    tiny = 1e-18
+    with np.errstate(invalid="ignore", divide="ignore"):
+        den = a * e - b * b
+        s = np.where(den > tiny, np.clip((b * f - c * e) / np.where(den > tiny, den, 1.0), 0.0, 1.0), 0.0)
+        s = np.where(a <= tiny, 0.0, s)
+        t = np.where(e > tiny, (b * s + f) / np.where(e > tiny, e, 1.0), 0.0)
+        # t outside [0, 1]: clamp and recompute s
+        t_c = np.clip(t, 0.0, 1.0)
+        s = np.where((t < 0.0) | (t > 1.0), np.clip(np.where(a > tiny, (t_c * b - c) / np.where(a > tiny, a, 1.0), 0.0),
+                                                    0.0, 1.0), s)
+        t = t_c
+    cp = p0 + d1 * s[..., None]
+    cq = q0 + d2 * t[..., None]
+    return np.sqrt(((cp - cq) ** 2).sum(-1))
+
+
+def _boxes_distance_local(pts_local: NDArray, half: NDArray) -> NDArray[np.float64]:
+    """Distance [m] from points given in a box's frame (centred) to the box of half extents ``half``."""
+    q = np.maximum(np.abs(pts_local) - half, 0.0)
+    return np.sqrt((q * q).sum(-1))
+
+
+def rects_overlap(pa: NDArray, pb: NDArray, length: float, width: float, grow: float) -> NDArray[np.bool_]:
+    """``(K,)`` True where rectangles ``length x width`` [m] grown by ``grow`` [m] at poses ``pa`` and
+    ``pb`` (``(K, 3)`` ``x, y, yaw``) overlap (separating-axis test over the four edge normals)."""
+    hl = np.array([length / 2 + grow, width / 2 + grow])
+    ca, sa, cb, sb = np.cos(pa[:, 2]), np.sin(pa[:, 2]), np.cos(pb[:, 2]), np.sin(pb[:, 2])
+    axes_a = np.stack([np.stack([ca, sa], 1), np.stack([-sa, ca], 1)], 1)   # (K, 2, 2)
+    axes_b = np.stack([np.stack([cb, sb], 1), np.stack([-sb, cb], 1)], 1)
+    d = pb[:, :2] - pa[:, :2]
+    sep = np.zeros(pa.shape[0], dtype=bool)
+    for axes in (axes_a, axes_b):
+        for i in range(2):
+            ax = axes[:, i, :]
+            ra = hl[0] * np.abs((ax * axes_a[:, 0]).sum(-1)) + hl[1] * np.abs((ax * axes_a[:, 1]).sum(-1))
+            rb = hl[0] * np.abs((ax * axes_b[:, 0]).sum(-1)) + hl[1] * np.abs((ax * axes_b[:, 1]).sum(-1))
+            sep |= np.abs((d * ax).sum(-1)) > ra + rb
+    return ~sep
+
+
+class MultiTeamChecker:
+    """Validity of joint states of ``N`` teams (see the module docstring for the rules).
+
+    Args:
+        world: the scene.
+        teams: number of teams ``N`` (>= 1).
+        model: robots and tether of every team.
+        tether_aware: False for the baseline: no tether rules, neither a team's own nor between teams.
+        rules: inter-team clearances.
+    """
+
+    def __init__(self, world: World, teams: int, model: TeamModel | None = None, tether_aware: bool = True,
+                 rules: InterTeamRules | None = None) -> None:
+        if teams < 1:
+            raise ValueError(f"teams: expected >= 1, got {teams}")
+        self.world = world
+        self.n = int(teams)
+        self.model = model or TeamModel()
+        self.tether_aware = tether_aware
+        self.rules = rules or InterTeamRules()
+        self.team = TeamChecker(world, self.model, tether_aware=tether_aware, check_ugv=True)
+        ug = self.model.ugv
+        self._ugv_half = np.array([ug.length / 2, ug.width / 2, ug.height / 2])
+        self._ugv_reach = math.hypot(ug.length / 2, ug.width / 2)
+        self._r_uav = self.model.uav.radius
+
+    # --- joint states ------------------------------------------------------------------------
+    def team_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
+        """``(K, N)`` per-team :class:`~tether_planner.checker.Reason` codes for ``(K, N, 3)`` states."""
+        k = ugv.shape[0]
+        codes = self.team.reasons(ugv.reshape(-1, 3), uav.reshape(-1, 3))
+        return codes.reshape(k, self.n)
+
+    def inter_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64], early_exit: bool = False
+                      ) -> NDArray[np.int_]:
+        """``(K,)`` inter-team codes (:data:`TEAM_REASON_TEXT`, 0 = valid) for ``(K, N, 3)`` states;
+        with ``early_exit`` only "all valid?" is meaningful (it stops at the first failure)."""
+        k = ugv.shape[0]
+        code = np.zeros(k, dtype=int)
+        if self.n < 2:
+            return code
+        c = self.rules.clearance
+        m = self.model
+        curves = [self._curves(ugv[:, i], uav[:, i]) for i in range(self.n)] if self.tether_aware else None
+        for i in range(self.n):
+            for j in range(i + 1, self.n):
+                todo = code == 0
+                if not todo.any():
+                    return code
+                gi, gj, ui, uj = ugv[:, i], ugv[:, j], uav[:, i], uav[:, j]
+                bad = rects_overlap(gi, gj, m.ugv.length, m.ugv.width, c / 2)
+                code[todo & bad] = UGV_UGV
+                bad = (self._uav_body_distance(ui, gj) < self._r_uav + c) | (self._uav_body_distance(uj, gi) < self._r_uav + c)
+                code[(code == 0) & bad] = UAV_UGV
+                bad = np.linalg.norm(ui - uj, axis=1) < 2 * self._r_uav + c
+                code[(code == 0) & bad] = UAV_UAV
+                if early_exit and code.any():
+                    return code
+                if curves is None:
+                    continue
+                for a, b in ((i, j), (j, i)):
+                    sel = np.flatnonzero(code == 0)
+                    if sel.size:
+                        bad = self._tether_near_body(curves[a], sel, ugv[sel, b], c)
+                        code[sel[bad]] = TETHER_UGV
+                    sel = np.flatnonzero(code == 0)
+                    if sel.size:
+                        bad = self._curve_near(curves[b], sel, _point_curves(uav[sel, a]), self._r_uav + c)
+                        code[sel[bad]] = UAV_TETHER
+                if early_exit and code.any():
+                    return code
+                sel = np.flatnonzero(code == 0)
+                if sel.size:
+                    bad = self._curve_near(curves[i], sel, curves[j].take(sel), c)
+                    code[sel[bad]] = TETHER_TETHER
+                if early_exit and code.any():
+                    return code
+        return code
+
+    def reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
+        """``(K,)`` first failing code of each joint state: a team's own code (``1..10``, the lowest team
+        first) or an inter-team code (``20..25``); 0 when valid."""
+        g = np.asarray(ugv, dtype=float).reshape(-1, self.n, 3)
+        u = np.asarray(uav, dtype=float).reshape(-1, self.n, 3)
+        own = self.team_reasons(g, u)
+        first = np.where((own != 0).any(axis=1), own[np.arange(len(own)), np.argmax(own != 0, axis=1)], 0)
+        todo = np.flatnonzero(first == 0)
+        if todo.size:
+            first[todo] = self.inter_reasons(g[todo], u[todo])
+        return first
+
+    def explain(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> str:
+        """Human-readable reason for one joint state ``(N, 3)``, ``(N, 3)``."""
+        from tether_planner.checker import REASON_TEXT, Reason
+
+        g = np.asarray(ugv, dtype=float).reshape(1, self.n, 3)
+        u = np.asarray(uav, dtype=float).reshape(1, self.n, 3)
+        own = self.team_reasons(g, u)[0]
+        for t in range(self.n):
+            if own[t]:
+                return f"team {t}: " + self.team.explain(g[0, t], u[0, t])
+        code = int(self.inter_reasons(g, u)[0])
+        return TEAM_REASON_TEXT.get(code, REASON_TEXT.get(Reason.OK))
+
+    def state_valid(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> bool:
+        """Validity of one joint state ``(N, 3)`` UGV poses, ``(N, 3)`` UAV positions."""
+        g = np.asarray(ugv, dtype=float).reshape(self.n, 3)
+        u = np.asarray(uav, dtype=float).reshape(self.n, 3)
+        for t in range(self.n):
+            if not self.team.state_valid(g[t], u[t]):
+                return False
+        return not bool(self.inter_reasons(g[None], u[None], early_exit=True).any())
+
+    def motion_steps(self, ga: NDArray, ua: NDArray, gb: NDArray, ub: NDArray, resolution: float | None = None) -> int:
+        """Segments of the joint motion: the most any team's motion needs (-1 when not finite)."""
+        steps = [self.team.motion_steps(ga[t], ua[t], gb[t], ub[t], resolution) for t in range(self.n)]
+        return -1 if min(steps) < 0 else max(steps)
+
+    def interpolate(self, ga: NDArray, ua: NDArray, gb: NDArray, ub: NDArray, t: NDArray
+                    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(K, N, 3)`` UGV poses and UAV positions at fractions ``t`` of the joint straight motion."""
+        gs, us = [], []
+        for i in range(self.n):
+            g, u = interpolate_states(ga[i], ua[i], gb[i], ub[i], t)
+            gs.append(g)
+            us.append(u)
+        return np.stack(gs, 1), np.stack(us, 1)
+
+    def motion_valid(self, ugv_a: NDArray, uav_a: NDArray, ugv_b: NDArray, uav_b: NDArray) -> bool:
+        """True if every team's motion is valid (its own rules: the answer of
+        :meth:`TeamChecker.motion_valid`) and the inter-team rules hold at every common fraction ``k / n``
+        (the end state included). Cheap rules first: every team's robots, then the robots between teams,
+        then every team's tether, then the tethers between teams."""
+        ga, ua = np.asarray(ugv_a, float).reshape(self.n, 3), np.asarray(uav_a, float).reshape(self.n, 3)
+        gb, ub = np.asarray(ugv_b, float).reshape(self.n, 3), np.asarray(uav_b, float).reshape(self.n, 3)
+        team = self.team
+        res = self.model.motion_resolution
+        own = []
+        for i in range(self.n):
+            k = team._steps(ga[i], ua[i], gb[i], ub[i], res)
+            if k < 0:
+                return False
+            t = np.arange(1, k + 1, dtype=float) / k
+            g, u = interpolate_states(ga[i], ua[i], gb[i], ub[i], t)
+            if not team._cheap_motion_valid(ga[i], ua[i], gb[i], ub[i], g, u):
+                return False
+            own.append((g, u))
+        g = u = None
+        if self.n > 1:
+            n = max(len(o[0]) for o in own)
+            t = np.arange(1, n + 1, dtype=float) / n
+            g, u = self.interpolate(ga, ua, gb, ub, t)
+            if self._robots_conflict(g, u).any():
+                return False
+        if not self.tether_aware:
+            return True
+        for og_, ou_ in own:
+            if team._tether_codes(og_, ou_, early_exit=True).any():
+                return False
+        if self.n < 2:
+            return True
+        return not bool(self.inter_reasons(g, u, early_exit=True).any())
+
+    def _robots_conflict(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """``(K,)`` True where rules 1-3 (UGVs, UAV vs UGV, UAVs) fail between some pair of teams."""
+        c = self.rules.clearance
+        m = self.model
+        bad = np.zeros(ugv.shape[0], dtype=bool)
+        for i in range(self.n):
+            for j in range(i + 1, self.n):
+                gi, gj, ui, uj = ugv[:, i], ugv[:, j], uav[:, i], uav[:, j]
+                far = np.hypot(gi[:, 0] - gj[:, 0], gi[:, 1] - gj[:, 1]) > 2 * (self._ugv_reach + c)
+                if not far.all():
+                    bad |= ~far & rects_overlap(gi, gj, m.ugv.length, m.ugv.width, c / 2)
+                bad |= self._uav_body_distance(ui, gj) < self._r_uav + c
+                bad |= self._uav_body_distance(uj, gi) < self._r_uav + c
+                bad |= np.linalg.norm(ui - uj, axis=1) < 2 * self._r_uav + c
+        return bad
+
+    # --- pieces --------------------------------------------------------------------------------
+    def _curves(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> "_TetherCurves":
+        reel = self.team.reel_positions(g)
+        straight = self.model.tether.model == "straight"
+        L = None if straight else self.team.tether_lengths(reel, u)
+        hi = np.maximum(reel[:, 2], u[:, 2])
+        lo = np.minimum(reel[:, 2], u[:, 2]) if straight else lowest_bound(reel, u, L)
+        return _TetherCurves(reel, u, L, lo, hi)
+
+    def _uav_body_distance(self, u: NDArray[np.float64], g: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Distance [m] from UAV centres ``(K, 3)`` to UGV bodies at poses ``(K, 3)``."""
+        c, s = np.cos(g[:, 2]), np.sin(g[:, 2])
+        dx, dy = u[:, 0] - g[:, 0], u[:, 1] - g[:, 1]
+        loc = np.stack([c * dx + s * dy, -s * dx + c * dy, u[:, 2] - self._ugv_half[2]], 1)
+        return _boxes_distance_local(loc, self._ugv_half)
+
+    def _tether_near_body(self, cur: "_TetherCurves", sel: NDArray[np.int64], g: NDArray[np.float64],
+                          clearance: float) -> NDArray[np.bool_]:
+        """``(len(sel),)`` True where tether ``sel`` comes within ``clearance`` of the UGV body at ``g``."""
+        out = np.zeros(sel.size, dtype=bool)
+        need = clearance + BOUND_MARGIN
+        # level 0: the strip over the chord vs the body's circumscribed cylinder
+        dxy = segment_distance_2d(cur.reel[sel, :2], cur.uav[sel, :2], g[:, :2], g[:, :2])
+        dz = np.maximum(cur.z_lo[sel] - 2 * self._ugv_half[2], 0.0)
+        doubt = np.flatnonzero(np.hypot(np.maximum(dxy - self._ugv_reach, 0.0), dz) < need)
+        if doubt.size == 0:
+            return out
+        pts = cur.sample(sel[doubt], self.model.tether.resolution)            # (D, n, 3)
+        c, s = np.cos(g[doubt, 2])[:, None], np.sin(g[doubt, 2])[:, None]
+        dx, dy = pts[..., 0] - g[doubt, 0][:, None], pts[..., 1] - g[doubt, 1][:, None]
+        loc = np.stack([c * dx + s * dy, -s * dx + c * dy, pts[..., 2] - self._ugv_half[2]], -1)
+        out[doubt] = (_boxes_distance_local(loc, self._ugv_half) < clearance).any(axis=1)
+        return out
+
+    def _curve_near(self, a: "_TetherCurves", sel: NDArray[np.int64], b: "_TetherCurves", need: float
+                    ) -> NDArray[np.bool_]:
+        """``(len(sel),)`` True where curve ``a[sel[k]]`` and curve ``b[k]`` come closer than ``need`` [m]."""
+        out = np.zeros(sel.size, dtype=bool)
+        margin = need + BOUND_MARGIN
+        # level 0: strips over the plan chords, height ranges
+        dxy = segment_distance_2d(a.reel[sel, :2], a.uav[sel, :2], b.reel[:, :2], b.uav[:, :2])
+        dz = np.maximum(np.maximum(a.z_lo[sel] - b.z_hi, b.z_lo - a.z_hi[sel]), 0.0)
+        doubt = np.flatnonzero(np.hypot(dxy, dz) < margin)
+        if doubt.size == 0:
+            return out
+        # level 1: sub-arc strips
+        m1 = ARC_POINTS - 1
+        aa, ab = a.arc_subset(sel[doubt]), b.arc_subset(doubt)
+        A = _arc_view(aa, doubt.size, m1)
+        B = _arc_view(ab, doubt.size, m1)
+        dxy1 = segment_distance_2d(A[0][:, :, None], A[1][:, :, None], B[0][:, None, :], B[1][:, None, :])
+        dz1 = np.maximum(np.maximum(A[2][:, :, None] - B[3][:, None, :], B[2][:, None, :] - A[3][:, :, None]), 0.0)
+        close = np.hypot(dxy1, dz1) < margin                                  # (D, m1, m1)
+        bad_shape = ~(aa.ok & ab.ok)
+        out[doubt[bad_shape]] = True
+        rows = np.flatnonzero(close.any(axis=(1, 2)) & ~bad_shape)
+        if rows.size == 0:
+            return out
+        # level 2: the close sub-arcs sampled, segment against segment
+        res = self.model.tether.resolution
+        pa = a.sample(sel[doubt[rows]], res, per_arc=True)                   # (R, m1, s+1, 3)
+        pb = b.sample(doubt[rows], res, per_arc=True)
+        for r, row in enumerate(rows):
+            ia, ib = np.nonzero(close[row])
+            sa, sb = pa[r, ia], pb[r, ib]                                     # (P, s+1, 3)
+            d = segment_distance_3d(sa[:, :-1, None, :], sa[:, 1:, None, :], sb[:, None, :-1, :], sb[:, None, 1:, :])
+            if (d < need).any():
+                out[doubt[row]] = True
+        return out
+
+
+class _TetherCurves:
+    """Tethers (or UAV centres as degenerate curves) at K states with their enclosures."""
+
+    def __init__(self, reel: NDArray, uav: NDArray, length: NDArray | None, z_lo: NDArray, z_hi: NDArray,
+                 point: bool = False) -> None:
+        self.reel, self.uav, self.length, self.z_lo, self.z_hi, self.point = reel, uav, length, z_lo, z_hi, point
+        self._arcs = None
+
+    def take(self, idx: NDArray[np.int64]) -> "_TetherCurves":
+        out = _TetherCurves(self.reel[idx], self.uav[idx], None if self.length is None else self.length[idx],
+                            self.z_lo[idx], self.z_hi[idx], self.point)
+        return out
+
+    def arc_subset(self, idx: NDArray[np.int64]):
+        """Level-1 enclosure (:func:`arc_bounds`) of curves ``idx``."""
+        if self.point:
+            p = self.uav[idx]
+            k = p.shape[0]
+            m1 = ARC_POINTS - 1
+            xy = np.repeat(p[:, :2], m1, axis=0)
+            z = np.repeat(p[:, 2], m1)
+            p3 = np.repeat(p, m1, axis=0)
+            from tether_planner.tether_shape import ArcBounds
+
+            return ArcBounds(a_xy=xy, b_xy=xy, a3=p3, b3=p3, z_lo=z, z_hi=z, lowest_z=p[:, 2], ok=np.ones(k, bool))
+        return arc_bounds(self.reel[idx], self.uav[idx], None if self.length is None else self.length[idx], ARC_POINTS)
+
+    def sample(self, idx: NDArray[np.int64], res: float, per_arc: bool = False) -> NDArray[np.float64]:
+        """Points of curves ``idx`` uniform in arc length, about ``res`` [m] apart: ``(K, n, 3)``, or
+        with ``per_arc`` ``(K, ARC_POINTS - 1, s + 1, 3)`` (each sub-arc with its end points)."""
+        m1 = ARC_POINTS - 1
+        if self.point:
+            p = self.uav[idx]
+            return np.repeat(p[:, None, None, :], m1, 1).repeat(2, 2) if per_arc else p[:, None, :].repeat(2, 1)
+        L = (np.linalg.norm(self.uav[idx] - self.reel[idx], axis=1) if self.length is None else self.length[idx])
+        longest = float(np.nanmax(L)) if L.size else 0.0
+        per = max(1, math.ceil(longest / max(res, 1e-6) / m1)) if math.isfinite(longest) else 1
+        n = m1 * per + 1
+        if self.length is None:
+            shapes = straight_shapes(self.reel[idx], self.uav[idx], n)
+        else:
+            shapes = catenary_shapes(self.reel[idx], self.uav[idx], self.length[idx], n)
+        pts = shapes.points
+        if not per_arc:
+            return pts
+        cols = np.arange(m1)[:, None] * per + np.arange(per + 1)[None, :]
+        return pts[:, cols, :]
+
+
+def _point_curves(p: NDArray[np.float64]) -> _TetherCurves:
+    return _TetherCurves(p, p, None, p[:, 2].copy(), p[:, 2].copy(), point=True)
+
+
+def _arc_view(ab, k: int, m1: int):
+    return (ab.a_xy.reshape(k, m1, 2), ab.b_xy.reshape(k, m1, 2), ab.z_lo.reshape(k, m1), ab.z_hi.reshape(k, m1))
