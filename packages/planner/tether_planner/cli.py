@@ -133,8 +133,18 @@ def add_commands(subparsers) -> None:
                     "prints waypoints with the planned tether length of each. Exit code 0 when a "
                     "tether-valid path was found and passed the dense re-check, 1 otherwise.")
     p.add_argument("--world", default="cluttered", help="built-in world name or YAML path (default: cluttered)")
-    p.add_argument("--start", type=_finite, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV start [m]")
-    p.add_argument("--goal", type=_finite, nargs=3, metavar=("X", "Y", "Z"), required=True, help="UAV goal [m]")
+    p.add_argument("--start", type=_finite, nargs=3, metavar=("X", "Y", "Z"), default=None,
+                   help="UAV start [m] (required unless --teams)")
+    p.add_argument("--goal", type=_finite, nargs=3, metavar=("X", "Y", "Z"), default=None,
+                   help="UAV goal [m] (required unless --teams)")
+    p.add_argument("--teams", default=None, metavar="FILE",
+                   help="plan several teams together from a YAML file (teams: [{name, ugv_start, uav_goal, "
+                        "uav_start?, ugv_goal?}], world?); see the planner README")
+    p.add_argument("--team-mode", choices=("joint", "baseline", "one-at-a-time"), default="joint",
+                   help="with --teams: joint (tether-aware, default), baseline (tether-unaware joint), "
+                        "one-at-a-time (each team alone)")
+    p.add_argument("--team-clearance", type=_finite, default=0.10,
+                   help="with --teams: clearance between teams' tethers, UAVs and UGVs [m] (default 0.10)")
     p.add_argument("--ugv-start", type=_finite, nargs=3, metavar=("X", "Y", "YAW"), default=None,
                    help="UGV start pose [m, m, rad] (default: the world's ugv_start)")
     p.add_argument("--ugv-goal", type=_finite, nargs=3, metavar=("X", "Y", "YAW"), default=None,
@@ -166,10 +176,16 @@ def _plan(args) -> int:
     from tether_planner.revalidate import revalidate_path
 
     errs = _flag_errors(args)
+    if args.teams is None and (args.start is None or args.goal is None):
+        errs.append("--start and --goal are required (or --teams FILE)")
+    if not (0 <= args.team_clearance <= MAX_CLEARANCE_M):
+        errs.append(f"--team-clearance: expected 0 <= metres <= {MAX_CLEARANCE_M:g}, got {args.team_clearance:g}")
     if errs:
         for e in errs:
             print(f"marsupial plan: {e}", file=sys.stderr)
         return 2
+    if args.teams is not None:
+        return _plan_teams(args)
     try:
         world = load_world(args.world)
         model = _model_from_args(args)
@@ -214,6 +230,49 @@ def _plan(args) -> int:
     return 0 if ok else 1
 
 
+def _plan_teams(args) -> int:
+    """``marsupial plan --teams FILE``: a joint plan for several teams, re-checked densely."""
+    from tether_planner.team_file import TeamFileError, load_team_file
+    from tether_planner.team_recheck import recheck_teams
+    from tether_planner.team_rules import InterTeamRules
+    from tether_planner.teams import plan_teams
+    from tether_planner.world import WorldFileError, load_world
+
+    try:
+        model = _model_from_args(args)
+        world_name, specs = load_team_file(args.teams, model)
+        world = load_world(world_name or args.world)
+    except (TeamFileError, WorldFileError, ValueError) as exc:
+        print(f"marsupial plan: {exc}", file=sys.stderr)
+        return 2
+    with _StopOnSigint() as stop:
+        res = plan_teams(world, specs, model, planner=args.planner, time_budget=args.time, mode=args.team_mode,
+                         rules=InterTeamRules(clearance=args.team_clearance), seed=args.seed, stop=stop)
+    recheck = None
+    if res.ok:
+        g, u = res.arrays()
+        recheck = recheck_teams(world, g, u, model, names=res.teams)
+    ok = res.ok and recheck is not None and recheck.ok
+    if args.json:
+        d = res.to_dict()
+        d["world"] = world.name
+        d["revalidation"] = None if recheck is None else recheck.to_dict()
+        print(json.dumps(d))
+        return 0 if ok else 1
+    print(f"world {world.name}  planner {args.planner}  teams {len(specs)}  mode {args.team_mode}")
+    print(f"status: {res.status}: {res.reason}")
+    for name, path in zip(res.teams, res.paths):
+        print(f"{name}: {len(path)} waypoints")
+        print(f"  {'#':>3} {'ugv_x':>7} {'ugv_y':>7} {'ugv_yaw':>7} {'uav_x':>7} {'uav_y':>7} {'uav_z':>7} {'tether_m':>8}")
+        for i, w in enumerate(path):
+            print(f"  {i:>3} {w.ugv[0]:7.3f} {w.ugv[1]:7.3f} {w.ugv[2]:7.3f} {w.uav[0]:7.3f} {w.uav[1]:7.3f} "
+                  f"{w.uav[2]:7.3f} {w.tether_length:8.3f}")
+    if recheck is not None:
+        print(f"dense re-check: {'ok' if recheck.ok else 'FAILED: ' + recheck.reason} ({recheck.crossings} tether "
+              f"crossings, {recheck.contacts} other contacts, {recheck.checked_instants} instants)")
+    return 0 if ok else 1
+
+
 def add_bench_commands(subparsers) -> None:
     """Add ``marsupial bench planners``, ``planner-checks`` and ``planner-recheck``."""
     from tether_planner.ompl_setup import DEFAULT_PLANNERS, PLANNER_NAMES
@@ -241,7 +300,11 @@ def add_bench_commands(subparsers) -> None:
     p.add_argument("--kind", choices=("uav", "marsupial"), default="marsupial", help="problem kind (default marsupial)")
     p.add_argument("--planners", nargs="+", choices=PLANNER_NAMES, default=list(DEFAULT_PLANNERS),
                    help=f"planners (default: {' '.join(DEFAULT_PLANNERS)})")
-    p.add_argument("--modes", nargs="+", choices=("tether-aware", "baseline"), default=["tether-aware", "baseline"])
+    p.add_argument("--modes", nargs="+", choices=("tether-aware", "baseline", "one-at-a-time"), default=None,
+                   help="default: tether-aware baseline (with --teams also one-at-a-time: each team planned alone)")
+    p.add_argument("--teams", type=int, default=1, metavar="N",
+                   help="N >= 2: random N-team problems (--queries per world, default world cluttered), joint "
+                        "planning; adds the tether crossings found by the dense re-check (default 1: one team)")
     p.add_argument("--runs", type=int, default=1, help="runs per planner and query (default 1)")
     p.add_argument("--time", type=_finite, default=1.0, help="time budget per run [s] (default 1)")
     p.add_argument("--optimize", action="store_true", help="optimizing planners use the whole budget")
@@ -316,6 +379,54 @@ def _opt(v, digits: int) -> str:
     return "-" if v is None else f"{v:.{digits}f}"
 
 
+def _bench_teams(args) -> int:
+    from pathlib import Path
+
+    from tether_planner.team_benchmark import TEAM_BENCH_MODES, TeamBenchmarkConfig, make_team_problems, run_team_benchmark, summarize
+    from tether_planner.world import WorldFileError, load_world
+
+    try:
+        worlds = [load_world(n) for n in (args.world or ["cluttered"])]
+        model = _model_from_args(args)
+    except (WorldFileError, ValueError) as exc:
+        print(f"marsupial bench planners: {exc}", file=sys.stderr)
+        return 2
+    problems = make_team_problems(worlds, args.teams, args.queries, args.seed, model=model)
+    if not problems:
+        print("marsupial bench planners: no valid multi-team query could be drawn", file=sys.stderr)
+        return 2
+    modes = tuple(args.modes or TEAM_BENCH_MODES)
+    cfg = TeamBenchmarkConfig(planners=tuple(args.planners), modes=modes, runs=args.runs, time_budget=args.time,
+                              out_dir=Path(args.out), model=model, plots=not args.no_plots)
+
+    def progress(done: int, total: int, name: str) -> None:
+        if not args.json:
+            print(f"[{done}/{total}] {name}", file=sys.stderr, flush=True)
+
+    result = run_team_benchmark(problems, cfg, progress=progress)
+    summary = summarize(result)
+    if args.json:
+        print(json.dumps({"planners": summary, "problems": len(problems), "kind": "marsupial", "teams": args.teams,
+                          "runs_per_query": args.runs, "time_budget_s": args.time,
+                          "database": str(result.database), "plots": [str(p) for p in result.plots],
+                          "wall_time_s": round(result.wall_time, 2)}))
+        return 0
+    print(f"{len(problems)} {args.teams}-team queries x {args.runs} run(s), {args.time:g} s budget; "
+          f"wall time {result.wall_time:.1f} s")
+    print(f"{'planner':<16} {'mode':<14} {'success':>8} {'solved':>7} {'median_t_s':>10} {'p95_t_s':>8} "
+          f"{'reval_fail':>10} {'crossings':>9} {'runs_x':>6} {'contacts':>8} {'min_tt_m':>8}")
+    for planner, ms in summary.items():
+        for mode, s in ms.items():
+            print(f"{planner:<16} {mode:<14} {s['success_rate'] * 100:7.1f}% {s['solved_rate'] * 100:6.1f}% "
+                  f"{_opt(s['median_time_s'], 4):>10} {_opt(s['p95_time_s'], 3):>8} {s['revalidation_failures']:>10} "
+                  f"{s['crossings']:>9} {s['runs_with_crossings']:>6} {s['contacts']:>8} "
+                  f"{_opt(s['min_tether_distance_m'], 3):>8}")
+    print(f"database: {result.database}")
+    for p in result.plots:
+        print(f"plot: {p}")
+    return 0
+
+
 def _bench(args) -> int:
     from pathlib import Path
 
@@ -329,10 +440,20 @@ def _bench(args) -> int:
               "20 <= --large-size <= 1000", file=sys.stderr)
         return 2
     errs = _flag_errors(args)
+    if not 1 <= args.teams <= 6:
+        errs.append(f"--teams: expected 1 to 6 teams, got {args.teams}")
+    if args.teams > 1 and (args.random or args.large or args.kind != "marsupial" or "GroundGuided" in args.planners):
+        errs.append("--teams N > 1 takes hand-made worlds (--world, --queries) and OMPL planners, marsupial kind only")
+    if args.teams == 1 and args.modes and "one-at-a-time" in args.modes:
+        errs.append("--modes one-at-a-time needs --teams N > 1")
     if errs:
         for e in errs:
             print(f"marsupial bench planners: {e}", file=sys.stderr)
         return 2
+    if args.teams > 1:
+        return _bench_teams(args)
+    if args.modes is None:
+        args.modes = ["tether-aware", "baseline"]
     names = args.world if args.world is not None else ([] if args.random or args.large else ["cluttered"])
     try:
         worlds = [load_world(n) for n in names]
