@@ -281,7 +281,7 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
         ugv_goal = ugv_goal_req
     else:
         # The goal pose is part of the query, not of the planner: both modes use the tether-aware choice.
-        picked, _ = choose_ugv_goal(full, ugv_start, uav_goal, seed=request.seed)
+        picked, code0 = choose_ugv_goal(full, ugv_start, uav_goal, seed=request.seed)
         if picked is None:
             # say why: the UAV goal itself, or the tether from every candidate pose
             uav_only = TeamChecker(world, model, tether_aware=False, check_ugv=False)
@@ -291,8 +291,9 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
                 base.reason = "goal in collision: " + REASON_TEXT[ucode]
             else:
                 base.status = "goal_out_of_reach"
-                base.reason = ("goal out of tether reach: no UGV pose within reach keeps the tether valid "
-                               f"(max length {model.tether.max_length:.2f} m)")
+                base.reason = ("goal out of tether reach: no UGV pose sampled within reach and inside the world "
+                               f"keeps the tether valid (max length {model.tether.max_length:.2f} m; the start "
+                               f"pose: {REASON_TEXT[Reason(code0)]})")
             return base
         ugv_goal = picked
     base.ugv_goal = tuple(float(x) for x in ugv_goal)

@@ -246,11 +246,21 @@ class MultiTeamChecker:
         return TEAM_REASON_TEXT.get(code, REASON_TEXT.get(Reason.OK))
 
     def state_valid(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> bool:
-        """Validity of one joint state ``(N, 3)`` UGV poses, ``(N, 3)`` UAV positions."""
+        """Validity of one joint state ``(N, 3)`` UGV poses, ``(N, 3)`` UAV positions (the answer of
+        ``reasons(...) == 0``), cheap rules first: every team's robots, the robots between teams, every
+        team's tether, the tethers between teams."""
         g = np.asarray(ugv, dtype=float).reshape(self.n, 3)
         u = np.asarray(uav, dtype=float).reshape(self.n, 3)
+        team = self.team
         for t in range(self.n):
-            if not self.team.state_valid(g[t], u[t]):
+            if not team._cheap_motion_valid(g[t], u[t], g[t], u[t], g[t:t + 1], u[t:t + 1]):
+                return False
+        if self.n > 1 and self._robots_conflict(g[None], u[None]).any():
+            return False
+        if not self.tether_aware:
+            return True
+        for t in range(self.n):
+            if team._tether_codes(g[t:t + 1], u[t:t + 1], early_exit=True).any():
                 return False
         return not bool(self.inter_reasons(g[None], u[None], early_exit=True).any())
 

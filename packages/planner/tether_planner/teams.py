@@ -13,6 +13,17 @@ Modes (:data:`TEAM_MODES`):
     the rules between teams hold (:class:`~tether_planner.team_rules.MultiTeamChecker`: UGVs, UAVs,
     UAV-tether and tether-tether clearances); motions by a tether-aware ``MotionValidator`` that checks
     every team's motion and the inter-team rules at the common fractions.
+``"sequential"`` (one after the other, tether-aware)
+    The teams move one at a time: each team is planned in its own ``SE2 x R^3`` space while the others
+    stand still (the teams before it parked at their goals, the ones after it at their starts), with the
+    same joint rules (its own and every inter-team rule against the parked teams), so the earlier plans
+    are obstacles where they end and the later teams where they wait. The joint path is the teams' paths
+    one after the other. Team orders are tried in turn (rotations of the given order) until the budget
+    is spent. Valid by construction, but the teams never move at the same time, and a team that must get
+    out of the way first and come back later is beyond it (the joint mode handles that).
+``"auto"`` (the default of ``marsupial plan --teams``)
+    ``"sequential"`` for the team orders whose starts and goals are compatible with the others parked
+    (none: skipped at once), then ``"joint"`` for the rest of the budget.
 ``"baseline"`` (tether-unaware)
     The same joint space, but no tether rule at all (neither a team's own nor between teams): UGVs and
     UAVs only.
@@ -48,11 +59,13 @@ from tether_planner.world import World
 
 LOG = logging.getLogger(__name__)
 
-TEAM_MODES: tuple[str, ...] = ("joint", "baseline", "one-at-a-time")
+TEAM_MODES: tuple[str, ...] = ("joint", "sequential", "auto", "baseline", "one-at-a-time")
 #: Speeds used to time one-at-a-time paths [m/s, m/s, rad/s].
 UGV_SPEED, UAV_SPEED, UGV_TURN_RATE = 0.5, 1.0, 1.0
 #: Most teams one joint problem takes.
 MAX_TEAMS = 6
+#: Range of range-limited planners as a fraction of the joint space's extent over the number of teams.
+RANGE_FRACTION = 0.2
 #: Time for the joint path's shortcuts, per team [s].
 SIMPLIFY_TIME_PER_TEAM = 0.1
 
@@ -326,7 +339,16 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         return base
     if mode == "one-at-a-time":
         return _one_at_a_time(world, team_specs, goals, model, planner, time_budget, seed, stop, base, truth)
-    checker = truth if mode == "joint" else MultiTeamChecker(world, n, model, tether_aware=False, rules=rules)
+    if mode in ("sequential", "auto"):
+        t_seq = time.monotonic()
+        seq = _sequential(truth, g0, u0, goals, u1, planner, time_budget, simplify, stop, base)
+        if mode == "sequential" or seq.ok or seq.status == "interrupted":
+            return seq
+        time_budget = time_budget - (time.monotonic() - t_seq)
+        if time_budget <= 0.01:
+            return seq
+        base.status, base.reason = "error", ""
+    checker = truth if mode in ("joint", "auto") else MultiTeamChecker(world, n, model, tether_aware=False, rules=rules)
     bundle = _JointBundle(checker)
     try:
         ss = bundle.ss
@@ -356,7 +378,7 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         bundle.release()
     base.paths = [make_waypoints(truth.team, g[:, i], u[:, i]) for i in range(n)]
     base.status = "solved"
-    base.reason = f"solved by {planner} ({mode}) in {base.solve_time:.3f} s"
+    base.reason = f"solved by {planner} ({mode if mode != 'auto' else 'joint, after sequential failed'}) in {base.solve_time:.3f} s"
     return base
 
 
@@ -367,8 +389,13 @@ def shortcut_path(checker: MultiTeamChecker, g: NDArray[np.float64], u: NDArray[
     valid); once ``deadline`` (``time.monotonic``) passes, the remaining vertices are kept as they are.
 
     OMPL's ``PathSimplifier`` runs one full pass whatever its time limit, which costs seconds with a
-    joint motion check of about 10 ms; this bounds the time and keeps every motion checked."""
-    w = len(g)
+    joint motion check of several ms; this bounds the time and keeps every motion checked."""
+    keep = shortcut_indices(len(g), lambda i, j: checker.motion_valid(g[i], u[i], g[j], u[j]), deadline)
+    return g[keep], u[keep]
+
+
+def shortcut_indices(w: int, motion_ok: Callable[[int, int], bool], deadline: float) -> list[int]:
+    """Vertices kept by the greedy shortcuts of a ``w``-vertex path (see :func:`shortcut_path`)."""
     keep = [0]
     i = 0
     while i < w - 1:
@@ -377,12 +404,12 @@ def shortcut_path(checker: MultiTeamChecker, g: NDArray[np.float64], u: NDArray[
             for j in range(w - 1, i + 1, -1):
                 if time.monotonic() >= deadline:
                     break
-                if checker.motion_valid(g[i], u[i], g[j], u[j]):
+                if motion_ok(i, j):
                     nxt = j
                     break
         keep.append(nxt)
         i = nxt
-    return g[keep], u[keep]
+    return keep
 
 
 def _scale_range(planner, space, n: int) -> None:
@@ -390,7 +417,7 @@ def _scale_range(planner, space, n: int) -> None:
     with the number of teams (OMPL sums the subspaces' extents): keep one team's default step instead, so
     motions stay as short (and as cheap to check) as in single-team planning."""
     if n > 1 and hasattr(planner, "setRange"):
-        planner.setRange(0.2 * space.getMaximumExtent() / n)
+        planner.setRange(RANGE_FRACTION * space.getMaximumExtent() / n)
 
 
 def _joint_path_valid(checker: MultiTeamChecker, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
@@ -454,6 +481,111 @@ def _one_at_a_time(world, specs, goals, model, planner, budget, seed, stop, base
     base.solve_time = total
     base.status = "solved"
     base.reason = f"each team solved alone by {planner} in {total:.3f} s (not checked against each other)"
+    return base
+
+
+class _OneTeamView:
+    """One team of a joint problem with the other teams parked: the duck-typed checker
+    :func:`~tether_planner.ompl_setup.build_setup` takes (``world``, ``model``, ``state_valid``,
+    ``motion_valid`` on one team's arrays), deciding by the joint rules."""
+
+    def __init__(self, checker: MultiTeamChecker, team: int, g: NDArray[np.float64], u: NDArray[np.float64]) -> None:
+        self.joint, self.k = checker, team
+        self.world, self.model = checker.world, checker.model
+        self.g, self.u = g.copy(), u.copy()   # (N, 3) the parked teams (row ``team`` is overwritten)
+
+    def _joint(self, g1: NDArray[np.float64], u1: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        g, u = self.g.copy(), self.u.copy()
+        g[self.k], u[self.k] = g1, u1
+        return g, u
+
+    def state_valid(self, g1, u1) -> bool:
+        return self.joint.state_valid(*self._joint(np.asarray(g1, float), np.asarray(u1, float)))
+
+    def motion_valid(self, ga, ua, gb, ub) -> bool:
+        a = self._joint(np.asarray(ga, float), np.asarray(ua, float))
+        b = self._joint(np.asarray(gb, float), np.asarray(ub, float))
+        return self.joint.motion_valid(a[0], a[1], b[0], b[1])
+
+
+def _plan_one_team(view: _OneTeamView, g0, u0, g1, u1, planner: str, deadline: float, simplify: bool, stop
+                   ) -> tuple[NDArray[np.float64], NDArray[np.float64], float] | None:
+    """One team's path with the others parked (``(W, 3)``, ``(W, 3)``, solve time) or None."""
+    from tether_planner.ompl_setup import build_setup, make_objective, path_states
+
+    bundle = build_setup(view, "marsupial")
+    try:
+        ss = bundle.ss
+        ss.setStartAndGoalStates(bundle.alloc(g0, u0), bundle.alloc(g1, u1))
+        bundle.objective = make_objective("length", bundle)
+        ss.setOptimizationObjective(bundle.objective)
+        bundle.planner = make_planner(planner, bundle.si)
+        ss.setPlanner(bundle.planner)
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        t0 = time.perf_counter()
+        solve_until(ss, left, stop)
+        if not ss.haveExactSolutionPath():
+            return None
+        t = float(ss.getLastPlanComputationTime() or time.perf_counter() - t0)
+        g, u = path_states(bundle, ss.getSolutionPath())
+    finally:
+        bundle.release()
+    if simplify:
+        keep = shortcut_indices(len(g), lambda i, j: view.motion_valid(g[i], u[i], g[j], u[j]),
+                                time.monotonic() + SIMPLIFY_TIME_PER_TEAM)
+        g, u = g[keep], u[keep]
+    return g, u, t
+
+
+def _order_blocked(truth: MultiTeamChecker, order: list[int], g0, u0, goals, u1) -> int | None:
+    """The first team of ``order`` whose start or goal conflicts with the parked teams (None: none does)."""
+    g, u = g0.copy(), u0.copy()
+    for k in order:
+        view = _OneTeamView(truth, k, g, u)
+        if not (view.state_valid(g0[k], u0[k]) and view.state_valid(goals[k], u1[k])):
+            return k
+        g[k], u[k] = goals[k], u1[k]
+    return None
+
+
+def _sequential(truth: MultiTeamChecker, g0, u0, goals, u1, planner: str, budget: float, simplify: bool, stop,
+                base: TeamsPlanResult) -> TeamsPlanResult:
+    n = truth.n
+    deadline = time.monotonic() + float(budget)
+    t_start = time.perf_counter()
+    why = "no team order found within the budget"
+    for shift in range(n):
+        order = [(k + shift) % n for k in range(n)]
+        blocked = _order_blocked(truth, order, g0, u0, goals, u1)
+        if blocked is not None:
+            why = f"{base.teams[blocked]} cannot start or end with the others parked (order {[base.teams[i] for i in order]})"
+            continue
+        g, u = g0.copy(), u0.copy()
+        joint_g, joint_u = [g.copy()], [u.copy()]
+        for k in order:
+            view = _OneTeamView(truth, k, g, u)
+            got = _plan_one_team(view, g0[k], u0[k], goals[k], u1[k], planner, deadline, simplify, stop)
+            if got is None:
+                why = f"{base.teams[k]} found no path with the others parked (order {[base.teams[i] for i in order]})"
+                break
+            for gk, uk in zip(got[0][1:], got[1][1:]):
+                g[k], u[k] = gk, uk
+                joint_g.append(g.copy())
+                joint_u.append(u.copy())
+        else:
+            G, U = np.array(joint_g), np.array(joint_u)
+            base.paths = [make_waypoints(truth.team, G[:, i], U[:, i]) for i in range(n)]
+            base.solve_time = time.perf_counter() - t_start
+            base.status = "solved"
+            base.reason = (f"solved one team after the other ({', '.join(base.teams[i] for i in order)}) by {planner} "
+                           f"in {base.solve_time:.3f} s")
+            return base
+        if time.monotonic() >= deadline or (stop is not None and stop()):
+            break
+    base.status = "interrupted" if stop is not None and stop() else "no_solution"
+    base.reason = why
     return base
 
 
