@@ -162,12 +162,12 @@ def test_small_team_benchmark(tmp_path) -> None:
     cfg = TeamBenchmarkConfig(planners=("RRTConnect",), time_budget=2.0, out_dir=tmp_path, plots=False)
     res = run_team_benchmark(problems, cfg)
     s = summarize(res)
-    assert set(s["RRTConnect"]) == {"tether-aware", "baseline", "one-at-a-time"}
+    assert set(s["RRTConnect"]) == {"tether-aware", "sequential", "auto", "baseline", "one-at-a-time"}
     for mode, st in s["RRTConnect"].items():
         assert {"crossings", "runs_with_crossings", "success_rate", "median_time_s"} <= set(st)
     db = database_summary(res.database)
-    assert len(db["experiments"]) == 3 and {e["kind"] for e in db["experiments"]} == {"teams2"}
-    assert db["runs"] == 3
+    assert len(db["experiments"]) == 5 and {e["kind"] for e in db["experiments"]} == {"teams2"}
+    assert db["runs"] == 5
     import sqlite3
     with sqlite3.connect(str(res.database)) as conn:
         cols = [r[1] for r in conn.execute("PRAGMA table_info(runs)")]
@@ -178,4 +178,4 @@ def test_bench_teams_flag_errors(capsys) -> None:
     assert marsupial_main(["bench", "planners", "--teams", "9"]) == 2
     assert "--teams: expected 1 to 6" in capsys.readouterr().err
     assert marsupial_main(["bench", "planners", "--modes", "one-at-a-time"]) == 2
-    assert "needs --teams" in capsys.readouterr().err
+    assert "need --teams" in capsys.readouterr().err

@@ -140,9 +140,10 @@ def add_commands(subparsers) -> None:
     p.add_argument("--teams", default=None, metavar="FILE",
                    help="plan several teams together from a YAML file (teams: [{name, ugv_start, uav_goal, "
                         "uav_start?, ugv_goal?}], world?); see the planner README")
-    p.add_argument("--team-mode", choices=("joint", "baseline", "one-at-a-time"), default="joint",
-                   help="with --teams: joint (tether-aware, default), baseline (tether-unaware joint), "
-                        "one-at-a-time (each team alone)")
+    p.add_argument("--team-mode", choices=("auto", "joint", "sequential", "baseline", "one-at-a-time"), default="auto",
+                   help="with --teams: auto (sequential, then joint; default), joint (one compound space), "
+                        "sequential (one team after the other), baseline (tether-unaware joint), one-at-a-time "
+                        "(each team alone, not checked against the others)")
     p.add_argument("--team-clearance", type=_finite, default=0.10,
                    help="with --teams: clearance between teams' tethers, UAVs and UGVs [m] (default 0.10)")
     p.add_argument("--ugv-start", type=_finite, nargs=3, metavar=("X", "Y", "YAW"), default=None,
@@ -300,8 +301,9 @@ def add_bench_commands(subparsers) -> None:
     p.add_argument("--kind", choices=("uav", "marsupial"), default="marsupial", help="problem kind (default marsupial)")
     p.add_argument("--planners", nargs="+", choices=PLANNER_NAMES, default=list(DEFAULT_PLANNERS),
                    help=f"planners (default: {' '.join(DEFAULT_PLANNERS)})")
-    p.add_argument("--modes", nargs="+", choices=("tether-aware", "baseline", "one-at-a-time"), default=None,
-                   help="default: tether-aware baseline (with --teams also one-at-a-time: each team planned alone)")
+    p.add_argument("--modes", nargs="+", choices=("tether-aware", "baseline", "sequential", "auto", "one-at-a-time"), default=None,
+                   help="default: tether-aware baseline; with --teams: tether-aware (joint) sequential auto baseline "
+                        "one-at-a-time (see the planner README)")
     p.add_argument("--teams", type=int, default=1, metavar="N",
                    help="N >= 2: random N-team problems (--queries per world, default world cluttered), joint "
                         "planning; adds the tether crossings found by the dense re-check (default 1: one team)")
@@ -444,8 +446,8 @@ def _bench(args) -> int:
         errs.append(f"--teams: expected 1 to 6 teams, got {args.teams}")
     if args.teams > 1 and (args.random or args.large or args.kind != "marsupial" or "GroundGuided" in args.planners):
         errs.append("--teams N > 1 takes hand-made worlds (--world, --queries) and OMPL planners, marsupial kind only")
-    if args.teams == 1 and args.modes and "one-at-a-time" in args.modes:
-        errs.append("--modes one-at-a-time needs --teams N > 1")
+    if args.teams == 1 and args.modes and set(args.modes) - {"tether-aware", "baseline"}:
+        errs.append("--modes sequential, auto and one-at-a-time need --teams N > 1")
     if errs:
         for e in errs:
             print(f"marsupial bench planners: {e}", file=sys.stderr)

@@ -4,6 +4,8 @@ Random ``N``-team problems in a world (default the cluttered one), planned in th
 
 - ``"tether-aware"``: the joint planner (:func:`tether_planner.teams.plan_teams`, ``mode="joint"``), run
   by ``ompl.tools.Benchmark`` on the joint ``SimpleSetup``;
+- ``"sequential"``: one team after the other, the others parked (``plan_teams(mode="sequential")``);
+- ``"auto"``: sequential for half the budget, then joint (``plan_teams(mode="auto")``);
 - ``"baseline"``: the same joint space without any tether rule (tether-unaware), also by OMPL's Benchmark;
 - ``"one-at-a-time"``: every team planned alone (tether-aware, ignoring the other teams) and started
   together (run here, written into the same logs).
@@ -37,7 +39,9 @@ from tether_planner.teams import (SIMPLIFY_TIME_PER_TEAM, TeamSpec, _JointBundle
                                   plan_teams, shortcut_path)
 from tether_planner.world import World
 
-TEAM_BENCH_MODES: tuple[str, ...] = ("tether-aware", "baseline", "one-at-a-time")
+TEAM_BENCH_MODES: tuple[str, ...] = ("tether-aware", "sequential", "auto", "baseline", "one-at-a-time")
+#: Modes run through :func:`~tether_planner.teams.plan_teams` here (not by ``ompl.tools.Benchmark``).
+_MANUAL_MODES = {"sequential": "sequential", "auto": "auto", "one-at-a-time": "one-at-a-time"}
 _STATUS_TIMEOUT, _STATUS_EXACT = 4, 6
 
 
@@ -171,8 +175,8 @@ def run_team_benchmark(problems: list[TeamProblem], config: TeamBenchmarkConfig,
                 records.append(rec)
 
             t_exp = time.perf_counter()
-            if mode == "one-at-a-time":
-                manual = [_run_one_at_a_time(p, prob, config, record) for p in config.planners]
+            if mode in _MANUAL_MODES:
+                manual = [_run_manual(p, _MANUAL_MODES[mode], prob, config, record) for p in config.planners]
                 data = _ExperimentView(None, manual, name, config, time.perf_counter() - t_exp)
                 bundle = None
             else:
@@ -227,13 +231,14 @@ def _alloc(planner: str, si, bundle, n: int):
     return p
 
 
-def _run_one_at_a_time(pname: str, prob: TeamProblem, config: TeamBenchmarkConfig, record) -> _ManualPlanner:
-    """``config.runs`` runs of the one-at-a-time mode with OMPL's standard run properties."""
+def _run_manual(pname: str, mode: str, prob: TeamProblem, config: TeamBenchmarkConfig, record) -> _ManualPlanner:
+    """``config.runs`` runs of :func:`~tether_planner.teams.plan_teams` in ``mode`` with OMPL's standard run
+    properties (time: the planner's solve time, summed over the teams)."""
     runs = []
     for _ in range(int(config.runs)):
         t0 = time.perf_counter()
         r = plan_teams(prob.world, list(prob.specs), config.model, planner=pname, time_budget=config.time_budget,
-                       mode="one-at-a-time", rules=config.rules, simplify=True)
+                       mode=mode, rules=config.rules, simplify=True)
         wall = time.perf_counter() - t0
         # every team's budget counts: solved "within the budget" means the sum of the teams' solve times
         solved = r.ok and r.solve_time <= config.time_budget
@@ -247,7 +252,7 @@ def _run_one_at_a_time(pname: str, prob: TeamProblem, config: TeamBenchmarkConfi
             props.update({"solution segments INTEGER": len(g) - 1})
         runs.append(_Props(props))
         record(pname, solved, float(t), g, u)
-    return _ManualPlanner(name=f"geometric_{pname}", common=_Props({"mode": "one-at-a-time"}), runs=runs)
+    return _ManualPlanner(name=f"geometric_{pname}", common=_Props({"mode": mode}), runs=runs)
 
 
 def summarize(result: BenchmarkResult) -> dict:

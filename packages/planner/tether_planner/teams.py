@@ -66,6 +66,8 @@ UGV_SPEED, UAV_SPEED, UGV_TURN_RATE = 0.5, 1.0, 1.0
 MAX_TEAMS = 6
 #: Range of range-limited planners as a fraction of the joint space's extent over the number of teams.
 RANGE_FRACTION = 0.2
+#: Share of the budget the ``"auto"`` mode gives the sequential attempts before the joint planner.
+AUTO_SEQUENTIAL_SHARE = 0.5
 #: Time for the joint path's shortcuts, per team [s].
 SIMPLIFY_TIME_PER_TEAM = 0.1
 
@@ -241,12 +243,20 @@ def _vec3(v, name: str) -> NDArray[np.float64]:
 
 def choose_team_goals(checker: MultiTeamChecker, specs: list[TeamSpec], seed: int = 0
                       ) -> tuple[NDArray[np.float64] | None, str]:
-    """UGV goals ``(N, 3)`` for ``specs`` (given ones kept, the others chosen in team order, see the
-    module docstring), or ``(None, reason)``."""
+    """UGV goals ``(N, 3)`` for ``specs`` (given ones kept, the others chosen in team order), or
+    ``(None, reason)``.
+
+    Team ``k`` takes the nearest tether-valid candidate (:func:`~tether_planner.planning.ugv_goal_candidates`)
+    whose goal state is valid with the goals of the teams before it and, preferably, with the starts of the
+    teams after it (then the teams can also move one after the other in their order: nobody's goal sits
+    where another still waits); without such a candidate, the nearest valid with the earlier goals."""
     full = TeamChecker(checker.world, checker.model, tether_aware=True, check_ugv=True)
     n = len(specs)
     goals = np.zeros((n, 3))
     uav_goals = np.array([s.uav_goal for s in specs], dtype=float)
+    g_starts = np.array([s.ugv_start for s in specs], dtype=float)
+    u_starts = np.array([s.uav_start for s in specs], dtype=float)
+    pair = MultiTeamChecker(checker.world, 2, checker.model, checker.tether_aware, checker.rules)
     for k, s in enumerate(specs):
         if s.ugv_goal is not None:
             cands = np.asarray(s.ugv_goal, dtype=float)[None, :]
@@ -255,18 +265,27 @@ def choose_team_goals(checker: MultiTeamChecker, specs: list[TeamSpec], seed: in
             if cands.shape[0] == 0:
                 return None, (f"{s.name}: goal out of tether reach or in collision: no UGV pose keeps its tether "
                               f"valid (max length {checker.model.tether.max_length:.2f} m)")
-        sub = MultiTeamChecker(checker.world, k + 1, checker.model, checker.tether_aware, checker.rules)
-        chosen = None
-        # the earlier teams' goals fixed, the first candidate whose joint goal is valid
-        for c in cands[:200]:
-            g = np.vstack([goals[:k], c[None, :]])
-            if sub.inter_reasons(g[None], uav_goals[None, :k + 1])[0] == 0 and \
-                    full.reasons(c, uav_goals[k])[0] == 0:
-                chosen = c
-                break
-        if chosen is None:
+        cands = cands[:200]
+        m = cands.shape[0]
+        ok_goals = np.ones(m, dtype=bool)
+        ok_starts = np.ones(m, dtype=bool)
+        for other in range(n):
+            if other == k:
+                continue
+            og_, ou_ = (goals[other], uav_goals[other]) if other < k else (g_starts[other], u_starts[other])
+            g = np.stack([cands, np.broadcast_to(og_, cands.shape)], 1)
+            u = np.stack([np.broadcast_to(uav_goals[k], cands.shape), np.broadcast_to(ou_, cands.shape)], 1)
+            fine = pair.inter_reasons(g, u) == 0
+            if other < k:
+                ok_goals &= fine
+            else:
+                ok_starts &= fine
+        pick = np.flatnonzero(ok_goals & ok_starts)
+        if pick.size == 0:
+            pick = np.flatnonzero(ok_goals)
+        if pick.size == 0:
             return None, f"{s.name}: every tether-valid UGV goal conflicts with the goals of the teams before it"
-        goals[k] = chosen
+        goals[k] = cands[pick[0]]
     return goals, ""
 
 
@@ -341,7 +360,8 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         return _one_at_a_time(world, team_specs, goals, model, planner, time_budget, seed, stop, base, truth)
     if mode in ("sequential", "auto"):
         t_seq = time.monotonic()
-        seq = _sequential(truth, g0, u0, goals, u1, planner, time_budget, simplify, stop, base)
+        seq_budget = time_budget if mode == "sequential" else AUTO_SEQUENTIAL_SHARE * time_budget
+        seq = _sequential(truth, g0, u0, goals, u1, planner, seq_budget, simplify, stop, base)
         if mode == "sequential" or seq.ok or seq.status == "interrupted":
             return seq
         time_budget = time_budget - (time.monotonic() - t_seq)
