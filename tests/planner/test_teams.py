@@ -179,3 +179,17 @@ def test_bench_teams_flag_errors(capsys) -> None:
     assert "--teams: expected 1 to 6" in capsys.readouterr().err
     assert marsupial_main(["bench", "planners", "--modes", "one-at-a-time"]) == 2
     assert "need --teams" in capsys.readouterr().err
+
+
+def test_sequential_moves_one_team_at_a_time() -> None:
+    w = load_world("cluttered")
+    far = [TeamSpec("team1", (-3.0, -1.0, 0.0), (-3.0, -1.0, 1.45), (-2.0, -1.0, 1.5)),
+           TeamSpec("team2", (3.0, 0.0, 3.14), (3.0, 0.0, 1.45), (2.5, 0.5, 1.5))]
+    r = plan_teams(w, far, time_budget=5.0, mode="sequential")
+    assert r.status == "solved", r.reason
+    g, u = r.arrays()
+    moving = (np.abs(np.diff(g, axis=0)).sum(-1) + np.abs(np.diff(u, axis=0)).sum(-1)) > 0   # (W-1, N)
+    assert (moving.sum(axis=1) <= 1).all()
+    assert recheck_teams(w, g, u).ok
+    auto = plan_teams(w, far, time_budget=5.0, mode="auto")
+    assert auto.status == "solved" and recheck_teams(w, *auto.arrays()).ok

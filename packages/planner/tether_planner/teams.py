@@ -358,13 +358,15 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         return base
     if mode == "one-at-a-time":
         return _one_at_a_time(world, team_specs, goals, model, planner, time_budget, seed, stop, base, truth)
+    seq_spent = 0.0
     if mode in ("sequential", "auto"):
         t_seq = time.monotonic()
         seq_budget = time_budget if mode == "sequential" else AUTO_SEQUENTIAL_SHARE * time_budget
         seq = _sequential(truth, g0, u0, goals, u1, planner, seq_budget, simplify, stop, base)
         if mode == "sequential" or seq.ok or seq.status == "interrupted":
             return seq
-        time_budget = time_budget - (time.monotonic() - t_seq)
+        seq_spent = time.monotonic() - t_seq
+        time_budget = time_budget - seq_spent
         if time_budget <= 0.01:
             return seq
         base.status, base.reason = "error", ""
@@ -391,6 +393,8 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
                 base.reason = f"no joint solution within the {time_budget:g} s budget ({planner}, {mode})"
             return base
         base.solve_time = float(ss.getLastPlanComputationTime() or wall)
+        if mode == "auto":
+            base.solve_time += seq_spent   # the sequential attempts' time counts
         g, u = bundle.path_arrays(ss.getSolutionPath())
         if simplify:
             g, u = shortcut_path(checker, g, u, time.monotonic() + SIMPLIFY_TIME_PER_TEAM * n)
