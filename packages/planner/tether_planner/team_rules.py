@@ -174,10 +174,11 @@ class MultiTeamChecker:
         codes = self.team.reasons(ugv.reshape(-1, 3), uav.reshape(-1, 3))
         return codes.reshape(k, self.n)
 
-    def inter_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64], early_exit: bool = False
-                      ) -> NDArray[np.int_]:
+    def inter_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64], early_exit: bool = False,
+                      robots: bool = True) -> NDArray[np.int_]:
         """``(K,)`` inter-team codes (:data:`TEAM_REASON_TEXT`, 0 = valid) for ``(K, N, 3)`` states;
-        with ``early_exit`` only "all valid?" is meaningful (it stops at the first failure)."""
+        with ``early_exit`` only "all valid?" is meaningful (it stops at the first failure); ``robots=False``
+        skips rules 1-3 (already known to hold)."""
         k = ugv.shape[0]
         code = np.zeros(k, dtype=int)
         if self.n < 2:
@@ -191,14 +192,15 @@ class MultiTeamChecker:
                 if not todo.any():
                     return code
                 gi, gj, ui, uj = ugv[:, i], ugv[:, j], uav[:, i], uav[:, j]
-                bad = rects_overlap(gi, gj, m.ugv.length, m.ugv.width, c / 2)
-                code[todo & bad] = UGV_UGV
-                bad = (self._uav_body_distance(ui, gj) < self._r_uav + c) | (self._uav_body_distance(uj, gi) < self._r_uav + c)
-                code[(code == 0) & bad] = UAV_UGV
-                bad = np.linalg.norm(ui - uj, axis=1) < 2 * self._r_uav + c
-                code[(code == 0) & bad] = UAV_UAV
-                if early_exit and code.any():
-                    return code
+                if robots:
+                    bad = rects_overlap(gi, gj, m.ugv.length, m.ugv.width, c / 2)
+                    code[todo & bad] = UGV_UGV
+                    bad = (self._uav_body_distance(ui, gj) < self._r_uav + c) | (self._uav_body_distance(uj, gi) < self._r_uav + c)
+                    code[(code == 0) & bad] = UAV_UGV
+                    bad = np.linalg.norm(ui - uj, axis=1) < 2 * self._r_uav + c
+                    code[(code == 0) & bad] = UAV_UAV
+                    if early_exit and code.any():
+                        return code
                 if curves is None:
                     continue
                 for a, b in ((i, j), (j, i)):
@@ -252,17 +254,19 @@ class MultiTeamChecker:
         g = np.asarray(ugv, dtype=float).reshape(self.n, 3)
         u = np.asarray(uav, dtype=float).reshape(self.n, 3)
         team = self.team
+        if not (np.isfinite(g).all() and np.isfinite(u).all()):
+            return False
+        if self.n > 1 and self._robots_conflict(g[None], u[None]).any():
+            return False
         for t in range(self.n):
             if not team._cheap_motion_valid(g[t], u[t], g[t], u[t], g[t:t + 1], u[t:t + 1]):
                 return False
-        if self.n > 1 and self._robots_conflict(g[None], u[None]).any():
-            return False
         if not self.tether_aware:
             return True
         for t in range(self.n):
             if team._tether_codes(g[t:t + 1], u[t:t + 1], early_exit=True).any():
                 return False
-        return not bool(self.inter_reasons(g[None], u[None], early_exit=True).any())
+        return not bool(self.inter_reasons(g[None], u[None], early_exit=True, robots=False).any())
 
     def motion_steps(self, ga: NDArray, ua: NDArray, gb: NDArray, ub: NDArray, resolution: float | None = None) -> int:
         """Segments of the joint motion: the most any team's motion needs (-1 when not finite)."""
@@ -286,25 +290,30 @@ class MultiTeamChecker:
         then every team's tether, then the tethers between teams."""
         ga, ua = np.asarray(ugv_a, float).reshape(self.n, 3), np.asarray(uav_a, float).reshape(self.n, 3)
         gb, ub = np.asarray(ugv_b, float).reshape(self.n, 3), np.asarray(uav_b, float).reshape(self.n, 3)
+        # the end state first: most motions a sampling planner proposes end in an invalid state, and one
+        # state costs far less than the motion's K (same answer: the end state is one of the K)
+        if not self.state_valid(gb, ub):
+            return False
         team = self.team
         res = self.model.motion_resolution
-        own = []
-        for i in range(self.n):
-            k = team._steps(ga[i], ua[i], gb[i], ub[i], res)
-            if k < 0:
-                return False
-            t = np.arange(1, k + 1, dtype=float) / k
-            g, u = interpolate_states(ga[i], ua[i], gb[i], ub[i], t)
-            if not team._cheap_motion_valid(ga[i], ua[i], gb[i], ub[i], g, u):
-                return False
-            own.append((g, u))
+        steps = [team._steps(ga[i], ua[i], gb[i], ub[i], res) for i in range(self.n)]
+        if min(steps) < 0:
+            return False
         g = u = None
         if self.n > 1:
-            n = max(len(o[0]) for o in own)
+            n = max(steps)
             t = np.arange(1, n + 1, dtype=float) / n
             g, u = self.interpolate(ga, ua, gb, ub, t)
             if self._robots_conflict(g, u).any():
                 return False
+        own = []
+        for i in range(self.n):
+            k = steps[i]
+            t = np.arange(1, k + 1, dtype=float) / k
+            gi, ui = interpolate_states(ga[i], ua[i], gb[i], ub[i], t)
+            if not team._cheap_motion_valid(ga[i], ua[i], gb[i], ub[i], gi, ui):
+                return False
+            own.append((gi, ui))
         if not self.tether_aware:
             return True
         for og_, ou_ in own:
@@ -312,7 +321,7 @@ class MultiTeamChecker:
                 return False
         if self.n < 2:
             return True
-        return not bool(self.inter_reasons(g, u, early_exit=True).any())
+        return not bool(self.inter_reasons(g, u, early_exit=True, robots=False).any())
 
     def _robots_conflict(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.bool_]:
         """``(K,)`` True where rules 1-3 (UGVs, UAV vs UGV, UAVs) fail between some pair of teams."""
