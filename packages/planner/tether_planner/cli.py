@@ -140,8 +140,8 @@ def add_commands(subparsers) -> None:
     p.add_argument("--teams", default=None, metavar="FILE",
                    help="plan several teams together from a YAML file (teams: [{name, ugv_start, uav_goal, "
                         "uav_start?, ugv_goal?}], world?); see the planner README")
-    p.add_argument("--team-mode", choices=("auto", "joint", "sequential", "baseline", "one-at-a-time"), default="auto",
-                   help="with --teams: auto (sequential, then joint; default), joint (one compound space), "
+    p.add_argument("--team-mode", choices=("joint", "auto", "sequential", "baseline", "one-at-a-time"), default="joint",
+                   help="with --teams: joint (one compound space; default, the best measured), auto (sequential, then joint), "
                         "sequential (one team after the other), baseline (tether-unaware joint), one-at-a-time "
                         "(each team alone, not checked against the others)")
     p.add_argument("--team-clearance", type=_finite, default=0.10,
