@@ -21,7 +21,7 @@ Modes (:data:`TEAM_MODES`):
     one after the other. Team orders are tried in turn (rotations of the given order) until the budget
     is spent. Valid by construction, but the teams never move at the same time, and a team that must get
     out of the way first and come back later is beyond it (the joint mode handles that).
-``"auto"`` (the default of ``marsupial plan --teams``)
+``"auto"``
     ``"sequential"`` for the team orders whose starts and goals are compatible with the others parked
     (none: skipped at once), then ``"joint"`` for the rest of the budget.
 ``"baseline"`` (tether-unaware)
