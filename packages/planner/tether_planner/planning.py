@@ -28,9 +28,9 @@ from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS,
 LOG = logging.getLogger(__name__)
 
 MODES: tuple[str, ...] = ("tether-aware", "baseline")
-#: Largest accepted planning time budget [s] (about 31 years: "until stopped"). OMPL's own timed
-#: termination turns the budget into a clock deadline that overflows near 1e10 s (the solve returned at
-#: once with no solution), so :func:`solve_until` keeps the deadline itself.
+#: Largest accepted planning time budget [s] (about 31 years: "until stopped"). OMPL's timed termination
+#: turns the budget into a nanosecond clock deadline that overflows near 1e10 s (the solve returned at once
+#: with no solution); 1e9 s stays well inside it.
 MAX_TIME_BUDGET: float = 1e9
 
 
@@ -325,16 +325,22 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
         bundle.release()
 
 
-def solve_until(ss, budget: float, stop: Callable[[], bool] | None = None):
-    """``ss.solve`` for ``budget`` seconds [s], ended early when ``stop()`` turns True.
+#: Planners that evaluate the termination condition from their own threads (PRM's roadmap thread): a
+#: Python termination condition can deadlock them, so they get OMPL's own timed one and ignore ``stop``.
+THREADED_PLANNERS: tuple[str, ...] = ("PRM", "PRMstar")
 
-    The deadline is kept here (``time.monotonic``) and polled by OMPL through a
-    ``PlannerTerminationCondition``, so any budget up to :data:`MAX_TIME_BUDGET` works."""
+
+def solve_until(ss, budget: float, stop: Callable[[], bool] | None = None, planner: str = ""):
+    """``ss.solve`` for ``budget`` seconds [s] (at most :data:`MAX_TIME_BUDGET`, where OMPL's clock
+    deadline stays far from overflowing), ended early when ``stop()`` turns True.
+
+    With ``stop`` the deadline is kept here (``time.monotonic``) and polled with ``stop`` by OMPL through a
+    Python ``PlannerTerminationCondition``; not for :data:`THREADED_PLANNERS`, which get the plain budget."""
+    if stop is None or planner in THREADED_PLANNERS:
+        return ss.solve(float(budget))
     import ompl.base as ob
 
     deadline = time.monotonic() + float(budget)
-    if stop is None:
-        return ss.solve(ob.PlannerTerminationCondition(lambda: time.monotonic() >= deadline))
     return ss.solve(ob.PlannerTerminationCondition(lambda: bool(stop()) or time.monotonic() >= deadline))
 
 
@@ -353,7 +359,7 @@ def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker
             guided = ground_guided_path(bundle, bundle.ugv_start, bundle.uav_start, bundle.ugv_goal,
                                         bundle.uav_goal, float(request.time_budget))
         else:
-            solve_until(ss, request.time_budget, stop)
+            solve_until(ss, request.time_budget, stop, request.planner)
     except RuntimeError as exc:  # OMPL reports setup problems as exceptions
         base.reason = f"OMPL error in {request.planner}: {exc}"
         return base

@@ -380,7 +380,7 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         ss.setPlanner(bundle.planner)
         t0 = time.perf_counter()
         try:
-            solve_until(ss, time_budget, stop)
+            solve_until(ss, time_budget, stop, planner)
         except RuntimeError as exc:
             base.reason = f"OMPL error in {planner}: {exc}"
             return base
@@ -549,7 +549,7 @@ def _plan_one_team(view: _OneTeamView, g0, u0, g1, u1, planner: str, deadline: f
         if left <= 0:
             return None
         t0 = time.perf_counter()
-        solve_until(ss, left, stop)
+        solve_until(ss, left, stop, planner)
         if not ss.haveExactSolutionPath():
             return None
         t = float(ss.getLastPlanComputationTime() or time.perf_counter() - t0)
