@@ -308,6 +308,12 @@ def add_bench_commands(subparsers) -> None:
                    help="N >= 2: random N-team problems (--queries per world, default world cluttered), joint "
                         "planning; adds the tether crossings found by the dense re-check (default 1: one team)")
     p.add_argument("--runs", type=int, default=1, help="runs per planner and query (default 1)")
+    dist = p.add_mutually_exclusive_group()
+    dist.add_argument("--workers", type=int, default=None, metavar="N",
+                      help="run each (problem, mode, planner, run) as a task on an embedded Dask LocalCluster of "
+                           "N worker processes (seeded: the same database as serial, apart from timings)")
+    dist.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                      help="send the runs to an existing Dask cluster (e.g. tcp://127.0.0.1:8786)")
     p.add_argument("--time", type=_finite, default=1.0, help="time budget per run [s] (default 1)")
     p.add_argument("--optimize", action="store_true", help="optimizing planners use the whole budget")
     p.add_argument("--out", default="bench-planners", help="output folder (default ./bench-planners)")
@@ -411,7 +417,8 @@ def _bench_teams(args) -> int:
         print(json.dumps({"planners": summary, "problems": len(problems), "kind": "marsupial", "teams": args.teams,
                           "runs_per_query": args.runs, "time_budget_s": args.time,
                           "database": str(result.database), "plots": [str(p) for p in result.plots],
-                          "wall_time_s": round(result.wall_time, 2)}))
+                          "wall_time_s": round(result.wall_time, 2), "where": result.where,
+                          "failures": [f.line() for f in result.failures]}))
         return 0
     print(f"{len(problems)} {args.teams}-team queries x {args.runs} run(s), {args.time:g} s budget; "
           f"wall time {result.wall_time:.1f} s")
@@ -442,6 +449,10 @@ def _bench(args) -> int:
               "20 <= --large-size <= 1000", file=sys.stderr)
         return 2
     errs = _flag_errors(args)
+    if args.workers is not None and args.workers < 1:
+        errs.append(f"--workers: expected at least 1 worker, got {args.workers}")
+    if args.teams > 1 and (args.workers is not None or args.scheduler is not None):
+        errs.append("--workers / --scheduler: the several-team benchmark runs serially for now")
     if not 1 <= args.teams <= 6:
         errs.append(f"--teams: expected 1 to 6 teams, got {args.teams}")
     if args.teams > 1 and (args.random or args.large or args.kind != "marsupial" or "GroundGuided" in args.planners):
@@ -472,19 +483,29 @@ def _bench(args) -> int:
         return 2
     cfg = BenchmarkConfig(planners=tuple(args.planners), modes=tuple(args.modes), runs=args.runs,
                           time_budget=args.time, out_dir=Path(args.out), optimize=args.optimize, model=model,
-                          plots=not args.no_plots, objective=args.objective, reference=args.reference)
+                          plots=not args.no_plots, objective=args.objective, reference=args.reference,
+                          seed=args.seed)
 
     def progress(done: int, total: int, name: str) -> None:
         if not args.json:
             print(f"[{done}/{total}] {name}", file=sys.stderr, flush=True)
 
-    result = run_benchmark(problems, cfg, progress=progress)
+    from marsupial_core.distributed import DistributedSetupError
+
+    try:
+        result = run_benchmark(problems, cfg, progress=progress, workers=args.workers, scheduler=args.scheduler)
+    except (ValueError, DistributedSetupError) as exc:
+        print(f"marsupial bench planners: {exc}", file=sys.stderr)
+        return 2
+    for f in result.failures:
+        print(f"marsupial bench planners: task failed: {f.line()}", file=sys.stderr)
     summary = result.summary()
     if args.json:
         print(json.dumps({"planners": summary, "problems": len(problems), "kind": args.kind,
                           "runs_per_query": args.runs, "time_budget_s": args.time,
                           "database": str(result.database), "plots": [str(p) for p in result.plots],
-                          "wall_time_s": round(result.wall_time, 2)}))
+                          "wall_time_s": round(result.wall_time, 2), "where": result.where,
+                          "failures": [f.line() for f in result.failures]}))
         return 0
     print(f"{len(problems)} {args.kind} queries x {args.runs} run(s), {args.time:g} s budget; "
           f"wall time {result.wall_time:.1f} s")
