@@ -150,7 +150,9 @@ def test_report_of_a_real_short_mission(tmp_path, ros_env):
     import marsupial.launcher  # noqa: F401  (a dependency: must import)
     out = tmp_path / "short"
     proc = subprocess.run([sys.executable, "-m", "marsupial.cli", "mission", "run", "short_hover", "--out", str(out),
-                           "--speed", "0", "--no-progress", "--domain-id", ros_env["ROS_DOMAIN_ID"]],
+                           # real time: "as fast as possible" starves the nodes on a loaded machine, and the
+                           # verdict then says degraded (too few poses), which is true but not this test's subject
+                           "--speed", "1", "--no-progress", "--domain-id", ros_env["ROS_DOMAIN_ID"]],
                           env=ros_env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     from marsupial.mission_report import write_report
