@@ -67,7 +67,9 @@ def test_long_tether_in_a_small_world_finds_its_ugv_goal() -> None:
 def test_ctrl_c_stops_an_endless_optimizing_solve() -> None:
     p = subprocess.Popen([sys.executable, "-m", "marsupial.cli", *BASE, "--planner", "RRTstar", "--optimize",
                           "--time", "1e9"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
+    # wait (bounded) until the solve has started: the CLI says so on stderr
+    first = p.stderr.readline()
+    assert "planning with RRTstar" in first, first
     p.send_signal(signal.SIGINT)
     t0 = time.monotonic()
     out, err = p.communicate(timeout=30)

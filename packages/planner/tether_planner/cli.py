@@ -199,6 +199,10 @@ def _plan(args) -> int:
                       planner=args.planner, time_budget=args.time, mode=args.mode, optimize=args.optimize,
                       seed=args.seed, objective=args.objective, reference=args.kind == "marsupial")
     with _StopOnSigint() as stop:
+        if args.time > 5.0 and not args.json:
+            # a long budget (an --optimize run may use all of it): say how to end it early
+            print(f"marsupial plan: planning with {args.planner} for up to {args.time:g} s (Ctrl-C stops it and "
+                  "keeps the best path so far)", file=sys.stderr, flush=True)
         result = plan(world, req, model, stop=stop)
     truth = TeamChecker(world, model, tether_aware=True, check_ugv=args.kind == "marsupial")
     recheck = None
