@@ -210,6 +210,23 @@ def _save(plt, fig, path: Path) -> Path:
     return path
 
 
+def _draw_world(ax, world) -> None:
+    """The world's bounds (dashed) and its walls and debris (top view) on ``ax``; nothing for None."""
+    if world is None:
+        return
+    from matplotlib.patches import Polygon, Rectangle
+
+    lo, hi = world.bounds_min, world.bounds_max
+    ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, ls="--",
+                           color="0.5", label=f"world '{world.name}' bounds"))
+    for box in world.obstacles:
+        hx, hy = box.size[0] / 2, box.size[1] / 2
+        c, s = math.cos(box.yaw), math.sin(box.yaw)
+        corners = [(box.center[0] + c * x - s * y, box.center[1] + s * x + c * y)
+                   for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+        ax.add_patch(Polygon(corners, closed=True, color="0.55" if box.kind == "wall" else "tan", alpha=0.8))
+
+
 def _load_world(name: str | None):
     if not name:
         return None
@@ -225,21 +242,10 @@ def _load_world(name: str | None):
 def plot_map(an: Analysis, path: Path) -> Path:
     """Top-down map: world bounds and obstacles, UGV and UAV paths, truth vs estimate."""
     plt = _plt()
-    from matplotlib.patches import Polygon, Rectangle
-
     d = an.data
     world = _load_world(d.world)
     fig, ax = plt.subplots(figsize=(9.5, 6))
-    if world is not None:
-        lo, hi = world.bounds_min, world.bounds_max
-        ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, ls="--",
-                               color="0.5", label=f"world '{world.name}' bounds"))
-        for box in world.obstacles:
-            hx, hy = box.size[0] / 2, box.size[1] / 2
-            c, s = math.cos(box.yaw), math.sin(box.yaw)
-            corners = [(box.center[0] + c * x - s * y, box.center[1] + s * x + c * y)
-                       for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
-            ax.add_patch(Polygon(corners, closed=True, color="0.55" if box.kind == "wall" else "tan", alpha=0.8))
+    _draw_world(ax, world)
     if len(d.gt_ugv):
         ax.plot(d.gt_ugv.v[:, 0], d.gt_ugv.v[:, 1], color="k", lw=2, label="UGV truth")
         ax.plot(*d.gt_ugv.v[0, :2], "ks", ms=7)
@@ -530,20 +536,9 @@ def plot_teams_map(analyses: dict[str, Analysis], world_name: str | None, path: 
     """Top-down map of a several-team run: the world and every team's UGV and UAV paths (truth
     solid, the online estimate thin), one colour per team."""
     plt = _plt()
-    from matplotlib.patches import Polygon, Rectangle
-
     world = _load_world(world_name)
     fig, ax = plt.subplots(figsize=(9.5, 6))
-    if world is not None:
-        lo, hi = world.bounds_min, world.bounds_max
-        ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fill=False, ls="--",
-                               color="0.5", label=f"world '{world.name}' bounds"))
-        for box in world.obstacles:
-            hx, hy = box.size[0] / 2, box.size[1] / 2
-            c, s = math.cos(box.yaw), math.sin(box.yaw)
-            corners = [(box.center[0] + c * x - s * y, box.center[1] + s * x + c * y)
-                       for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
-            ax.add_patch(Polygon(corners, closed=True, color="0.55" if box.kind == "wall" else "tan", alpha=0.8))
+    _draw_world(ax, world)
     palette = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown"]
     for i, (team, an) in enumerate(analyses.items()):
         col = palette[i % len(palette)]
