@@ -183,12 +183,27 @@ def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> 
     bundle = SetupBundle(ss=ss, space=space, si=si, kind=kind, checker=checker, parked_ugv=parked,
                          motion_validator=None, validity=None)
 
+    is_valid, mv = install_checks(ss, si, bundle.to_arrays, checker)
+    bundle.motion_validator = mv
+    bundle.validity = is_valid
+    return bundle
+
+
+def install_checks(ss, si, to_arrays, checker, what: str = ""):
+    """Make OMPL's state validity checker and motion validator from ``checker`` (a
+    :class:`~tether_planner.checker.TeamChecker`, or anything with ``state_valid(g, u)`` and
+    ``motion_valid(ga, ua, gb, ub)``) and install them on ``ss`` / ``si``; ``to_arrays(state)`` turns
+    an OMPL state into the checker's ``(ugv, uav)`` arrays. Returns ``(is_valid, motion_validator)``
+    (keep both alive: OMPL holds them by reference). An exception never crosses into C++: the
+    state or motion is invalid and the error is logged (``what`` names the checks)."""
+    import ompl.base as ob
+
     def is_valid(state) -> bool:
         try:
-            g, u = bundle.to_arrays(state)
+            g, u = to_arrays(state)
             return checker.state_valid(g, u)
         except Exception:  # never let an exception cross into C++; an unknown state is invalid
-            LOG.exception("state validity check failed")
+            LOG.exception("%sstate validity check failed", what)
             return False
 
     class TetherMotionValidator(ob.MotionValidator):
@@ -196,19 +211,17 @@ def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> 
 
         def checkMotion(self, s1, s2, *last_valid) -> bool:  # noqa: N802 (OMPL's name)
             try:
-                ga, ua = bundle.to_arrays(s1)
-                gb, ub = bundle.to_arrays(s2)
+                ga, ua = to_arrays(s1)
+                gb, ub = to_arrays(s2)
                 return checker.motion_valid(ga, ua, gb, ub)
             except Exception:
-                LOG.exception("motion check failed")
+                LOG.exception("%smotion check failed", what)
                 return False
 
     mv = TetherMotionValidator(si)
     ss.setStateValidityChecker(is_valid)
     si.setMotionValidator(mv)
-    bundle.motion_validator = mv
-    bundle.validity = is_valid
-    return bundle
+    return is_valid, mv
 
 
 def path_length_objective(si, compound: bool, first_solution: bool = True):

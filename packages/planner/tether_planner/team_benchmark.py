@@ -28,8 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tether_planner.benchmark import (BenchmarkResult, RunRecord, _ExperimentView, _ManualPlanner, _Props,
-                                      make_database, write_ompl_log, write_plots, _fmt, _REQUESTED_NAME)
+from tether_planner.benchmark import (BenchmarkResult, RunRecord, _ManualPlanner, _Props, make_database,
+                                      write_ompl_log, write_plots, _fmt, _REQUESTED_NAME)
 from tether_planner.ompl_setup import make_planner
 from tether_planner.options import TeamModel
 from tether_planner.problems import random_query
@@ -40,6 +40,28 @@ from tether_planner.teams import (SIMPLIFY_TIME_PER_TEAM, TeamSpec, _JointBundle
 from tether_planner.world import World
 
 TEAM_BENCH_MODES: tuple[str, ...] = ("tether-aware", "sequential", "auto", "baseline", "one-at-a-time")
+
+
+class _ExperimentView:
+    """OMPL's recorded experiment (or, with only the Python-side modes, a stand-in header) plus the
+    Python-side planners, in the shape :func:`~tether_planner.benchmark.write_ompl_log` writes."""
+
+    def __init__(self, data, manual: list, name: str, config, duration: float) -> None:
+        import datetime
+        import platform
+
+        self._data = data
+        self.planners = (list(data.planners) if data is not None else []) + manual
+        if data is None:
+            self.name, self.host, self.startTime = name, platform.node(), datetime.datetime.now()   # noqa: N815
+            self.setupInfo, self.cpuInfo, self.seed = "", "", 0                                   # noqa: N815
+            self.maxTime, self.maxMem = float(config.time_budget), 4096.0                          # noqa: N815
+            self.runCount, self.totalDuration = int(config.runs), duration                         # noqa: N815
+
+    def __getattr__(self, item: str):
+        return getattr(self._data, item)
+
+
 #: Modes run through :func:`~tether_planner.teams.plan_teams` here (not by ``ompl.tools.Benchmark``).
 _MANUAL_MODES = {"sequential": "sequential", "auto": "auto", "one-at-a-time": "one-at-a-time"}
 _STATUS_TIMEOUT, _STATUS_EXACT = 4, 6
@@ -207,8 +229,8 @@ def run_team_benchmark(problems: list[TeamProblem], config: TeamBenchmarkConfig,
                 data = bench.getRecordedExperimentData()
                 data = _ExperimentView(data, [], name, config, time.perf_counter() - t_exp)
             path = out / "logs" / f"{pi:03d}-{prob.name}-{mode}.log"
-            write_ompl_log(path, data, extras, {"mode": ("TEXT", mode), "kind": ("TEXT", f"teams{n}"),
-                                                "world": ("TEXT", prob.world.name)})
+            write_ompl_log(path, data, extras, {"mode": ("TEXT", mode), "problem": ("TEXT", prob.name),
+                                                "kind": ("TEXT", f"teams{n}"), "world": ("TEXT", prob.world.name)})
             logs.append(path)
             if bundle is not None:
                 del bench, data, ss, post_run

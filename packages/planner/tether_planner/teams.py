@@ -51,7 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tether_planner.checker import TeamChecker, interpolate_states, wrap_angle
-from tether_planner.ompl_setup import PLANNER_NAMES, PYTHON_PLANNERS, make_planner, quiet_ompl
+from tether_planner.ompl_setup import PLANNER_NAMES, PYTHON_PLANNERS, install_checks, make_planner, quiet_ompl
 from tether_planner.options import TeamModel
 from tether_planner.planning import MAX_TIME_BUDGET, PlanRequest, Waypoint, make_waypoints, plan, solve_until, ugv_goal_candidates
 from tether_planner.team_rules import TEAM_REASON_TEXT, InterTeamRules, MultiTeamChecker
@@ -171,30 +171,7 @@ class _JointBundle:
         self.space = space
         self.ss = og.SimpleSetup(space)
         self.si = self.ss.getSpaceInformation()
-        bundle = self
-
-        def is_valid(state) -> bool:
-            try:
-                g, u = bundle.to_arrays(state)
-                return checker.state_valid(g, u)
-            except Exception:
-                LOG.exception("joint state check failed")
-                return False
-
-        class JointMotionValidator(ob.MotionValidator):
-            def checkMotion(self, s1, s2, *last_valid) -> bool:  # noqa: N802 (OMPL's name)
-                try:
-                    ga, ua = bundle.to_arrays(s1)
-                    gb, ub = bundle.to_arrays(s2)
-                    return checker.motion_valid(ga, ua, gb, ub)
-                except Exception:
-                    LOG.exception("joint motion check failed")
-                    return False
-
-        self.validity = is_valid
-        self.motion_validator = JointMotionValidator(self.si)
-        self.ss.setStateValidityChecker(is_valid)
-        self.si.setMotionValidator(self.motion_validator)
+        self.validity, self.motion_validator = install_checks(self.ss, self.si, self.to_arrays, checker, "joint ")
         self.objective = ob.PathLengthOptimizationObjective(self.si)
         self.objective.setCostThreshold(ob.Cost(float("inf")))
         self.ss.setOptimizationObjective(self.objective)
