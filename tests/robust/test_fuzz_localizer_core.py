@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from marsupial_core.tether import TETHER_JOINTS, TetherStateError
 from tether_localizer import LocalizerParams, SensorNoise
@@ -46,6 +46,11 @@ def _accounted(core: LocalizerCore) -> int:
 @SETTINGS
 @given(st.lists(event, max_size=60), st.sampled_from(["straight", "paper", "catenary"]),
        st.sampled_from(["reel", "odom"]))
+# found by this test in CI: an odometry quaternion of 1.3e154 overflowed its squared norm, so the
+# "normalized" quaternion was zero and the published pose NaN
+@example(events=[("tether", 0.0, 1.0, 0.0, 0.0, 0.0), ("tether", 0.0, 1.0, 0.0, 0.0, 0.0),
+                 ("odom", 0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.3407807929942597e+154)),
+                 ("tether", 0.0, 1.0, 0.0, 0.0, 0.0)], method="straight", imu_reference="reel")
 def test_any_message_stream_gives_counted_outcomes_and_honest_poses(events, method, imu_reference) -> None:
     core = LocalizerCore(method, 0.02, 0.5, LocalizerParams(), SensorNoise(), ReelMount(),
                          imu_reference=imu_reference, max_pending=20)

@@ -114,10 +114,16 @@ def quat_normalize(q: ArrayLike) -> Array:
     _check_shape(q)
     if not np.all(np.isfinite(q)):
         raise ValueError("quaternion has non-finite components")
-    n = np.linalg.norm(q, axis=-1, keepdims=True)
-    if np.any(n < 1e-9):
+    # scaled by the largest component first, so a huge but finite quaternion (1e154) does not
+    # overflow its squared norm into inf (and the result into zeros)
+    m = np.max(np.abs(q), axis=-1, keepdims=True)
+    if np.any(m < 1e-9):
         raise ValueError("quaternion has zero norm")
-    return q / n
+    qs = q / m
+    n = np.linalg.norm(qs, axis=-1, keepdims=True)
+    if np.any(n * m < 1e-9):
+        raise ValueError("quaternion has zero norm")
+    return qs / n
 
 
 def quat_to_matrix(q: ArrayLike, check: bool = False) -> Array:
