@@ -23,6 +23,7 @@ from collections.abc import Callable
 from typing import Any
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -85,6 +86,12 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None, *, pr
         rclpy.spin(node)
         return 0
     except (KeyboardInterrupt, ExternalShutdownException):
+        return interrupted_code
+    except RCLError:
+        # a signal's shutdown of the context can race the executor's next wait set ("the given
+        # context is not valid"): that is the same external shutdown, not a failure
+        if rclpy.ok():
+            raise
         return interrupted_code
     finally:
         if node is not None:
