@@ -418,11 +418,7 @@ def _bench_teams(args) -> int:
     result = run_team_benchmark(problems, cfg, progress=progress)
     summary = summarize(result)
     if args.json:
-        print(json.dumps({"planners": summary, "problems": len(problems), "kind": "marsupial", "teams": args.teams,
-                          "runs_per_query": args.runs, "time_budget_s": args.time,
-                          "database": str(result.database), "plots": [str(p) for p in result.plots],
-                          "wall_time_s": round(result.wall_time, 2), "where": result.where,
-                          "failures": [f.line() for f in result.failures]}))
+        print(json.dumps(_bench_json(result, summary, problems, args, kind="marsupial", teams=args.teams)))
         return 0
     print(f"{len(problems)} {args.teams}-team queries x {args.runs} run(s), {args.time:g} s budget; "
           f"wall time {result.wall_time:.1f} s")
@@ -438,6 +434,15 @@ def _bench_teams(args) -> int:
     for p in result.plots:
         print(f"plot: {p}")
     return 0
+
+
+def _bench_json(result, summary: dict, problems: list, args, **head) -> dict:
+    """The ``--json`` object of ``bench planners`` (one team or several): ``head`` (kind, teams)
+    first, then the summary, counts, outputs and where the runs ran."""
+    return {"planners": summary, "problems": len(problems), **head, "runs_per_query": args.runs,
+            "time_budget_s": args.time, "database": str(result.database),
+            "plots": [str(p) for p in result.plots], "wall_time_s": round(result.wall_time, 2),
+            "where": result.where, "failures": [f.line() for f in result.failures]}
 
 
 def _bench(args) -> int:
@@ -505,11 +510,7 @@ def _bench(args) -> int:
         print(f"marsupial bench planners: task failed: {f.line()}", file=sys.stderr)
     summary = result.summary()
     if args.json:
-        print(json.dumps({"planners": summary, "problems": len(problems), "kind": args.kind,
-                          "runs_per_query": args.runs, "time_budget_s": args.time,
-                          "database": str(result.database), "plots": [str(p) for p in result.plots],
-                          "wall_time_s": round(result.wall_time, 2), "where": result.where,
-                          "failures": [f.line() for f in result.failures]}))
+        print(json.dumps(_bench_json(result, summary, problems, args, kind=args.kind)))
         return 0
     print(f"{len(problems)} {args.kind} queries x {args.runs} run(s), {args.time:g} s budget; "
           f"wall time {result.wall_time:.1f} s")
