@@ -11,6 +11,7 @@ from __future__ import annotations
 import asyncio
 import json
 import os
+import re
 import signal
 import socket
 import struct
@@ -67,15 +68,18 @@ async def _client(port: int, timeout: float, mission: subprocess.Popen) -> tuple
                 break
             if isinstance(frame, str):
                 op = json.loads(frame)
-                if op["op"] == "advertise":
+                refused = _refused_channel(op)
+                if op["op"] == "advertise" or refused in channels:
                     new = []
-                    for ch in op["channels"]:
+                    for ch in op["channels"] if op["op"] == "advertise" else [channels[refused]]:
                         channels[ch["id"]] = ch
                         if ch["topic"] in WANT:
                             sid = len(subs) + 1
                             subs[sid] = ch
                             new.append({"id": sid, "channelId": ch["id"]})
                     if new:
+                        if refused is not None:
+                            await asyncio.sleep(0.05)
                         await ws.send(json.dumps({"op": "subscribe", "subscriptions": new}))
                 continue
             assert frame[0] == 0x01, f"unexpected binary opcode {frame[0]}"
@@ -85,6 +89,21 @@ async def _client(port: int, timeout: float, mission: subprocess.Popen) -> tuple
             if _complete(got):
                 break
     return got, {ch["topic"]: ch for ch in channels.values()}
+
+
+def _refused_channel(op: dict) -> int | None:
+    """The channel id of a refused subscription, else None.
+
+    foxglove-sdk (0.30.3 and its main branch of August 2026, ``ConnectedClient::advertise_channels``)
+    sends a new channel's advertisement to a client *before* it records the channel for that
+    client, so a client that subscribes at once can be refused with "Unknown channel ID: N". A
+    client that subscribes again a moment later gets the channel; this one does, as the viz
+    docs tell users to (reconnect, in the Foxglove app).
+    """
+    if op.get("op") != "status":
+        return None
+    m = re.search(r"Unknown channel ID: (\d+)", op.get("message", ""))
+    return int(m.group(1)) if m else None
 
 
 def _frames(got: dict, topic: str) -> set[tuple[str, str]]:
@@ -112,8 +131,13 @@ def test_foxglove_client_receives_poses_transforms_and_scene_during_a_mission(ro
                                     "--domain-id", ros_env["ROS_DOMAIN_ID"]],
                                    env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
         got, channels = asyncio.run(_client(port, 200.0, mission))
-        assert _complete(got), (mission.poll(), sorted((k, len(v)) for k, v in got.items()), _frames(got, "/tf") | _frames(got, "/tf_static"),
-                                {mk.ns for _, m in got.get("/viz/scene", []) for mk in m.markers})
+        if not _complete(got):
+            os.killpg(viz.pid, signal.SIGINT)
+            viz_log = viz.communicate(timeout=20)[0].decode()[-4000:]
+            raise AssertionError((mission.poll(), sorted((k, len(v)) for k, v in got.items()),
+                                  _frames(got, "/tf") | _frames(got, "/tf_static"),
+                                  {mk.ns for _, m in got.get("/viz/scene", []) for mk in m.markers},
+                                  sorted(channels), viz_log))
         assert mission.wait(timeout=200) == 0, mission.stdout.read().decode()[-3000:]
     finally:
         if mission is not None and mission.poll() is None:

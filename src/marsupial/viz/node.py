@@ -114,19 +114,25 @@ class VizNode(Node):
                 raise ValueError(f"parameter world: {exc}") from None
 
         self.context_fg = foxglove.Context()
+        self.channels: dict[str, Any] = {}
+        self.subs: dict[str, Any] = {}
+        self.tf = TfTree()
+        self.latest: dict[str, Any] = {}
+        # The node's own channels exist before the server listens, so every client gets them in
+        # the advertisement it is sent on connecting. foxglove-sdk (0.30.3, and its main branch)
+        # sends a *new* channel's advertisement before it records the channel for each client,
+        # so a client that subscribes at once may be refused ("Unknown channel ID"): 5-32 in 300
+        # tries in a tight loop, and once the cause of a CI run whose client got no /tf at all.
+        # Channels bridged later (discovered topics) can still meet it (README, "Live view").
+        for topic, msgtype in ((TF, "tf2_msgs/msg/TFMessage"), (TF_STATIC, "tf2_msgs/msg/TFMessage"),
+                               (WORLD_TOPIC, "visualization_msgs/msg/MarkerArray"),
+                               (SCENE_TOPIC, "visualization_msgs/msg/MarkerArray")):
+            self._channel(topic, msgtype)
         try:
             self.server = foxglove.start_server(name="marsupial", host=host, port=port, context=self.context_fg)
         except Exception as exc:  # noqa: BLE001 - the SDK raises its own error types
             raise ValueError(f"cannot serve on {host}:{port}: {exc}") from None
         self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}")
-        self.channels: dict[str, Any] = {}
-        self.subs: dict[str, Any] = {}
-        self.tf = TfTree()
-        self.latest: dict[str, Any] = {}
-        for topic, msgtype in ((TF, "tf2_msgs/msg/TFMessage"), (TF_STATIC, "tf2_msgs/msg/TFMessage"),
-                               (WORLD_TOPIC, "visualization_msgs/msg/MarkerArray"),
-                               (SCENE_TOPIC, "visualization_msgs/msg/MarkerArray")):
-            self._channel(topic, msgtype)
 
         from visualization_msgs.msg import MarkerArray
 
