@@ -25,14 +25,45 @@ def planner_workload(queries: int = 4, random_worlds: int = 4, seed: int = 1, ti
     return problems, BenchmarkConfig(time_budget=time_budget, plots=False, seed=seed)
 
 
-def paper_grid_workload(seed: int = 0):
-    """A short UGV-setup paper grid: three methods and five sweep tensions (eight flights)."""
+def paper_grid_workload(seed: int = 0, points: int = 3):
+    """A short UGV-setup paper grid: three methods (``points`` targets each) and five sweep
+    tensions (two targets each): eight flights."""
     from marsupial.paper_experiment.experiment import ExperimentConfig
     from marsupial.paper_experiment.runner import TrialSettings
 
-    return ExperimentConfig(setup="ugv", tension_n=0.5, sweep_tensions_n=(0.2, 0.5, 1.0, 2.0, 3.0), points=3,
+    return ExperimentConfig(setup="ugv", tension_n=0.5, sweep_tensions_n=(0.2, 0.5, 1.0, 2.0, 3.0), points=int(points),
                             sweep_points=2, seed=seed,
                             trial=TrialSettings(hover_s=1.0, settle_min_s=1.0, settle_max_s=3.0))
+
+
+def _spin(iterations: int) -> float:
+    """CPU-bound pure-Python work; its own wall time [s]."""
+    t0 = time.perf_counter()
+    x = 0
+    for i in range(iterations):
+        x += i * i
+    return time.perf_counter() - t0
+
+
+def parallel_ceiling(processes: int = 2, iterations: int = 20_000_000) -> dict[str, float]:
+    """What ``processes`` CPU-bound processes gain on this machine, with no Dask at all.
+
+    One process runs a fixed pure-Python loop alone, then ``processes`` processes each run the
+    same loop at once. ``ceiling = processes * alone / together``: the speed-up perfectly parallel
+    work can reach here (``processes`` on dedicated cores; less on a VM whose virtual CPUs share a
+    host, or when other work runs). Returns ``{"processes", "alone_s", "together_s", "ceiling"}``.
+    """
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(processes) as pool:
+        pool.map(_spin, [1000] * processes)                 # processes started before timing
+        alone = pool.apply(_spin, (iterations,))
+        t0 = time.perf_counter()
+        pool.map(_spin, [iterations] * processes, chunksize=1)
+        together = time.perf_counter() - t0
+    return {"processes": processes, "alone_s": alone, "together_s": together,
+            "ceiling": processes * alone / together}
 
 
 def _timed(fn: Callable[[], Any]) -> tuple[Any, float, list[float]]:
@@ -44,15 +75,19 @@ def _timed(fn: Callable[[], Any]) -> tuple[Any, float, list[float]]:
 
 def run_distributed_bench(workers: int | None = 2, scheduler: str | None = None,
                           parts: tuple[str, ...] = ("planners", "paper-grid"), queries: int = 4,
-                          random_worlds: int = 4, progress: Callable[[str], None] | None = None) -> dict:
+                          random_worlds: int = 4, progress: Callable[[str], None] | None = None,
+                          points: int = 3) -> dict:
     """Serial against Dask for each part; ``{part: {"serial_s", "<where>_s", "speedup_<where>",
-    "same_answers_<where>", "load_avg"...}}``."""
+    "same_answers_<where>", "load_avg"...}}``, and ``machine``: :func:`parallel_ceiling`, the
+    speed-up the machine itself gives perfectly parallel work."""
     from dataclasses import replace
 
     say = progress or (lambda line: None)
     targets = ([("workers", {"workers": workers})] if workers else []) + \
               ([("scheduler", {"scheduler": scheduler})] if scheduler else [])
     out: dict[str, Any] = {"cpu_count": os.cpu_count()}
+    say("machine: how much do parallel processes gain without Dask ...")
+    out["machine"] = parallel_ceiling(int(workers or 2))
     if "planners" in parts:
         from tether_planner.benchmark import comparable_database, run_benchmark
 
@@ -76,7 +111,7 @@ def run_distributed_bench(workers: int | None = 2, scheduler: str | None = None,
         from marsupial.paper_experiment.experiment import flight_specs
         from marsupial.paper_experiment.sim_adapter import run_paper_grid
 
-        config = paper_grid_workload()
+        config = paper_grid_workload(points=points)
         entry = {"flights": len(flight_specs(config))}
         with _c_stdout_to_stderr():
             say(f"paper-grid: {entry['flights']} flights serially ...")
@@ -109,6 +144,10 @@ def _same_answers(a: dict, b: dict) -> bool | str:
 
 def format_distributed(result: dict) -> str:
     lines = [f"cpu count {result.get('cpu_count')}"]
+    m = result.get("machine")
+    if m:
+        lines.append(f"machine    {m['processes']} CPU-bound processes without Dask: x{m['ceiling']:.2f} "
+                     f"(one alone {m['alone_s']:.2f} s, {m['processes']} together {m['together_s']:.2f} s)")
     for part in ("planners", "paper-grid"):
         e = result.get(part)
         if not e:

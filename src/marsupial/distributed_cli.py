@@ -135,6 +135,8 @@ def add_bench_commands(bench_sub: argparse._SubParsersAction) -> None:
     d.add_argument("--parts", nargs="+", choices=("planners", "paper-grid"), default=["planners", "paper-grid"])
     d.add_argument("--queries", type=int, default=4, help="planner queries in cluttered (default 4)")
     d.add_argument("--random", type=int, default=4, help="random worlds of the planner workload (default 4)")
+    d.add_argument("--points", type=_positive_int, default=3,
+                   help="paper-grid targets per method flight (default 3; 8 flights: 3 methods, 5 sweep tensions)")
     d.add_argument("--json", action="store_true", help="print one JSON object")
     d.set_defaults(func=_distributed)
 
@@ -149,7 +151,7 @@ def _distributed(args: argparse.Namespace) -> int:
         return 2
     try:
         result = run_distributed_bench(workers=workers, scheduler=args.scheduler, parts=tuple(args.parts),
-                                       queries=args.queries, random_worlds=args.random,
+                                       queries=args.queries, random_worlds=args.random, points=args.points,
                                        progress=None if args.json else
                                        (lambda line: print(line, file=sys.stderr, flush=True)))
     except DistributedSetupError as exc:

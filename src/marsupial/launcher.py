@@ -235,6 +235,7 @@ def _team_commands(view: Mission, mission_file: Path, opts: RunOptions) -> dict[
             "use_sim_time": True, "mode": "position", "world": view.world, "map_to_odom": map_to_odom,
             "ki": nav.ki, "kp": 0.0, "reel_mount": list(view.reel_mount.xyz),
             "command_reel": view.tether.mode == "length", "length_slack": view.tether.slack,
+            "length_source": "catenary", "horizontal_tension": view.tether.design_tension,
             "lookahead": nav.lookahead, "max_linear": view.ugv.max_speed,
             "max_angular": view.ugv.max_turn_rate, "cruise_speed": nav.cruise_speed,
             "max_rate": max(view.uav_max_speed, 2.0 * nav.cruise_speed),

@@ -209,9 +209,13 @@ class TetherSettings:
     """How the executor commands the reel."""
 
     mode: str = spec("length", choices=TETHER_MODES,
-                     doc="length: /tether/length_cmd = |reel -> attachment at target| (1 + slack) + extra; "
+                     doc="length: /tether/length_cmd = |reel -> attachment at target| (1 + slack) + extra, "
+                         "or with navigation the catenary arc at design_tension (1 + slack); "
                          "tension: /tether/tension_cmd = tension (constant-tension winch)")
     slack: float = spec(0.0, check="nonneg", high=1.0, doc="length mode: fraction")
+    design_tension: float = spec(0.5, unit="N", check="positive", low=0.01, high=20.0,
+                                 doc="length mode with navigation: the reel pays out the arc of the general "
+                                     "catenary to the UAV's target at this horizontal tension, x (1 + slack)")
     extra: float = spec(0.0, unit="m", low=-10.0, high=10.0, doc="length mode: added length")
     tension: float = spec(0.5, unit="N", check="positive", low=0.01, high=20.0, doc="tension mode: set point")
     winch_gain: float = spec(0.0, unit="m/s/N", check="nonneg", high=10.0,

@@ -274,3 +274,35 @@ def test_navigation_controller_tether_mode_and_reel_goal():
     r, th, ph = spherical_from_point(R.T @ (uav - reel_p))
     np.testing.assert_allclose(point_from_spherical(r, th + 0.1, ph), [1.0, 0.0, 1.0], atol=5e-3)
     assert out.length_cmd >= 1.0
+
+
+def test_navigation_controller_catenary_length_source_holds_the_design_tension():
+    """length_source 'catenary': along a planned path the reel length is the general catenary's arc
+    to the carrot's attachment point at the design tension, not the planner's schedule, so a
+    length-mode reel holds about that horizontal tension wherever the UAV is sent."""
+    from marsupial.navigation.controller import NavControllerParams, NavigationController
+    from marsupial.navigation.tether_nav import catenary_parameter, general_arc_length
+
+    offset = (0.0, 0.0, -0.05)
+    ctl = NavigationController(NavControllerParams(mode="position", length_source="catenary",
+                                                   horizontal_tension=0.5, length_slack=0.0,
+                                                   tether_offset=offset))
+    ctl.on_odom(0.0, 0.0, 0.0, 0.0)
+    ctl.on_goal([1.5, 0.5, 1.2], "odom")
+    ctl.on_uav_path(np.array([[1.0, 0.5, 1.2], [1.5, 0.5, 1.2]]), lengths=[1.3, 1.8])
+    uav = np.array([1.0, 0.5, 1.2])
+    dt = 0.05
+    for k in range(400):
+        t = k * dt
+        ctl.on_odom(t, 0.0, 0.0, 0.0)
+        ctl.on_uav_pose(t, uav)
+        out = ctl.step(t)
+        uav += (out.uav_setpoint - uav) * min(1.0, dt / 0.3)
+    end = np.array([1.5, 0.5, 1.2]) + np.array(offset) - np.array([0.0, 0.0, 0.45])   # in the reel frame
+    want = general_arc_length(math.hypot(end[0], end[1]), end[2], catenary_parameter(0.5, 0.0061, 9.81))
+    assert out.length_cmd == pytest.approx(want, abs=1e-6) and out.length_cmd != pytest.approx(1.8)
+    assert np.linalg.norm(end) < out.length_cmd < np.linalg.norm(end) * 1.01   # a light sag
+    with pytest.raises(ValueError, match="length_source"):
+        NavControllerParams(length_source="bogus")
+    with pytest.raises(ValueError, match="horizontal_tension"):
+        NavControllerParams(length_source="catenary", horizontal_tension=0.0)

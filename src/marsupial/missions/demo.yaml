@@ -4,14 +4,18 @@
 # of tether the inspection point cannot be reached from room A, so the plan drives the UGV through
 # the doorway. The navigation node follows the plan (UGV: pure pursuit on /ugv/path; UAV: along
 # /uav/path, its position loop closed on /uav/pose, the localizer's estimate) and the UAV holds
-# the point; the constant-tension reel pays out on the way there and in on the way back (at t = 45 s
+# the point; the reel pays out on the way there and in on the way back (at t = 45 s
 # the UAV comes straight back above the carrier: a plain target, flown at 0.2 m/s -- a second
 # planned goal would start at the very edge of the 2.5 m reach the plan parked the UGV at, and the
 # planner refuses a start whose tether is a few centimetres over it).
 #
-# Why a constant-tension reel (0.5 N, the paper's regime) and not a length schedule with slack:
-# with 5 % slack the tether hangs with only ~0.05 N at the reel, within the load cell's noise
-# (0.02 N), and the catenary localizer's error was 0.36 m mean (see navigation/README.md).
+# The reel is in length mode, driven as the paper's navigation drives its reel: the navigation node
+# pays out the arc of the general catenary through the reel and the UAV's current target at
+# tether.design_tension (0.5 N of horizontal tension), so the tether keeps about that tension
+# wherever the UAV is sent. Measured (README, "The default mission"): catenary error 0.026 m mean
+# against 0.076 m with the constant-tension reel (tether.mode: tension, tension: 0.5, winch_gain:
+# 0.6), which lets the tension fall to 0.05-0.3 N while it reels in; a length schedule with 5 %
+# slack over the chord left ~0.05 N at the reel and 0.36-0.40 m of error.
 # About 70 s of simulated time. Schema: see marsupial/mission.py.
 name: demo
 description: UGV through the doorway, tethered UAV planned to an inspection point beyond it and back.
@@ -41,6 +45,5 @@ navigation:
   ki: 0.4
   cruise_speed: 0.2
 tether:
-  mode: tension
-  tension: 0.5
-  winch_gain: 0.6
+  mode: length
+  design_tension: 0.5

@@ -29,6 +29,8 @@ from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrec
 from marsupial.navigation.tether_nav import TetherNavigator, TetherNavParams, desired_arc_length
 
 MODES = ("position", "tether")
+#: where the reel length command comes from in position mode (see NavControllerParams)
+LENGTH_SOURCES = ("schedule", "catenary")
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,15 @@ class NavControllerParams:
         length_slack: fraction of extra tether over the desired arc length when no schedule
             is given [-].
         horizontal_tension: assumed horizontal tether tension for the desired arc length [N].
+        length_source: where the reel length comes from in ``position`` mode: ``"schedule"`` (the
+            planner's lengths while a path that carries them is followed, else the arc below) or
+            ``"catenary"`` (always the arc of the general catenary through the reel and the
+            tether's end at the current target (the carrot along a path), at ``horizontal_tension``, times
+            ``1 + length_slack``: a length-mode reel that holds about that tension wherever the
+            UAV is sent, as the paper's navigation drives its reel to Eq. 18's arc).
+        tether_offset: the tether's attachment point relative to the UAV centre the set points
+            are for, in ``odom`` [m] (the arc ends there; a few centimetres of length matter at
+            light tension).
         stale_timeout: an input older than this is not used [s].
         max_estimate_sigma: an estimate whose position standard deviation ``sqrt(trace C)``
             exceeds this is not used, as if it had not come [m] (a slack or grounded tether, a UAV
@@ -62,6 +73,8 @@ class NavControllerParams:
     command_reel: bool = True
     length_slack: float = 0.05
     horizontal_tension: float = 1.0
+    length_source: str = "schedule"
+    tether_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     stale_timeout: float = 0.5
     max_estimate_sigma: float = 0.3
 
@@ -72,6 +85,11 @@ class NavControllerParams:
             raise ValueError("NavControllerParams: length_slack must be >= 0 and stale_timeout > 0")
         if not self.max_estimate_sigma > 0:
             raise ValueError("NavControllerParams: max_estimate_sigma must be > 0 [m]")
+        if self.length_source not in LENGTH_SOURCES:
+            raise ValueError(f"NavControllerParams.length_source must be one of {LENGTH_SOURCES}, "
+                             f"got {self.length_source!r}")
+        if self.length_source == "catenary" and not self.horizontal_tension > 0:
+            raise ValueError("NavControllerParams: length_source 'catenary' needs horizontal_tension > 0 [N]")
 
 
 @dataclass(frozen=True)
@@ -238,7 +256,7 @@ class NavigationController:
             track = self.uav_tracker.update(stamp, est if est is not None else np.full(3, np.nan))
             target = track.setpoint if np.all(np.isfinite(track.setpoint)) else self.goal_odom
             velocity = track.velocity
-            if math.isfinite(track.length_cmd):
+            if math.isfinite(track.length_cmd) and p.length_source == "schedule":
                 length_cmd = track.length_cmd
             status["uav_path"] = track.status
         if self._last_target is None or not np.allclose(target, self._last_target, atol=0.05):
@@ -258,7 +276,10 @@ class NavigationController:
             if est is None or cmd.status != "ok":
                 level = max(level, 1)
             if length_cmd is None and reel is not None:
-                target_reel = reel[1].T @ (target - reel[0])
+                # the UAV is brought to the target (the corrector moves the set point until the
+                # estimate is there), so the tether ends at the target's attachment point
+                end = target + np.asarray(p.tether_offset, float)
+                target_reel = reel[1].T @ (end - reel[0])
                 length_cmd = desired_arc_length(target_reel, "general", p.horizontal_tension) * (1 + p.length_slack)
         else:
             if reel is None:

@@ -21,6 +21,8 @@ Parameters
     ``margin`` [m] (0.1), ``reel_mount`` ([x, y, z] in ``base_link``, [0, 0, 0.45]; the carrier's
     latched ``/ugv/reel_mount`` overrides it once received),
     ``command_reel`` (true), ``length_slack`` (0.05), ``horizontal_tension`` [N] (1.0),
+    ``length_source`` (``schedule``: the planner's lengths along a path; ``catenary``: always the
+    general catenary's arc to the target at ``horizontal_tension``),
     ``stale_timeout`` [s] (0.5), ``max_estimate_sigma`` [m] (0.3: an estimate whose position
     standard deviation is larger is not followed), ``ki_length`` / ``ki_elevation`` / ``ki_azimuth`` (0.6, tether
     mode), ``lookahead`` [m] (0.5), ``max_linear`` [m/s] (0.3), ``max_angular`` [rad/s] (0.8),
@@ -81,7 +83,10 @@ PARAMS: tuple[rp.Spec, ...] = (
             "overrides it)", low=-100.0, high=100.0, lengths=(3,)),
     rp.Spec("command_reel", True, "command the reel length (tether/length_cmd)"),
     rp.Spec("length_slack", 0.05, "tether length above the chord [-]", low=0.0, high=10.0),
-    rp.Spec("horizontal_tension", 1.0, "horizontal tension set point (tether mode) [N]", low=0.0, high=1000.0),
+    rp.Spec("horizontal_tension", 1.0, "horizontal tension of the reel length's catenary, and the set point "
+            "of tether mode [N]", low=0.0, high=1000.0),
+    rp.Spec("length_source", "schedule", "reel length in position mode: the planner's schedule along a path, "
+            "or always the catenary arc at horizontal_tension", choices=("schedule", "catenary")),
     rp.Spec("stale_timeout", 0.5, "an estimate older than this is not followed [s]", low=0.0, high=60.0,
             low_open=True),
     rp.Spec("max_estimate_sigma", 0.3, "an estimate with a larger position sigma is not followed [m]", low=0.0,
@@ -146,7 +151,8 @@ class NavigationNode(Node):
                                       max_angular=v["max_angular"]),
             uav_path=UavPathParams(cruise_speed=v["cruise_speed"]),
             reel_mount_xyz=tuple(v["reel_mount"]), command_reel=v["command_reel"],
-            length_slack=v["length_slack"], horizontal_tension=tension,
+            length_slack=v["length_slack"], horizontal_tension=tension, length_source=v["length_source"],
+            tether_offset=tuple(-float(a) for a in v["estimate_offset"]),
             stale_timeout=v["stale_timeout"], max_estimate_sigma=v["max_estimate_sigma"])
         self.ctl = NavigationController(params)
         rate = v["control_rate"]
