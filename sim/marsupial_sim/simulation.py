@@ -27,6 +27,8 @@ spherical-jointed segments, the UAV as the last link); the reel: :mod:`marsupial
 
 from __future__ import annotations
 
+import math
+
 
 import numpy as np
 
@@ -277,6 +279,20 @@ class MarsupialSim:
         """Step for ``seconds`` [s] of sim time (rounded to whole control periods)."""
         for _ in range(int(round(seconds / self._dt_ctrl))):
             self.step()
+
+    def pre_roll(self, seconds: float) -> None:
+        """Let the world come to rest before the run: step ``seconds`` [s] (whole control periods)
+        with the commands as they are (the UAV holding its start, the reel its initial length or
+        tension), then restart the clock at 0.
+
+        A chain built along a curve is not in equilibrium: for its first second or two it swings
+        and its tension is not the static one, and an estimator reading it sees a tether that
+        no static model explains. A real mission starts with the UAV already hovering. The noise
+        streams advance while settling (the run stays deterministic for a seed)."""
+        if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds >= 0):
+            raise ValueError(f"pre_roll: expected seconds >= 0, got {seconds!r}")
+        self.run_for(float(seconds))
+        self._steps = 0
 
     # ------------------------------------------------------------------ GUI
     def camera_target(self) -> tuple[np.ndarray, float]:

@@ -142,9 +142,18 @@ def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], flo
         else:  # odom = the start pose
             p = tf.transform_point(*tf.invert(*mount), p)
     # the tether ends at the UAV's attachment point, the target is the UAV's centre (level)
-    chord = float(np.linalg.norm(frames.attachment_from_centre(p)))
+    end = frames.attachment_from_centre(p)
+    chord = float(np.linalg.norm(end))
     t = mission.tether
-    length = max(chord * (1.0 + t.slack) + t.extra, chord + 1e-3)
+    if t.mode == "length" and mission.uses_navigation:
+        # what the navigation node will command (length_source catenary): the general catenary's
+        # arc at the design tension, so the reel does not jump at the first command
+        from marsupial.navigation.tether_nav import desired_arc_length
+
+        length = desired_arc_length(end, "general", t.design_tension) * (1.0 + t.slack)
+    else:
+        length = chord * (1.0 + t.slack) + t.extra
+    length = max(length, chord + 1e-3)
     return (float(p[0]), float(p[1]), float(p[2])), length
 
 
@@ -259,7 +268,7 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions,
         "speed": opts.speed if opts.speed > 0 else 0.0, "gui": opts.gui,
         "noise_length": n.length, "noise_angle": n.angle, "noise_tension": n.tension,
         "noise_attitude": n.attitude, "wind_mean": list(w.mean), "wind_turbulence": w.turbulence,
-        "ugv_input": "wheel_cmd", "start_paused": True,
+        "ugv_input": "wheel_cmd", "start_paused": True, "pre_roll": mission.sim.pre_roll,
         # hold the clock at the mission's end even if the executor lags behind a fast sim
         "pause_at": mission.duration + 0.1,
     }

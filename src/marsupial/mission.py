@@ -85,6 +85,8 @@ class SimSettings:
                                doc="sim step = UAV control period = /clock rate; must divide physics_rate")
     sensor_rate: float = spec(30.0, unit="Hz", check="positive", low=1.0, high=1000.0,
                               doc="tether / IMU / wheel / ground-truth publish rate; must divide control_rate")
+    pre_roll: float = spec(2.0, unit="s", check="nonneg", high=60.0,
+                         doc="sim time run before the clock starts, the UAV holding its start: the tether is at rest at t = 0")
 
 
 @dataclass(frozen=True)

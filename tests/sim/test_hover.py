@@ -54,3 +54,41 @@ def test_hover_holds_in_a_gusty_wind(client):
     assert max(errors) < 0.3                     # blown about, but held
     assert max(errors[-120:]) < 0.15
     assert max(errors) > 0.01                    # the wind does act
+
+
+def test_pre_roll_starts_the_clock_with_the_tether_at_rest(client):
+    """``pre_roll``: the world runs with the UAV holding its start, then the clock restarts at 0.
+    A chain built nearly taut along the chord is not in equilibrium; after the pre-roll its reel
+    tension and its nodes are much stiller over the first half second than in a fresh sim."""
+    from dataclasses import replace
+
+    import pybullet
+    import pytest
+    from pybullet_utils import bullet_client
+
+    cfg = SimConfig()
+    chord = float(np.linalg.norm(np.add(cfg.uav.start_offset_reel_m, cfg.uav.tether_attach_body_m)))
+    cfg = replace(cfg, tether=replace(cfg.tether, initial_length_m=chord * 1.002))
+
+    def first_half_second(sim) -> tuple[float, float]:
+        tension, speed = [], []
+        for _ in range(30):
+            a = sim.tether_points()
+            sim.step()
+            speed.append(float(np.abs(sim.tether_points() - a).max()) / sim.control_period)
+            tension.append(sim.ground_truth().tension_reel)
+        return float(np.std(tension)), float(np.median(speed))
+
+    fresh = first_half_second(MarsupialSim(client, cfg))
+    c2 = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+    try:
+        sim = MarsupialSim(c2, cfg)
+        sim.pre_roll(2.0)
+        assert sim.time == 0.0
+        rolled = first_half_second(sim)
+        assert sim.time == pytest.approx(30 * sim.control_period)
+        assert rolled[0] < 0.25 * fresh[0] and rolled[1] < 0.5 * fresh[1], (rolled, fresh)
+        with pytest.raises(ValueError, match="pre_roll"):
+            sim.pre_roll(float("nan"))
+    finally:
+        c2.disconnect()
