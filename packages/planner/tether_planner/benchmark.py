@@ -43,7 +43,7 @@ from tether_planner.checker import TeamChecker, TeamModel
 from tether_planner.ground_bound import shortest_ground_path
 from tether_planner.guided import ground_guided_path
 from tether_planner.ompl_setup import (DEFAULT_PLANNERS, PYTHON_PLANNERS, TeamCostWeights, build_setup, make_objective,
-                                     make_planner, path_states)
+                                     make_planner, path_lengths, path_states)
 from tether_planner.planning import MODES
 from tether_planner.problems import Problem
 from tether_planner.revalidate import revalidate_path
@@ -344,7 +344,8 @@ def run_planner_task(task: PlannerTask, config: BenchmarkConfig) -> PlannerTaskR
         if solved:
             g, u = path_states(bundle, path)
             t_rv = time.perf_counter()
-            rv = revalidate_path(truth, g, u)
+            # with the planned length (--length-rule planned) the path's own lengths are re-checked
+            rv = revalidate_path(truth, g, u, lengths=path_lengths(bundle, path))
             rtime = time.perf_counter() - t_rv
             glen = float(np.hypot(*np.diff(g[:, :2], axis=0).T).sum())
             ok, reason = rv.ok, rv.reason

@@ -19,6 +19,12 @@ Validity rules of a state (tether-aware):
      ``TetherOptions.clearance`` and not below ``TetherOptions.ground_margin`` above the floor.
 Tether-unaware (baseline) checking applies only rules 1 and 2.
 
+With ``TetherOptions.length_rule = "planned"`` a state may carry its own paid-out length ``L`` [m]
+(the ``lengths`` / ``length_a``, ``length_b`` arguments; :mod:`tether_planner.length_variable`): rule 3
+then uses that length, and ``L`` below ``max(chord, min_length)`` is ``Reason.TETHER_TOO_SHORT``; along
+a motion ``L`` is interpolated linearly and its change is limited by ``TetherOptions.payout_rate``
+times the motion's duration. Without lengths every method keeps its rule-based answer.
+
 A motion is checked at interpolated states no farther apart than ``motion_resolution`` metres for
 any point of the robots (UAV, reel, footprint corners), so the swept tether surface is sampled on a
 grid no coarser than ``max(motion_resolution, TetherOptions.resolution)``: a thin obstacle between
@@ -42,6 +48,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from tether_planner.enclosures import ARC_POINTS, BOUND_MARGIN, screen_tethers
 from tether_planner.geometry import BoxSet, footprint_corners, in_bounds
+from tether_planner.length_variable import LENGTH_TOLERANCE, motion_duration, payout_ok
 from tether_planner.options import TeamModel, TetherOptions, UavModel, UgvModel
 from tether_planner.tether_shape import TetherShapes, catenary_shapes, straight_shapes
 from tether_planner.world import World
@@ -64,6 +71,7 @@ class Reason(IntEnum):
     TETHER_COLLISION = 8
     TETHER_BELOW_FLOOR = 9
     TETHER_SHAPE = 10
+    TETHER_TOO_SHORT = 11
 
 
 REASON_TEXT = {
@@ -78,6 +86,8 @@ REASON_TEXT = {
     Reason.TETHER_COLLISION: "tether in collision",
     Reason.TETHER_BELOW_FLOOR: "tether would sag onto the floor",
     Reason.TETHER_SHAPE: "tether shape cannot be computed",
+    Reason.TETHER_TOO_SHORT: "planned tether length shorter than the reel-UAV distance (or than the shortest "
+                             "paid-out length)",
 }
 
 
@@ -158,7 +168,13 @@ class TeamChecker:
         capped at ``max_length`` while the chord is within it (the tether gets tauter near full reach,
         so the reach is the whole ``max_length``, not ``max_length / (1 + slack)``); beyond, the rule's
         length, which exceeds the maximum (out of reach). With ``length_rule="tapered"`` the slack is
-        ``slack * (1 - chord / max_length)`` instead (see :class:`~tether_planner.options.TetherOptions`)."""
+        ``slack * (1 - chord / max_length)`` instead (see :class:`~tether_planner.options.TetherOptions`).
+        With ``length_rule="planned"`` this is the default length of a state that has none of its own
+        (the ``slack`` rule's).
+
+        Args:
+            reel: ``(K, 3)`` reel exit points [m]; uav: ``(K, 3)`` UAV positions [m].
+        """
         t = self.model.tether
         chord = np.linalg.norm(np.atleast_2d(uav) - np.atleast_2d(reel), axis=1)
         if t.model == "straight":
@@ -188,18 +204,22 @@ class TeamChecker:
         return catenary_shapes(reel, uav, L, n)
 
     # --- state validity ---------------------------------------------------------------------
-    def reasons(self, ugv: ArrayLike, uav: ArrayLike, with_tether: bool | None = None) -> NDArray[np.int_]:
+    def reasons(self, ugv: ArrayLike, uav: ArrayLike, with_tether: bool | None = None,
+                lengths: ArrayLike | None = None) -> NDArray[np.int_]:
         """Per-state :class:`Reason` code (0 = valid), first failing rule wins.
 
         Args:
             ugv: ``(K, 3)`` or ``(3,)`` UGV poses ``x, y, yaw`` [m, rad].
             uav: ``(K, 3)`` or ``(3,)`` UAV positions [m].
             with_tether: check the tether rules (default: ``tether_aware``).
+            lengths: ``(K,)`` (or one) paid-out tether lengths [m] of the states (the planned length
+                variable); None: the length rule's.
         """
         g = np.atleast_2d(np.asarray(ugv, dtype=float))
         u = np.atleast_2d(np.asarray(uav, dtype=float))
         g, u = np.broadcast_arrays(g, u)
         k = g.shape[0]
+        L = None if lengths is None else self._as_lengths(lengths, k)
         code = np.zeros(k, dtype=int)
 
         def mark(mask: NDArray[np.bool_], reason: Reason) -> None:
@@ -223,18 +243,55 @@ class TeamChecker:
             return code
         todo = np.flatnonzero(code == 0)
         if todo.size:
-            code[todo] = self.tether_reasons(g[todo], u[todo])
+            code[todo] = self.tether_reasons(g[todo], u[todo], lengths=None if L is None else L[todo])
         return code
 
-    def tether_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
-        """Tether rules only (reach, shape, floor, collision) for ``(K, 3)`` UGV poses and UAV positions.
+    @staticmethod
+    def _as_lengths(lengths: ArrayLike, k: int) -> NDArray[np.float64]:
+        """``(k,)`` float copy of ``lengths`` [m] (one value is repeated); ValueError on another size."""
+        L = np.asarray(lengths, dtype=float).reshape(-1)
+        if L.size == 1:
+            return np.full(k, float(L[0]))
+        if L.size != k:
+            raise ValueError(f"lengths: expected 1 or {k} tether lengths, got {L.size}")
+        return L.copy()
+
+    def tether_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64],
+                       lengths: ArrayLike | None = None) -> NDArray[np.int_]:
+        """Tether rules only (reach, shape, floor, collision) for ``(K, 3)`` UGV poses and UAV positions
+        [m, rad], with the states' own lengths ``lengths`` [m] (``(K,)``, planned) or the rule's (None).
 
         Same codes as :meth:`tether_reasons_dense`; see :meth:`_tether_codes` for how.
         """
-        return self._tether_codes(np.atleast_2d(np.asarray(ugv, dtype=float)),
-                                  np.atleast_2d(np.asarray(uav, dtype=float)), early_exit=False)
+        g = np.atleast_2d(np.asarray(ugv, dtype=float))
+        return self._tether_codes(g, np.atleast_2d(np.asarray(uav, dtype=float)), early_exit=False,
+                                  lengths=None if lengths is None else self._as_lengths(lengths, g.shape[0]))
 
-    def _tether_codes(self, g: NDArray[np.float64], u: NDArray[np.float64], early_exit: bool) -> NDArray[np.int_]:
+    def _length_codes(self, reel: NDArray[np.float64], u: NDArray[np.float64],
+                      lengths: NDArray[np.float64] | None) -> tuple[NDArray[np.float64], NDArray[np.int_]]:
+        """Lengths [m] and their codes before any shape is computed: the rule's lengths (``lengths``
+        None; ``TETHER_TOO_LONG`` beyond ``max_length``) or the given ones (``NOT_FINITE`` if not
+        finite, ``TETHER_TOO_LONG`` when the chord or the length exceeds ``max_length``,
+        ``TETHER_TOO_SHORT`` below ``max(chord, min_length)``)."""
+        t = self.model.tether
+        sub = np.zeros(u.shape[0], dtype=int)
+        if lengths is None:
+            L = self.tether_lengths(reel, u)
+            sub[L > t.max_length] = int(Reason.TETHER_TOO_LONG)
+            return L, sub
+        L = lengths
+        finite = np.isfinite(L)
+        chord = np.linalg.norm(u - reel, axis=1)
+        sub[~finite] = int(Reason.NOT_FINITE)
+        L = np.where(finite, L, 0.0)
+        long_ = (chord > t.max_length) | (L > t.max_length)
+        sub[(sub == 0) & long_] = int(Reason.TETHER_TOO_LONG)
+        short = L < np.maximum(chord, t.min_length) - LENGTH_TOLERANCE
+        sub[(sub == 0) & short] = int(Reason.TETHER_TOO_SHORT)
+        return L, sub
+
+    def _tether_codes(self, g: NDArray[np.float64], u: NDArray[np.float64], early_exit: bool,
+                      lengths: NDArray[np.float64] | None = None) -> NDArray[np.int_]:
         """Tether codes for ``(K, 3)`` UGV poses and UAV positions; with ``early_exit`` it returns as soon
         as one tether fails (the other codes may then be left 0: only "all valid?" is meaningful).
 
@@ -249,13 +306,12 @@ class TeamChecker:
         enclosure bottom is ``BOUND_MARGIN`` above the floor margin is valid as is (its sampled
         points, inside the enclosure, would all pass); the others are sampled with the spacing the
         dense check uses for this batch and tested against the boxes their enclosure comes near.
+        ``lengths`` [m]: the states' own (planned) lengths, None for the rule's (:meth:`_length_codes`).
         """
         m = self.model
         reel = self.reel_positions(g)
-        L = self.tether_lengths(reel, u)
-        too_long = L > m.tether.max_length
-        sub = np.zeros(g.shape[0], dtype=int)
-        sub[too_long] = int(Reason.TETHER_TOO_LONG)
+        L, sub = self._length_codes(reel, u, lengths)
+        too_long = sub != 0
         if early_exit and too_long.any():
             return sub
         idx = np.flatnonzero(~too_long)
@@ -293,17 +349,16 @@ class TeamChecker:
                 return sub
         return sub
 
-    def tether_reasons_dense(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
-        """Reference for :meth:`tether_reasons`: every tether sampled and tested against every box."""
+    def tether_reasons_dense(self, ugv: NDArray[np.float64], uav: NDArray[np.float64],
+                             lengths: ArrayLike | None = None) -> NDArray[np.int_]:
+        """Reference for :meth:`tether_reasons`: every tether sampled and tested against every box
+        (``lengths`` [m]: the states' own lengths, None for the rule's)."""
         m = self.model
         g = np.atleast_2d(ugv)
         u = np.atleast_2d(uav)
         reel = self.reel_positions(g)
-        L = self.tether_lengths(reel, u)
-        too_long = L > m.tether.max_length
-        sub = np.zeros(g.shape[0], dtype=int)
-        sub[too_long] = int(Reason.TETHER_TOO_LONG)
-        ok = ~too_long
+        L, sub = self._length_codes(reel, u, None if lengths is None else self._as_lengths(lengths, g.shape[0]))
+        ok = sub == 0
         if ok.any():
             idx = np.flatnonzero(ok)
             shapes = self.tether_shapes(reel[idx], u[idx], lengths=L[idx])
@@ -316,13 +371,14 @@ class TeamChecker:
             sub[idx] = s2
         return sub
 
-    def valid(self, ugv: ArrayLike, uav: ArrayLike) -> NDArray[np.bool_]:
-        """Per-state validity (see :meth:`reasons`)."""
-        return self.reasons(ugv, uav) == 0
+    def valid(self, ugv: ArrayLike, uav: ArrayLike, lengths: ArrayLike | None = None) -> NDArray[np.bool_]:
+        """Per-state validity (see :meth:`reasons`; ``lengths`` [m] the states' own, or None)."""
+        return self.reasons(ugv, uav, lengths=lengths) == 0
 
-    def explain(self, ugv: ArrayLike, uav: ArrayLike) -> str:
-        """A human-readable reason for one state (``"valid"`` when it is), naming the box hit."""
-        code = Reason(int(self.reasons(ugv, uav)[0]))
+    def explain(self, ugv: ArrayLike, uav: ArrayLike, lengths: ArrayLike | None = None) -> str:
+        """A human-readable reason for one state (``"valid"`` when it is), naming the box hit
+        (``lengths`` [m]: the state's own paid-out length, or None for the rule's)."""
+        code = Reason(int(self.reasons(ugv, uav, lengths=lengths)[0]))
         text = REASON_TEXT[code]
         g = np.atleast_2d(np.asarray(ugv, dtype=float))
         u = np.atleast_2d(np.asarray(uav, dtype=float))
@@ -331,13 +387,19 @@ class TeamChecker:
             text += f" with {hit!r}" if hit else ""
         elif code == Reason.TETHER_COLLISION:
             reel = self.reel_positions(g)
-            shapes = self.tether_shapes(reel, u)
+            shapes = self.tether_shapes(reel, u, lengths=None if lengths is None else self._as_lengths(lengths, 1))
             hit = self.boxes.first_hit(shapes.points[0], self.model.tether.clearance)
             text += f" with {hit!r}" if hit else ""
-        elif code == Reason.TETHER_TOO_LONG:
+        elif code in (Reason.TETHER_TOO_LONG, Reason.TETHER_TOO_SHORT):
             reel = self.reel_positions(g)
-            L = float(self.tether_lengths(reel, u)[0])
-            text += f": needs {L:.2f} m, max {self.model.tether.max_length:.2f} m"
+            chord = float(np.linalg.norm(u[0] - reel[0]))
+            if lengths is None:
+                L = float(self.tether_lengths(reel, u)[0])
+                text += f": needs {L:.2f} m, max {self.model.tether.max_length:.2f} m"
+            else:
+                L = float(self._as_lengths(lengths, 1)[0])
+                text += (f": {L:.2f} m paid out, chord {chord:.2f} m, allowed "
+                         f"{self.model.tether.min_length:.2f}-{self.model.tether.max_length:.2f} m")
         return text
 
     def _uav_hits_ugv(self, g: NDArray[np.float64], u: NDArray[np.float64], r: float) -> NDArray[np.bool_]:
@@ -351,27 +413,56 @@ class TeamChecker:
 
     # --- motions ----------------------------------------------------------------------------
     def motion_steps(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
-                     resolution: float | None = None) -> int:
+                     resolution: float | None = None, length_a: float | None = None,
+                     length_b: float | None = None) -> int:
         """Number of segments a motion is split into so no robot point moves more than
-        ``resolution`` [m] (default ``TeamModel.motion_resolution``) between checked states."""
+        ``resolution`` [m] (default ``TeamModel.motion_resolution``) between checked states, nor the
+        planned length (``length_a -> length_b`` [m], when given) changes by more."""
         res = self.model.motion_resolution if resolution is None else resolution
+        dl = 0.0 if length_a is None or length_b is None else abs(float(length_b) - float(length_a))
         return self._steps(np.asarray(ugv_a, dtype=float), np.asarray(uav_a, dtype=float),
-                           np.asarray(ugv_b, dtype=float), np.asarray(uav_b, dtype=float), res)
+                           np.asarray(ugv_b, dtype=float), np.asarray(uav_b, dtype=float), res, dl)
 
     def _steps(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
-               ub: NDArray[np.float64], res: float) -> int:
-        """:meth:`motion_steps` in scalar arithmetic (the same formula, for the hot path)."""
+               ub: NDArray[np.float64], res: float, dl: float = 0.0) -> int:
+        """:meth:`motion_steps` in scalar arithmetic (the same formula, for the hot path); ``dl`` the
+        change of the planned length [m]."""
         d_uav = math.sqrt(float((ub[0] - ua[0]) ** 2 + (ub[1] - ua[1]) ** 2 + (ub[2] - ua[2]) ** 2))
         d_xy = math.hypot(float(gb[0] - ga[0]), float(gb[1] - ga[1]))
         dyaw = abs(float(wrap_angle(gb[2] - ga[2])))
-        d = max(d_uav, d_xy + self._step_radius * dyaw)
+        d = max(d_uav, d_xy + self._step_radius * dyaw, dl)
         if not math.isfinite(d):
             return -1
         return max(1, math.ceil(d / max(res, 1e-6)))
 
+    def motion_duration(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike) -> float:
+        """Duration [s] of the motion ``a -> b`` at the robots' nominal speeds
+        (:func:`~tether_planner.length_variable.motion_duration`; poses [m, rad], positions [m])."""
+        return motion_duration(self.model, ugv_a, uav_a, ugv_b, uav_b)
+
+    def payout_ok(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
+                  length_a: float, length_b: float) -> bool:
+        """True when ``|length_b - length_a|`` [m] is within ``payout_rate`` [m/s] times the motion's
+        duration [s] (:func:`~tether_planner.length_variable.payout_ok`)."""
+        return payout_ok(self.model, ugv_a, uav_a, ugv_b, uav_b, length_a, length_b)
+
+    @staticmethod
+    def _end_lengths(length_a: float | None, length_b: float | None) -> tuple[float, float] | None:
+        """Both planned end lengths [m] as floats, or None when neither is given."""
+        if length_a is None and length_b is None:
+            return None
+        if length_a is None or length_b is None:
+            raise ValueError("length_a, length_b: give both planned tether lengths of a motion or neither")
+        return float(length_a), float(length_b)
+
     def motion_valid(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
-                     resolution: float | None = None) -> bool:
+                     resolution: float | None = None, length_a: float | None = None,
+                     length_b: float | None = None) -> bool:
         """True if every interpolated state of ``a -> b`` is valid, the end state included.
+
+        With the planned lengths ``length_a``, ``length_b`` [m] of the two states (both or neither),
+        the length is interpolated linearly, each state is checked with its own, and the change
+        must be within the reel's pay-out limit (:meth:`payout_ok`; tether-aware only).
 
         The start state is assumed valid (OMPL only asks from valid states); it is not re-checked.
         Same answer as :meth:`motion_valid_dense`, faster: the UGV, UAV and UGV-body rules are first
@@ -382,7 +473,15 @@ class TeamChecker:
         """
         ga, gb = np.asarray(ugv_a, dtype=float), np.asarray(ugv_b, dtype=float)
         ua, ub = np.asarray(uav_a, dtype=float), np.asarray(uav_b, dtype=float)
-        n = self._steps(ga, ua, gb, ub, self.model.motion_resolution if resolution is None else resolution)
+        ends = self._end_lengths(length_a, length_b)
+        dl = 0.0
+        if ends is not None:
+            dl = abs(ends[1] - ends[0])
+            if not math.isfinite(dl):
+                return False
+            if self.tether_aware and not self.payout_ok(ga, ua, gb, ub, *ends):
+                return False
+        n = self._steps(ga, ua, gb, ub, self.model.motion_resolution if resolution is None else resolution, dl)
         if n < 0:
             return False
         t = np.arange(1, n + 1, dtype=float) / n
@@ -391,13 +490,19 @@ class TeamChecker:
             return False
         if not self.tether_aware:
             return True
-        return not bool(self._tether_codes(ugv, uav, early_exit=True).any())
+        lengths = None if ends is None else ends[0] + (ends[1] - ends[0]) * t
+        return not bool(self._tether_codes(ugv, uav, early_exit=True, lengths=lengths).any())
 
     def motion_valid_dense(self, ugv_a: ArrayLike, uav_a: ArrayLike, ugv_b: ArrayLike, uav_b: ArrayLike,
-                           resolution: float | None = None) -> bool:
+                           resolution: float | None = None, length_a: float | None = None,
+                           length_b: float | None = None) -> bool:
         """Reference for :meth:`motion_valid`: every interpolated state checked by every rule, each
-        tether sampled (spacing from the motion's longest tether) against every box."""
-        n = self.motion_steps(ugv_a, uav_a, ugv_b, uav_b, resolution)
+        tether sampled (spacing from the motion's longest tether) against every box (planned lengths
+        ``length_a``, ``length_b`` [m] interpolated linearly, pay-out limit checked, when given)."""
+        ends = self._end_lengths(length_a, length_b)
+        if ends is not None and self.tether_aware and not self.payout_ok(ugv_a, uav_a, ugv_b, uav_b, *ends):
+            return False
+        n = self.motion_steps(ugv_a, uav_a, ugv_b, uav_b, resolution, *(ends or (None, None)))
         if n < 0:
             return False
         t = np.arange(1, n + 1, dtype=float) / n
@@ -406,18 +511,21 @@ class TeamChecker:
             return False
         if not self.tether_aware:
             return True
-        return bool((self.tether_reasons_dense(ugv, uav) == 0).all())
+        lengths = None if ends is None else ends[0] + (ends[1] - ends[0]) * t
+        return bool((self.tether_reasons_dense(ugv, uav, lengths=lengths) == 0).all())
 
-    def state_valid(self, ugv: ArrayLike, uav: ArrayLike) -> bool:
-        """Validity of one state (``(3,)`` UGV pose, ``(3,)`` UAV position): the answer of
-        ``reasons(ugv, uav)[0] == 0``, with the conservative shortcuts of :meth:`motion_valid`."""
+    def state_valid(self, ugv: ArrayLike, uav: ArrayLike, length: float | None = None) -> bool:
+        """Validity of one state (``(3,)`` UGV pose [m, rad], ``(3,)`` UAV position [m], its own
+        paid-out ``length`` [m] or None for the rule's): the answer of
+        ``reasons(ugv, uav, lengths=length)[0] == 0``, with the conservative shortcuts of :meth:`motion_valid`."""
         g = np.asarray(ugv, dtype=float).reshape(3)
         u = np.asarray(uav, dtype=float).reshape(3)
         if not self._cheap_motion_valid(g, u, g, u, g[None, :], u[None, :]):
             return False
         if not self.tether_aware:
             return True
-        return not bool(self._tether_codes(g[None, :], u[None, :], early_exit=True).any())
+        lengths = None if length is None else np.array([float(length)])
+        return not bool(self._tether_codes(g[None, :], u[None, :], early_exit=True, lengths=lengths).any())
 
     def _cheap_motion_valid(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
                             ub: NDArray[np.float64], ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> bool:

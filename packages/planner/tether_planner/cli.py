@@ -29,6 +29,8 @@ MAX_SLACK = 5.0
 MAX_TETHER_M = 1000.0
 MAX_CLEARANCE_M = 1.0
 MAX_REEL_M = 10.0
+MAX_PAYOUT_M_S = 10.0      # --payout-rate: a fast winch pays out a few m/s
+MAX_SPEED_M_S = 20.0       # --ugv-speed, --uav-speed
 
 
 def _flag_errors(args) -> list[str]:
@@ -52,6 +54,23 @@ def _flag_errors(args) -> list[str]:
         errs.append(f"--reel-offset: expected each |value| <= {MAX_REEL_M:g} m, got {list(args.reel_offset)}")
     if getattr(args, "reel_height", None) is not None and not (0 <= args.reel_height <= MAX_REEL_M):
         errs.append(f"--reel-height: expected 0 <= metres <= {MAX_REEL_M:g}, got {args.reel_height:g}")
+    if hasattr(args, "payout_rate") and not (0 < args.payout_rate <= MAX_PAYOUT_M_S):
+        errs.append(f"--payout-rate: expected 0 < m/s <= {MAX_PAYOUT_M_S:g}, got {args.payout_rate:g}")
+    for flag in ("ugv_speed", "uav_speed"):
+        if hasattr(args, flag) and not (0 < getattr(args, flag) <= MAX_SPEED_M_S):
+            errs.append(f"--{flag.replace('_', '-')}: expected 0 < m/s <= {MAX_SPEED_M_S:g}, got {getattr(args, flag):g}")
+    for flag in ("tether_start", "tether_goal"):
+        v = getattr(args, flag, None)
+        if v is None:
+            continue
+        name = "--" + flag.replace("_", "-")
+        if getattr(args, "length_rule", "slack") != "planned":
+            errs.append(f"{name}: needs --length-rule planned")
+        elif hasattr(args, "max_length") and not (0.3 <= v <= args.max_length):
+            errs.append(f"{name}: expected 0.3 (the shortest paid-out length) <= metres <= --max-length "
+                        f"({args.max_length:g}), got {v:g}")
+    if getattr(args, "length_rule", "slack") == "planned" and getattr(args, "teams", None) not in (None, 1):
+        errs.append("--length-rule planned: single-team planning only (not with --teams)")
     return errs
 
 
@@ -93,9 +112,17 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
                    help="tether shape used for validity (default: catenary)")
     g.add_argument("--slack", type=_finite, default=0.05, help="planned length = chord * (1 + slack) (default 0.05)")
     g.add_argument("--max-length", type=_finite, default=10.0, help="maximum paid-out tether length [m] (default 10)")
-    g.add_argument("--length-rule", choices=("slack", "tapered"), default="slack",
+    g.add_argument("--length-rule", choices=("slack", "tapered", "planned"), default="slack",
                    help="slack: chord * (1 + slack) capped at the maximum (default); tapered: the slack shrinks "
-                        "linearly with the chord to none at the maximum length")
+                        "linearly with the chord to none at the maximum length; planned: the length is a planning "
+                        "variable between taut and the maximum, changed at most at --payout-rate")
+    g.add_argument("--payout-rate", type=_finite, default=0.5, metavar="M_PER_S",
+                   help=f"with --length-rule planned: the reel's fastest pay-out / reel-in [m/s], 0-{MAX_PAYOUT_M_S:g} "
+                        "(default 0.5)")
+    g.add_argument("--ugv-speed", type=_finite, default=0.5, metavar="M_PER_S",
+                   help="with --length-rule planned: UGV speed that times a motion [m/s] (default 0.5; turning 0.5 rad/s)")
+    g.add_argument("--uav-speed", type=_finite, default=0.5, metavar="M_PER_S",
+                   help="with --length-rule planned: UAV speed that times a motion [m/s] (default 0.5)")
     g.add_argument("--clearance", type=_finite, default=0.05,
                    help="clearance of UAV, UGV and tether from obstacles [m] (default 0.05)")
     g.add_argument("--reel-offset", type=_finite, nargs=3, metavar=("X", "Y", "Z"), default=(0.0, 0.0, 0.45),
@@ -116,10 +143,10 @@ def _model_from_args(args):
         if not (math.isfinite(args.reel_height) and args.reel_height >= 0):
             raise ValueError(f"--reel-height: expected a height >= 0 m, got {args.reel_height}")
         offset = (offset[0], offset[1], float(args.reel_height))
-    return TeamModel(ugv=UgvModel(reel_offset=offset, clearance=args.clearance),
-                     uav=UavModel(clearance=args.clearance),
+    return TeamModel(ugv=UgvModel(reel_offset=offset, clearance=args.clearance, speed=args.ugv_speed),
+                     uav=UavModel(clearance=args.clearance, speed=args.uav_speed),
                      tether=TetherOptions(model=args.tether_model, slack=args.slack, max_length=args.max_length,
-                                          length_rule=args.length_rule,
+                                          length_rule=args.length_rule, payout_rate=args.payout_rate,
                                           clearance=args.clearance))
 
 
@@ -163,6 +190,10 @@ def add_commands(subparsers) -> None:
                    help=f"densify the output so waypoints are at most STEP metres apart, {MIN_STEP_M:g}-{MAX_STEP_M:g} "
                         "(default 0: vertices only)")
     p.add_argument("--seed", type=int, default=0, help="seed for the UGV goal choice (>= 0)")
+    p.add_argument("--tether-start", type=_finite, default=None, metavar="L",
+                   help="with --length-rule planned: paid-out length at the start [m] (default: chosen)")
+    p.add_argument("--tether-goal", type=_finite, default=None, metavar="L",
+                   help="with --length-rule planned: paid-out length at the goal [m] (default: any of a few valid ones)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     _add_model_args(p)
     p.set_defaults(func=_plan)
@@ -197,7 +228,8 @@ def _plan(args) -> int:
     req = PlanRequest(uav_start=tuple(args.start), uav_goal=tuple(args.goal), ugv_start=ugv_start,
                       ugv_goal=tuple(args.ugv_goal) if args.ugv_goal else None, kind=args.kind,
                       planner=args.planner, time_budget=args.time, mode=args.mode, optimize=args.optimize,
-                      seed=args.seed, objective=args.objective, reference=args.kind == "marsupial")
+                      seed=args.seed, objective=args.objective, reference=args.kind == "marsupial",
+                      tether_start=args.tether_start, tether_goal=args.tether_goal)
     with _StopOnSigint() as stop:
         if args.time > 5.0 and not args.json:
             # a long budget (an --optimize run may use all of it): say how to end it early
@@ -209,7 +241,8 @@ def _plan(args) -> int:
     if result.waypoints:
         g = np.array([w.ugv for w in result.waypoints])
         u = np.array([w.uav for w in result.waypoints])
-        recheck = revalidate_path(truth, g, u)
+        planned_lengths = np.array([w.tether_length for w in result.waypoints]) if model.tether.planned else None
+        recheck = revalidate_path(truth, g, u, lengths=planned_lengths)
         if args.step > 0:
             result.waypoints = densify(truth, result.waypoints, args.step)
     ok = result.ok and recheck is not None and recheck.ok
@@ -228,6 +261,9 @@ def _plan(args) -> int:
                   f"{w.uav[2]:7.3f} {w.tether_length:8.3f}")
         print(f"UAV path length {result.path_length:.2f} m, max tether {result.max_tether_length:.2f} m, "
               f"solve time {result.solve_time:.3f} s")
+        if model.tether.planned and math.isfinite(result.max_payout_rate):
+            print(f"planned tether length: fastest pay-out/reel-in {result.max_payout_rate:.3f} m/s "
+                  f"(limit {model.tether.payout_rate:g} m/s)")
         if math.isfinite(result.ugv_reference_length) and result.ugv_reference_length > 0:
             print(f"UGV path length {result.ugv_path_length:.2f} m, shortest ground path {result.ugv_reference_length:.2f} m "
                   f"(ratio {result.ugv_path_length / result.ugv_reference_length:.3f})")

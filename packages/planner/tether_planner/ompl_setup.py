@@ -9,8 +9,13 @@ Two problems:
     UGV and UAV together: compound space ``SE(2) x R^3`` (UGV ``x, y, yaw`` + UAV position),
     subspace weights 1 and 1. The tether joins them at every state and along every motion.
 
-The tether length is not a state dimension: it follows from each state by the length rule of
-:class:`~tether_planner.options.TetherOptions` (so a path's length schedule is a function of its states).
+With the length rules ``slack`` and ``tapered`` the tether length is not a state dimension: it follows
+from each state by the rule of :class:`~tether_planner.options.TetherOptions` (a path's length schedule
+is a function of its states). With ``length_rule="planned"`` the UAV part gains one dimension, the
+paid-out length ``L`` [m] in ``[min_length, max_length]``: ``R^4`` (UAV x, y, z, L) instead of
+``R^3`` in both problems; OMPL interpolates it linearly like the position, and the checks use it
+(:mod:`tether_planner.length_variable`). A state sampler (:func:`install_length_sampler`) draws most
+lengths just above each sampled state's chord, where the valid lengths are.
 
 Objectives (:data:`OBJECTIVES`): ``"length"`` (OMPL's path length in the space's metric) and ``"team"``
 (:class:`TeamCostWeights`). ``GroundGuided`` (:mod:`tether_planner.guided`) is a Python planner run
@@ -106,6 +111,13 @@ class SetupBundle:
     uav_start: object = None
     ugv_goal: object = None
     uav_goal: object = None
+    #: the tether length is a state dimension (``length_rule="planned"``, see the module docstring)
+    planned: bool = False
+    #: planned lengths [m] of the start and goal states (default lengths of :meth:`alloc` for them)
+    length_start: float | None = None
+    length_goal: float | None = None
+    sampler: object = None
+    goal: object = None
 
     def release(self) -> None:
         """Drop the references that tie the Python callbacks and the OMPL objects into cycles.
@@ -115,6 +127,26 @@ class SetupBundle:
         reporting leaks at exit). The bundle is unusable afterwards.
         """
         self.ss = self.si = self.space = self.motion_validator = self.validity = self.objective = self.planner = None
+        self.sampler = self.goal = None
+
+    def to_length(self, state) -> float:
+        """Planned tether length [m] of an OMPL state (``planned`` spaces only; NaN otherwise)."""
+        if not self.planned:
+            return float("nan")
+        return float(state[3]) if self.kind == "uav" else float(state[1][3])
+
+    def default_length(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> float:
+        """Length [m] :meth:`alloc` gives a state without one: the start's or the goal's planned
+        length for those states, otherwise the rule's (:meth:`TeamChecker.tether_lengths`) clipped to
+        ``[min_length, max_length]``."""
+        for g, u, L in ((self.ugv_start, self.uav_start, self.length_start),
+                        (self.ugv_goal, self.uav_goal, self.length_goal)):
+            if L is not None and g is not None and np.array_equal(np.asarray(g, float), np.asarray(ugv, float)) \
+                    and np.array_equal(np.asarray(u, float), np.asarray(uav, float)):
+                return float(L)
+        t = self.checker.model.tether
+        L = self.checker.tether_lengths(self.checker.reel_positions(ugv), np.asarray(uav, dtype=float)[None, :])
+        return float(np.clip(L[0], t.min_length, t.max_length))
 
     def to_arrays(self, state) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """UGV pose ``(3,)`` and UAV position ``(3,)`` of an OMPL state."""
@@ -123,17 +155,22 @@ class SetupBundle:
         se2, r3 = state[0], state[1]
         return (np.array([se2.getX(), se2.getY(), se2.getYaw()]), np.array([r3[0], r3[1], r3[2]]))
 
-    def alloc(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]):
-        """A new OMPL state for UGV pose ``ugv`` and UAV position ``uav``."""
+    def alloc(self, ugv: NDArray[np.float64], uav: NDArray[np.float64], length: float | None = None):
+        """A new OMPL state for UGV pose ``ugv`` [m, rad] and UAV position ``uav`` [m]; in a ``planned``
+        space with the tether length ``length`` [m] (None: :meth:`default_length`)."""
         st = self.space.allocState()
         if self.kind == "uav":
             st[0], st[1], st[2] = float(uav[0]), float(uav[1]), float(uav[2])
+            r3 = st
         else:
             st[0].setX(float(ugv[0]))
             st[0].setY(float(ugv[1]))
             st[0].setYaw(float(ugv[2]))
             r3 = st[1]
             r3[0], r3[1], r3[2] = float(uav[0]), float(uav[1]), float(uav[2])
+        if self.planned:
+            r3[3] = float(self.default_length(np.asarray(ugv, dtype=float), np.asarray(uav, dtype=float))
+                          if length is None else length)
         return st
 
 
@@ -153,14 +190,20 @@ def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> 
     quiet_ompl()
     world = checker.world
     m = checker.model
+    # the length variable needs a TeamChecker (the team planner's joint views keep the rule)
+    planned = isinstance(checker, TeamChecker) and m.tether.planned
     r_uav = m.uav.radius + m.uav.clearance
     lo = np.asarray(world.bounds_min, dtype=float) + r_uav
     hi = np.asarray(world.bounds_max, dtype=float) - r_uav
     if np.any(hi <= lo):
         raise ValueError(f"world {world.name!r} is too small for the UAV (radius + clearance {r_uav} m)")
-    r3 = ob.RealVectorStateSpace(3)
-    b3 = ob.RealVectorBounds(3)
-    for i in range(3):
+    if planned:
+        lo = np.append(lo, m.tether.min_length)
+        hi = np.append(hi, m.tether.max_length)
+    dim = len(lo)
+    r3 = ob.RealVectorStateSpace(dim)
+    b3 = ob.RealVectorBounds(dim)
+    for i in range(dim):
         b3.setLow(i, float(lo[i]))
         b3.setHigh(i, float(hi[i]))
     r3.setBounds(b3)
@@ -181,26 +224,96 @@ def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> 
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
     bundle = SetupBundle(ss=ss, space=space, si=si, kind=kind, checker=checker, parked_ugv=parked,
-                         motion_validator=None, validity=None)
+                         motion_validator=None, validity=None, planned=planned)
 
-    is_valid, mv = install_checks(ss, si, bundle.to_arrays, checker)
+    is_valid, mv = install_checks(ss, si, bundle.to_arrays, checker,
+                                  to_length=bundle.to_length if planned else None)
     bundle.motion_validator = mv
     bundle.validity = is_valid
+    if planned and USE_LENGTH_SAMPLER:
+        bundle.sampler = install_length_sampler(bundle)
     return bundle
 
 
-def install_checks(ss, si, to_arrays, checker, what: str = ""):
+#: Draw the planned length near each sampled state's chord (:func:`install_length_sampler`); False
+#: leaves OMPL's uniform sampler (lengths uniform in ``[min_length, max_length]``).
+USE_LENGTH_SAMPLER: bool = True
+#: Share of the length sampler's draws just above the chord (the rest uniform over the bounds).
+NEAR_CHORD_SHARE: float = 0.8
+
+
+def install_length_sampler(bundle: "SetupBundle"):
+    """Install a state sampler on a ``planned`` space: OMPL's default sampler draws the UGV pose and
+    the UAV position (and a length), then, with probability :data:`NEAR_CHORD_SHARE`, the length is
+    redrawn uniformly in ``[lo, min(max_length, lo * (1 + 4 * slack + 0.02))]`` with
+    ``lo = max(chord, min_length)`` (a slack tether just above taut, where most valid lengths are);
+    otherwise it stays uniform over ``[min_length, max_length]`` (every length can be sampled).
+    Near and Gaussian draws are OMPL's. Draws use OMPL's RNG (seeded with it). Returns the
+    allocator (keep it alive with the bundle)."""
+    import ompl.base as ob
+    import ompl.util as ou
+
+    checker = bundle.checker
+    t = checker.model.tether
+    hi_slack = 4.0 * t.slack + 0.02
+
+    class LengthSampler(ob.StateSampler):
+        def __init__(self, space) -> None:
+            super().__init__(space)
+            self.base = space.allocDefaultStateSampler()
+            self.rng = ou.RNG()
+
+        def sampleUniform(self, state) -> None:  # noqa: N802 (OMPL's name)
+            self.base.sampleUniform(state)
+            try:
+                if self.rng.uniform01() >= NEAR_CHORD_SHARE:
+                    return
+                g, u = bundle.to_arrays(state)
+                chord = float(np.linalg.norm(u - checker.reel_positions(g)[0]))
+                lo = min(max(chord, t.min_length), t.max_length)
+                hi = min(t.max_length, lo * (1.0 + hi_slack))
+                L = self.rng.uniformReal(lo, hi) if hi > lo else lo
+                if bundle.kind == "uav":
+                    state[3] = L
+                else:
+                    state[1][3] = L
+            except Exception:  # never raise into C++: keep the uniform draw
+                LOG.exception("length sampler failed")
+
+        def sampleUniformNear(self, state, near, distance) -> None:  # noqa: N802
+            self.base.sampleUniformNear(state, near, distance)
+
+        def sampleGaussian(self, state, mean, stddev) -> None:  # noqa: N802
+            self.base.sampleGaussian(state, mean, stddev)
+
+    samplers: list = []
+
+    def alloc(space):
+        smp = LengthSampler(space)
+        samplers.append(smp)  # OMPL holds them by reference: keep them alive with the bundle
+        return smp
+
+    bundle.space.setStateSamplerAllocator(alloc)
+    return alloc, samplers
+
+
+def install_checks(ss, si, to_arrays, checker, what: str = "", to_length=None):
     """Make OMPL's state validity checker and motion validator from ``checker`` (a
     :class:`~tether_planner.checker.TeamChecker`, or anything with ``state_valid(g, u)`` and
     ``motion_valid(ga, ua, gb, ub)``) and install them on ``ss`` / ``si``; ``to_arrays(state)`` turns
-    an OMPL state into the checker's ``(ugv, uav)`` arrays. Returns ``(is_valid, motion_validator)``
-    (keep both alive: OMPL holds them by reference). An exception never crosses into C++: the
-    state or motion is invalid and the error is logged (``what`` names the checks)."""
+    an OMPL state into the checker's ``(ugv, uav)`` arrays. With ``to_length(state)`` (the planned
+    tether length [m] of a state, ``length_rule="planned"``) the checks get the states' lengths
+    (``state_valid(g, u, length=L)``, ``motion_valid(..., length_a=, length_b=)``). Returns
+    ``(is_valid, motion_validator)`` (keep both alive: OMPL holds them by reference). An exception
+    never crosses into C++: the state or motion is invalid and the error is logged (``what`` names
+    the checks)."""
     import ompl.base as ob
 
     def is_valid(state) -> bool:
         try:
             g, u = to_arrays(state)
+            if to_length is not None:
+                return checker.state_valid(g, u, length=to_length(state))
             return checker.state_valid(g, u)
         except Exception:  # never let an exception cross into C++; an unknown state is invalid
             LOG.exception("%sstate validity check failed", what)
@@ -213,6 +326,8 @@ def install_checks(ss, si, to_arrays, checker, what: str = ""):
             try:
                 ga, ua = to_arrays(s1)
                 gb, ub = to_arrays(s2)
+                if to_length is not None:
+                    return checker.motion_valid(ga, ua, gb, ub, length_a=to_length(s1), length_b=to_length(s2))
                 return checker.motion_valid(ga, ua, gb, ub)
             except Exception:
                 LOG.exception("%smotion check failed", what)
@@ -268,7 +383,9 @@ def team_objective(bundle: "SetupBundle", weights: TeamCostWeights | None = None
         if bundle.kind == "marsupial":
             dyaw = abs((float(g2[2] - g1[2]) + math.pi) % (2 * math.pi) - math.pi)
             c += w.ugv * math.hypot(g2[0] - g1[0], g2[1] - g1[1]) + w.yaw * dyaw
-        if w.tether:
+        if w.tether and bundle.planned:
+            c += w.tether * abs(bundle.to_length(s2) - bundle.to_length(s1))
+        elif w.tether:
             L = checker.tether_lengths(checker.reel_positions(np.array([g1, g2])), np.array([u1, u2]))
             c += w.tether * abs(float(L[1] - L[0]))
         return c
@@ -302,6 +419,14 @@ def make_objective(name: str, bundle: "SetupBundle", first_solution: bool = True
     if name == "team":
         return team_objective(bundle, weights, first_solution=first_solution)
     raise ValueError(f"objective: expected one of {OBJECTIVES}, got {name!r}")
+
+
+def path_lengths(bundle: SetupBundle, path) -> NDArray[np.float64] | None:
+    """``(W,)`` planned tether lengths [m] of an OMPL PathGeometric's states, None unless the
+    bundle's space is ``planned``."""
+    if not bundle.planned:
+        return None
+    return np.array([bundle.to_length(st) for st in path.getStates()], dtype=float)
 
 
 def path_states(bundle: SetupBundle, path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -4,6 +4,13 @@
 goal is given (marsupial problems), runs an OMPL planner for a time budget, simplifies the path with
 the same tether-aware motion validator, and returns waypoints with tether lengths. Failures come
 back as a :class:`PlanResult` with ``status`` and a human-readable ``reason``, never as exceptions.
+
+With ``TetherOptions.length_rule = "planned"`` the tether length is a planning variable
+(:mod:`tether_planner.length_variable`): the start's and the goal's lengths are
+``PlanRequest.tether_start`` / ``tether_goal`` when given, otherwise chosen (the ``slack`` rule's length
+when valid, else the valid candidate nearest to it); without ``tether_goal`` the goal is a region over
+the length (OMPL ``GoalStates``: up to :data:`GOAL_LENGTHS` valid lengths of the goal state). The
+waypoints carry the planned lengths, whose changes respect the reel's pay-out rate.
 """
 
 from __future__ import annotations
@@ -22,8 +29,9 @@ from tether_planner.world import World
 from tether_planner.checker import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
 from tether_planner.ground_bound import shortest_ground_path
 from tether_planner.guided import ground_guided_path
+from tether_planner.length_variable import choose_lengths, payout_rates, valid_lengths
 from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS, PYTHON_PLANNERS, TeamCostWeights,
-                                       build_setup, make_objective, make_planner, path_states)
+                                       build_setup, make_objective, make_planner, path_lengths, path_states)
 
 LOG = logging.getLogger(__name__)
 
@@ -32,6 +40,8 @@ MODES: tuple[str, ...] = ("tether-aware", "baseline")
 #: turns the budget into a nanosecond clock deadline that overflows near 1e10 s (the solve returned at once
 #: with no solution); 1e9 s stays well inside it.
 MAX_TIME_BUDGET: float = 1e9
+#: Most goal lengths of a ``planned`` goal region (``PlanRequest.tether_goal`` not given).
+GOAL_LENGTHS: int = 4
 
 
 @dataclass(frozen=True)
@@ -57,6 +67,10 @@ class PlanRequest:
         weights: weights of the ``"team"`` objective (None: the defaults).
         reference: also compute the UGV's shortest ground path
             (:func:`~tether_planner.ground_bound.shortest_ground_path`) to report the UGV path against.
+        tether_start: paid-out tether length at the start [m] (``length_rule="planned"`` only; None:
+            chosen, see the module docstring).
+        tether_goal: paid-out tether length at the goal [m] (``"planned"`` only; None: a goal region
+            over the valid lengths).
     """
 
     uav_start: tuple[float, float, float]
@@ -74,11 +88,14 @@ class PlanRequest:
     objective: str = "length"
     weights: TeamCostWeights | None = None
     reference: bool = False
+    tether_start: float | None = None
+    tether_goal: float | None = None
 
 
 @dataclass(frozen=True)
 class Waypoint:
-    """One path vertex: UGV pose [m, rad], UAV position [m], planned paid-out tether length [m]."""
+    """One path vertex: UGV pose [m, rad], UAV position [m], planned paid-out tether length [m] (the
+    length rule's, or with ``length_rule="planned"`` the planner's own length variable)."""
 
     ugv: tuple[float, float, float]
     uav: tuple[float, float, float]
@@ -105,6 +122,9 @@ class PlanResult:
         ugv_reference_length: length of the UGV's shortest ground path between its start and goal
             positions [m] (:mod:`~tether_planner.ground_bound`; NaN unless requested or not found).
         cost: the path's cost in the request's objective (NaN without a path).
+        length_rule: the tether length rule planned with (``TetherOptions.length_rule``).
+        max_payout_rate: largest pay-out or reel-in rate the path needs between waypoints [m/s], at the
+            robots' nominal speeds (``"planned"`` only; NaN otherwise).
     """
 
     status: str
@@ -120,6 +140,8 @@ class PlanResult:
     ugv_path_length: float = float("nan")
     ugv_reference_length: float = float("nan")
     cost: float = float("nan")
+    length_rule: str = ""
+    max_payout_rate: float = float("nan")
 
     @property
     def ok(self) -> bool:
@@ -139,6 +161,8 @@ class PlanResult:
             "ugv_length_ratio": _nan_none(self.ugv_path_length / self.ugv_reference_length)
             if self.ugv_reference_length > 0 else None,
             "cost": _nan_none(self.cost),
+            "length_rule": self.length_rule,
+            "max_payout_rate_m_s": _nan_none(self.max_payout_rate),
             "waypoints": [{"ugv": list(w.ugv), "uav": list(w.uav), "tether_length": w.tether_length}
                           for w in self.waypoints],
         }
@@ -167,6 +191,10 @@ def ugv_goal_candidates(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: Ar
     small world: most samples land outside the bounds), ``samples`` more are drawn uniformly in the
     part of the disc inside the world's plan bounds, so a reachable goal is not reported out of reach.
 
+    With ``length_rule="planned"`` a pose is valid when some candidate length makes the goal valid
+    (:func:`~tether_planner.length_variable.choose_lengths`) and the disc's radius is the full reach
+    ``max_length``.
+
     Returns:
         ``((M, 3) valid poses sorted by plan distance to the UGV start, reason code of the start pose)``.
     """
@@ -175,9 +203,11 @@ def ugv_goal_candidates(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: Ar
     rng = np.random.default_rng(seed)
     reach = checker.model.tether.max_length
     height = max(goal[2] - checker.model.ugv.reel_offset[2], 0.0)
+    planned = checker.model.tether.planned
     # candidates within the reach of the uncapped slack rule, as before the rule was capped at the
     # maximum length: the benchmark's queries (which use this choice) stay the same
-    reach = reach / (1.0 + checker.model.tether.slack)
+    if not planned:
+        reach = reach / (1.0 + checker.model.tether.slack)
     r_max = math.sqrt(reach ** 2 - height ** 2) if reach > height else 0.0
     r = r_max * np.sqrt(rng.uniform(0.0, 1.0, samples))
     phi = rng.uniform(-math.pi, math.pi, samples)
@@ -185,7 +215,7 @@ def ugv_goal_candidates(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: Ar
     cand[0] = g0
     cand[1:, 0] = goal[0] + r * np.cos(phi)
     cand[1:, 1] = goal[1] + r * np.sin(phi)
-    codes = checker.reasons(_headed(cand, g0), np.broadcast_to(goal, cand.shape))
+    codes = _goal_codes(checker, _headed(cand, g0), np.broadcast_to(goal, cand.shape), planned)
     ok = np.flatnonzero(codes == 0)
     if ok.size == 0 and samples > 0 and r_max > 0:
         lo, hi = checker.bounds_min[:2], checker.bounds_max[:2]
@@ -197,7 +227,7 @@ def ugv_goal_candidates(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: Ar
             extra = np.zeros((xy.shape[0], 3))
             extra[:, :2] = xy
             extra = _headed(extra, g0)
-            ecodes = checker.reasons(extra, np.broadcast_to(goal, extra.shape))
+            ecodes = _goal_codes(checker, extra, np.broadcast_to(goal, extra.shape), planned)
             cand = np.vstack([cand[:1], extra])
             codes = np.concatenate([codes[:1], ecodes])
             ok = np.flatnonzero(codes == 0)
@@ -205,6 +235,18 @@ def ugv_goal_candidates(checker: TeamChecker, ugv_start: ArrayLike, uav_goal: Ar
     dist = np.hypot(cand[ok, 0] - g0[0], cand[ok, 1] - g0[1])
     order = ok[np.argsort(dist, kind="stable")]
     return cand[order].copy(), int(codes[0])
+
+
+def _goal_codes(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64], planned: bool
+                ) -> NDArray[np.int_]:
+    """Reason codes of goal states (``(K, 3)`` each): the rule's (``checker.reasons``), and with the
+    planned length the best over the candidate lengths for the states whose tether fails with the rule's."""
+    codes = checker.reasons(ugv, uav)
+    if planned:
+        redo = np.flatnonzero(codes >= int(Reason.TETHER_TOO_LONG))
+        if redo.size:
+            codes[redo] = choose_lengths(checker, ugv[redo], uav[redo])[1]
+    return codes
 
 
 def _headed(cand: NDArray[np.float64], g0: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -262,17 +304,38 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
             raise ValueError(f"time_budget: expected 0 < seconds <= {MAX_TIME_BUDGET:g}, got {request.time_budget!r}")
         if isinstance(request.seed, bool) or not isinstance(request.seed, (int, np.integer)) or request.seed < 0:
             raise ValueError(f"seed: expected an integer >= 0, got {request.seed!r}")
+        t = (model or TeamModel()).tether
+        for name in ("tether_start", "tether_goal"):
+            v = getattr(request, name)
+            if v is None:
+                continue
+            if not t.planned:
+                raise ValueError(f"{name}: a planned tether length needs length_rule='planned' "
+                                 f"(got {t.length_rule!r})")
+            if isinstance(v, bool) or not (isinstance(v, (int, float, np.floating)) and math.isfinite(v)
+                                           and t.min_length <= v <= t.max_length):
+                raise ValueError(f"{name}: expected {t.min_length:g} <= metres <= {t.max_length:g}, got {v!r}")
     except ValueError as exc:
         base.reason = str(exc)
         return base
     model = model or TeamModel()
+    base.length_rule = model.tether.length_rule
+    planned = model.tether.planned
     aware = TeamChecker(world, model, tether_aware=True, check_ugv=request.kind == "marsupial")
     full = TeamChecker(world, model, tether_aware=True, check_ugv=True)
     # --- start ---
-    code = Reason(int(full.reasons(ugv_start, uav_start)[0]))
+    length_start = None
+    if not planned:
+        code = Reason(int(full.reasons(ugv_start, uav_start)[0]))
+    elif request.tether_start is not None:
+        length_start = float(request.tether_start)
+        code = Reason(int(full.reasons(ugv_start, uav_start, lengths=length_start)[0]))
+    else:
+        chosen, codes = choose_lengths(full, ugv_start[None, :], uav_start[None, :])
+        length_start, code = float(chosen[0]), Reason(int(codes[0]))
     if code != Reason.OK and (request.mode == "tether-aware" or code < Reason.TETHER_TOO_LONG):
         base.status = "invalid_start"
-        base.reason = "start in collision: " + full.explain(ugv_start, uav_start)
+        base.reason = "start in collision: " + full.explain(ugv_start, uav_start, lengths=length_start)
         return base
     # --- goal ---
     if request.kind == "uav":
@@ -297,19 +360,34 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
             return base
         ugv_goal = picked
     base.ugv_goal = tuple(float(x) for x in ugv_goal)
-    gcode = Reason(int(aware.reasons(ugv_goal, uav_goal)[0]))
+    goal_lengths: list[float] = []
+    if not planned:
+        gcode = Reason(int(aware.reasons(ugv_goal, uav_goal)[0]))
+    elif request.tether_goal is not None:
+        goal_lengths = [float(request.tether_goal)]
+        gcode = Reason(int(aware.reasons(ugv_goal, uav_goal, lengths=goal_lengths[0])[0]))
+    else:
+        goal_lengths = valid_lengths(aware, ugv_goal, uav_goal, most=GOAL_LENGTHS)
+        chosen, codes = choose_lengths(aware, ugv_goal[None, :], uav_goal[None, :])
+        gcode = Reason(int(codes[0]))
+        if not goal_lengths:
+            goal_lengths = [float(chosen[0])]
     if gcode != Reason.OK and (request.mode == "tether-aware" or gcode < Reason.TETHER_TOO_LONG):
         base.status = "goal_out_of_reach" if gcode == Reason.TETHER_TOO_LONG else "invalid_goal"
         prefix = "goal out of tether reach: " if gcode == Reason.TETHER_TOO_LONG else "goal invalid: "
-        base.reason = prefix + aware.explain(ugv_goal, uav_goal)
+        base.reason = prefix + aware.explain(ugv_goal, uav_goal, lengths=goal_lengths[0] if planned else None)
         return base
     # --- plan ---
     checker = aware if request.mode == "tether-aware" else \
         TeamChecker(world, model, tether_aware=False, check_ugv=request.kind == "marsupial")
     bundle = build_setup(checker, request.kind, parked_ugv=ugv_start)
     ss, si = bundle.ss, bundle.si
-    ss.setStartAndGoalStates(bundle.alloc(ugv_start, uav_start), bundle.alloc(ugv_goal, uav_goal))
     bundle.ugv_start, bundle.uav_start, bundle.ugv_goal, bundle.uav_goal = ugv_start, uav_start, ugv_goal, uav_goal
+    if planned:
+        bundle.length_start, bundle.length_goal = length_start, goal_lengths[0]
+        set_goal_lengths(bundle, bundle.alloc(ugv_start, uav_start), goal_lengths)
+    else:
+        ss.setStartAndGoalStates(bundle.alloc(ugv_start, uav_start), bundle.alloc(ugv_goal, uav_goal))
     bundle.objective = make_objective(request.objective, bundle, first_solution=not request.optimize,
                                       weights=request.weights)
     ss.setOptimizationObjective(bundle.objective)
@@ -323,6 +401,25 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
     finally:
         del ss, si
         bundle.release()
+
+
+def set_goal_lengths(bundle, start, lengths: list[float]) -> None:
+    """Set ``start`` (an OMPL state) and the goal of a ``planned`` bundle: one goal state of length
+    ``lengths[0]`` [m], or with several lengths a goal region over them (OMPL ``GoalStates`` of the
+    goal pose and position at each length; kept on the bundle)."""
+    ss = bundle.ss
+    goal = bundle.alloc(bundle.ugv_goal, bundle.uav_goal, lengths[0])
+    if len(lengths) < 2:
+        ss.setStartAndGoalStates(start, goal)
+        return
+    import ompl.base as ob
+
+    region = ob.GoalStates(bundle.si)
+    for L in lengths:
+        region.addState(bundle.alloc(bundle.ugv_goal, bundle.uav_goal, L))
+    ss.setStartState(start)
+    ss.setGoal(region)
+    bundle.goal = region
 
 
 #: Planners that evaluate the termination condition from their own threads (PRM's roadmap thread): a
@@ -378,77 +475,108 @@ def _solve(bundle, request: PlanRequest, checker: TeamChecker, full: TeamChecker
         base.solve_time = wall
         path = guided
         raw_ugv, raw_uav = path_states(bundle, path)
+        raw_len = path_lengths(bundle, path)
         if request.simplify:
             og.PathSimplifier(bundle.si, ss.getProblemDefinition().getGoal(), bundle.objective).simplify(
                 path, float(request.simplify_time))
     else:
         base.solve_time = float(ss.getLastPlanComputationTime() or wall)
         raw_ugv, raw_uav = path_states(bundle, ss.getSolutionPath())
+        raw_len = path_lengths(bundle, ss.getSolutionPath())
         if request.simplify:
             ss.simplifySolution(float(request.simplify_time))
         path = ss.getSolutionPath()
     ugv_path, uav_path = path_states(bundle, path)
-    if request.simplify and not path_valid(checker, ugv_path, uav_path):
+    len_path = path_lengths(bundle, path)
+    if request.simplify and not path_valid(checker, ugv_path, uav_path, lengths=len_path):
         LOG.warning("simplified path failed the motion check; keeping the raw path")
-        ugv_path, uav_path = raw_ugv, raw_uav
-    base.waypoints = make_waypoints(full, ugv_path, uav_path)
+        ugv_path, uav_path, len_path = raw_ugv, raw_uav, raw_len
+    base.waypoints = make_waypoints(full, ugv_path, uav_path, len_path)
+    if len_path is not None and len(len_path) > 1:
+        base.max_payout_rate = float(payout_rates(full.model, ugv_path, uav_path, len_path).max())
     base.path_length = float(np.linalg.norm(np.diff(uav_path, axis=0), axis=1).sum())
     base.ugv_path_length = float(np.hypot(*np.diff(ugv_path[:, :2], axis=0).T).sum())
     base.cost = float(path.cost(bundle.objective).value())
     base.max_tether_length = max((w.tether_length for w in base.waypoints), default=float("nan"))
     base.status = "solved"
     base.reason = f"solved by {request.planner} in {base.solve_time:.3f} s"
-    if request.mode == "baseline" and not path_valid(full, ugv_path, uav_path):
+    if request.mode == "baseline" and not path_valid(full, ugv_path, uav_path, lengths=len_path):
         base.status = "tether_invalid"
-        base.reason = "baseline path found but its tether is invalid: " + first_failure(full, ugv_path, uav_path)
+        base.reason = "baseline path found but its tether is invalid: " + first_failure(full, ugv_path, uav_path,
+                                                                                         lengths=len_path)
     return base
 
 
 def path_valid(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64],
-               resolution: float | None = None) -> bool:
-    """True if every vertex and every motion of the path is valid for ``checker``."""
-    if len(ugv) == 0 or not bool(checker.valid(ugv[:1], uav[:1])[0]):
+               resolution: float | None = None, lengths: ArrayLike | None = None) -> bool:
+    """True if every vertex and every motion of the path is valid for ``checker``; ``lengths``
+    ``(W,)`` [m] the vertices' planned tether lengths (None: the rule's)."""
+    L = None if lengths is None else np.asarray(lengths, dtype=float).reshape(-1)
+    if len(ugv) == 0 or not bool(checker.valid(ugv[:1], uav[:1], lengths=None if L is None else L[:1])[0]):
         return False
-    return all(checker.motion_valid(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution)
+    if L is None:
+        return all(checker.motion_valid(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution)
+                   for i in range(len(ugv) - 1))
+    return all(checker.motion_valid(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution, length_a=L[i], length_b=L[i + 1])
                for i in range(len(ugv) - 1))
 
 
-def first_failure(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> str:
-    """Describe the first invalid state along a path (for messages)."""
+def first_failure(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64],
+                  lengths: ArrayLike | None = None) -> str:
+    """Describe the first invalid state along a path (for messages); ``lengths`` ``(W,)`` [m] the
+    vertices' planned tether lengths (None: the rule's), whose changes must also respect the reel's
+    pay-out rate."""
+    L = None if lengths is None else np.asarray(lengths, dtype=float).reshape(-1)
     for i in range(len(ugv) - 1):
-        n = checker.motion_steps(ugv[i], uav[i], ugv[i + 1], uav[i + 1])
+        ends = None if L is None else (L[i], L[i + 1])
+        if ends is not None and checker.tether_aware and not checker.payout_ok(ugv[i], uav[i], ugv[i + 1], uav[i + 1],
+                                                                               *ends):
+            limit = checker.model.tether.payout_rate * checker.motion_duration(ugv[i], uav[i], ugv[i + 1], uav[i + 1])
+            return (f"segment {i}: the tether length changes by {abs(ends[1] - ends[0]):.2f} m, more than the reel's "
+                    f"{limit:.2f} m at {checker.model.tether.payout_rate:g} m/s")
+        n = checker.motion_steps(ugv[i], uav[i], ugv[i + 1], uav[i + 1], None, *(ends or (None, None)))
         t = np.arange(0, n + 1, dtype=float) / max(n, 1)
         g, u = interpolate_states(ugv[i], uav[i], ugv[i + 1], uav[i + 1], t)
-        codes = checker.reasons(g, u)
+        lt = None if ends is None else ends[0] + (ends[1] - ends[0]) * t
+        codes = checker.reasons(g, u, lengths=lt)
         bad = np.flatnonzero(codes != 0)
         if bad.size:
             j = int(bad[0])
             return (f"segment {i} at {t[j]:.2f} (UAV at {np.round(u[j], 2).tolist()}): "
-                    + checker.explain(g[j], u[j]))
+                    + checker.explain(g[j], u[j], lengths=None if lt is None else lt[j]))
     return "none"
 
 
-def make_waypoints(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> list[Waypoint]:
-    """Waypoints with the planned tether length of each state [m]."""
-    lengths = checker.tether_lengths(checker.reel_positions(ugv), uav)
+def make_waypoints(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64],
+                   lengths: ArrayLike | None = None) -> list[Waypoint]:
+    """Waypoints with the planned tether length of each state [m]: ``lengths`` ``(W,)`` [m] when
+    given (the planned length variable), otherwise the checker's length rule."""
+    if lengths is None:
+        lengths = checker.tether_lengths(checker.reel_positions(ugv), uav)
     return [Waypoint(tuple(float(x) for x in g), tuple(float(x) for x in u), float(L))
-            for g, u, L in zip(ugv, uav, lengths)]
+            for g, u, L in zip(ugv, uav, np.asarray(lengths, dtype=float).reshape(-1))]
 
 
 def densify(checker: TeamChecker, waypoints: list[Waypoint], step: float = 0.25) -> list[Waypoint]:
     """Insert states along each segment so consecutive waypoints are at most ``step`` apart [m].
 
-    The inserted states lie on the planned (checked) motions; their tether lengths follow the rule.
+    The inserted states lie on the planned (checked) motions; their tether lengths follow the rule,
+    or with ``length_rule="planned"`` are interpolated linearly between the waypoints' lengths (as
+    the planner checked them).
     """
     if len(waypoints) < 2:
         return list(waypoints)
+    planned = checker.model.tether.planned
     ugv = np.array([w.ugv for w in waypoints])
     uav = np.array([w.uav for w in waypoints])
-    out_g, out_u = [ugv[:1]], [uav[:1]]
+    lens = np.array([w.tether_length for w in waypoints])
+    out_g, out_u, out_l = [ugv[:1]], [uav[:1]], [lens[:1]]
     for i in range(len(waypoints) - 1):
-        n = checker.motion_steps(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution=step)
+        n = checker.motion_steps(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution=step,
+                                 length_a=lens[i] if planned else None, length_b=lens[i + 1] if planned else None)
         t = np.arange(1, max(n, 1) + 1, dtype=float) / max(n, 1)
         g, u = interpolate_states(ugv[i], uav[i], ugv[i + 1], uav[i + 1], t)
         out_g.append(g)
         out_u.append(u)
-    return make_waypoints(checker, np.vstack(out_g), np.vstack(out_u))
+        out_l.append(lens[i] + (lens[i + 1] - lens[i]) * t)
+    return make_waypoints(checker, np.vstack(out_g), np.vstack(out_u), np.concatenate(out_l) if planned else None)

@@ -22,6 +22,12 @@ to two sample spacings short (0.300 m for a 0.315 m tether hanging from a reel 0
 
 A failure is a real contact (zero clearance), so a tether-aware planner's paths, planned with
 margins, should never fail; a baseline path whose tether runs through a wall does.
+
+Planned lengths (``length_rule="planned"``, the ``lengths`` argument): the tether of each re-checked
+state has the length interpolated linearly between its segment's waypoint lengths (not the rule's);
+it must not be shorter than the reel-UAV distance (beyond ``SHORT_TOLERANCE``, relative) nor longer
+than the maximum, and each segment's length change must be within the reel's pay-out rate times the
+segment's duration at the robots' nominal speeds (recomputed here from the options).
 """
 
 from __future__ import annotations
@@ -40,6 +46,10 @@ from tether_planner.tether_shape import catenary_polylines, polyline_length, str
 MIN_TETHER_POINTS = 65
 #: Tether points per vectorized batch of states (bounds memory for long tethers).
 POINTS_PER_BATCH = 400_000
+#: Planned lengths may fall this much (relative) short of the reel-UAV distance between the planner's
+#: checked states before the re-check calls the tether too short (the chord of a turning UGV's reel
+#: is not exactly convex along a motion).
+SHORT_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -214,9 +224,19 @@ def footprints_touch(checker: TeamChecker, poses: NDArray[np.float64]) -> NDArra
     return out
 
 
+def _segment_duration(checker: TeamChecker, ga: NDArray[np.float64], ua: NDArray[np.float64],
+                      gb: NDArray[np.float64], ub: NDArray[np.float64]) -> float:
+    """Duration [s] of one path segment at the robots' nominal speeds (written for the re-check: the
+    longest of UGV plan distance / speed, UGV turn / yaw rate and UAV distance / speed)."""
+    m = checker.model
+    turn = abs(math.remainder(float(gb[2] - ga[2]), 2.0 * math.pi))
+    return max(math.dist(ga[:2], gb[:2]) / m.ugv.speed, turn / m.ugv.yaw_rate, math.dist(ua, ub) / m.uav.speed)
+
+
 def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: float = 0.02,
                     tether_step: float = 0.02, length_tolerance: float = 0.02,
-                    check_ugv: bool | None = None, chunk: int = 2048) -> Revalidation:
+                    check_ugv: bool | None = None, chunk: int = 2048,
+                    lengths: ArrayLike | None = None) -> Revalidation:
     """Re-check a path densely (see the module docstring).
 
     Args:
@@ -229,6 +249,8 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
             and the planned length (discretisation of sharp U shapes makes it slightly shorter).
         check_ugv: check the UGV body (default: the checker's ``check_ugv``).
         chunk: most states per vectorized batch (fewer for long tethers, see ``POINTS_PER_BATCH``).
+        lengths: ``(W,)`` planned tether lengths [m] of the vertices (``length_rule="planned"``);
+            None: the checker's length rule.
     """
     g = np.atleast_2d(np.asarray(ugv, dtype=float))
     u = np.atleast_2d(np.asarray(uav, dtype=float))
@@ -236,18 +258,36 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
         return Revalidation(False, f"malformed path: UGV {g.shape}, UAV {u.shape}", 0, float("nan"))
     if not (np.isfinite(g).all() and np.isfinite(u).all()):
         return Revalidation(False, "path has non-finite values", 0, float("nan"))
+    lv = None
+    if lengths is not None:
+        lv = np.asarray(lengths, dtype=float).reshape(-1)
+        if lv.shape != (g.shape[0],):
+            return Revalidation(False, f"malformed path: {lv.size} tether lengths for {g.shape[0]} vertices", 0,
+                                float("nan"))
+        if not np.isfinite(lv).all():
+            return Revalidation(False, "path has non-finite tether lengths", 0, float("nan"))
     check_ugv = checker.check_ugv if check_ugv is None else check_ugv
     states_g, states_u, seg_of, frac_of = [g[:1]], [u[:1]], [np.array([0])], [np.array([0.0])]
+    states_l = [] if lv is None else [lv[:1]]
     m = checker.model
     reach = max(math.hypot(m.ugv.length / 2, m.ugv.width / 2), math.hypot(*m.ugv.reel_offset[:2]))
     for i in range(len(g) - 1):
         d = max(float(np.linalg.norm(u[i + 1] - u[i])),
                 float(np.hypot(*(g[i + 1, :2] - g[i, :2]))) + reach * abs(float(wrap_angle(g[i + 1, 2] - g[i, 2]))))
+        if lv is not None:
+            dl = abs(float(lv[i + 1] - lv[i]))
+            allowed = m.tether.payout_rate * _segment_duration(checker, g[i], u[i], g[i + 1], u[i + 1])
+            if dl > allowed * (1.0 + 1e-9) + 1e-9:
+                return Revalidation(False, f"tether length changes by {dl:.3f} m on segment {i}, more than the "
+                                           f"reel's {allowed:.3f} m at {m.tether.payout_rate:g} m/s", 0, float("nan"))
+            d = max(d, dl)
         n = max(1, math.ceil(d / step))
         t = np.arange(1, n + 1) / n
         gi, ui = interpolate_states(g[i], u[i], g[i + 1], u[i + 1], t)
         states_g.append(gi)
         states_u.append(ui)
+        if lv is not None:
+            states_l.append(lv[i] + (lv[i + 1] - lv[i]) * t)
         seg_of.append(np.full(n, i))
         frac_of.append(t)
     G, U = np.vstack(states_g), np.vstack(states_u)
@@ -261,7 +301,7 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
 
     # all states' lengths first: the spacing of the tether points is set per batch from its longest
     reel_all = checker.reel_positions(G)
-    L_all = checker.tether_lengths(reel_all, U)
+    L_all = checker.tether_lengths(reel_all, U) if lv is None else np.concatenate(states_l)
     s0 = 0
     while s0 < len(G):
         # batches of about POINTS_PER_BATCH tether points, so memory stays bounded for long tethers
@@ -308,6 +348,14 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
             j = int(np.argmax(long_))
             return Revalidation(False, f"tether needs {L[j]:.2f} m > max {m.tether.max_length:.2f} m ({where(s0 + j)})",
                                 len(G), max_len)
+        if lv is not None:
+            chord = np.linalg.norm(us - reel, axis=1)
+            short = L < np.maximum(chord * (1.0 - SHORT_TOLERANCE), m.tether.min_length - 1e-9)
+            if short.any():
+                j = int(np.argmax(short))
+                return Revalidation(False, f"planned tether {L[j]:.3f} m is shorter than the reel-UAV distance "
+                                           f"{chord[j]:.3f} m (or the shortest length) ({where(s0 + j)})",
+                                    len(G), max_len)
         n_pts = _tether_points(float(L.max()), tether_step, m.tether.max_points)
         if m.tether.model == "straight":
             shapes = straight_shapes(reel, us, n_pts)
