@@ -519,10 +519,17 @@ def _bench(args) -> int:
     except (WorldFileError, ValueError) as exc:
         print(f"marsupial bench planners: {exc}", file=sys.stderr)
         return 2
-    problems = make_problems(worlds, args.queries, args.random, args.seed, kind=args.kind, model=model)
+    # the planned length draws the slack rule's queries (the same as --length-rule slack), whose start
+    # and goal are valid with the rule's lengths: the planned start and goal lengths in the benchmark
+    query_model = model
+    if model.tether.planned:
+        from dataclasses import replace
+
+        query_model = replace(model, tether=replace(model.tether, length_rule="slack"))
+    problems = make_problems(worlds, args.queries, args.random, args.seed, kind=args.kind, model=query_model)
     if args.large:
         problems += make_large_problems(args.large, args.seed, tuple(args.large_kinds or ()), args.large_size,
-                                        kind=args.kind, model=model)
+                                        kind=args.kind, model=query_model)
     if not problems:
         print("marsupial bench planners: no valid query could be drawn", file=sys.stderr)
         return 2

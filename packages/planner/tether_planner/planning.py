@@ -407,13 +407,12 @@ def set_goal_lengths(bundle, start, lengths: list[float]) -> None:
     """Set ``start`` (an OMPL state) and the goal of a ``planned`` bundle: one goal state of length
     ``lengths[0]`` [m], or with several lengths a goal region over them (OMPL ``GoalStates`` of the
     goal pose and position at each length; kept on the bundle)."""
-    ss = bundle.ss
-    goal = bundle.alloc(bundle.ugv_goal, bundle.uav_goal, lengths[0])
-    if len(lengths) < 2:
-        ss.setStartAndGoalStates(start, goal)
-        return
     import ompl.base as ob
 
+    ss = bundle.ss
+    if len(lengths) < 2 or not hasattr(ob, "GoalStates"):  # (bindings without GoalStates: the first length)
+        ss.setStartAndGoalStates(start, bundle.alloc(bundle.ugv_goal, bundle.uav_goal, lengths[0]))
+        return
     region = ob.GoalStates(bundle.si)
     for L in lengths:
         region.addState(bundle.alloc(bundle.ugv_goal, bundle.uav_goal, L))
