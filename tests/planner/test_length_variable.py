@@ -166,8 +166,6 @@ def test_planned_space_has_the_length_dimension() -> None:
             st2 = bundle.alloc(np.array(PARKED), np.array([2.0, 0.0, 1.5]))   # default: the slack rule's
             assert bundle.to_length(st2) == pytest.approx(
                 float(chk.tether_lengths(chk.reel_positions(PARKED), np.array([[2.0, 0.0, 1.5]]))[0]))
-            bundle.space.freeState(st)
-            bundle.space.freeState(st2)
         finally:
             bundle.release()
 

@@ -230,7 +230,7 @@ def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> 
                                   to_length=bundle.to_length if planned else None)
     bundle.motion_validator = mv
     bundle.validity = is_valid
-    if planned and USE_LENGTH_SAMPLER:
+    if planned and USE_LENGTH_SAMPLER and hasattr(space, "setStateSamplerAllocator"):
         bundle.sampler = install_length_sampler(bundle)
     return bundle
 
