@@ -14,8 +14,8 @@ from each state by the rule of :class:`~tether_planner.options.TetherOptions` (a
 is a function of its states). With ``length_rule="planned"`` the UAV part gains one dimension, the
 paid-out length ``L`` [m] in ``[min_length, max_length]``: ``R^4`` (UAV x, y, z, L) instead of
 ``R^3`` in both problems; OMPL interpolates it linearly like the position, and the checks use it
-(:mod:`tether_planner.length_variable`). A state sampler (:func:`install_length_sampler`) draws most
-lengths just above each sampled state's chord, where the valid lengths are.
+(:mod:`tether_planner.length_variable`). OMPL samples the length uniformly over its bounds (the
+OMPL 2.0.1 bindings cannot install a Python state sampler that would draw it near each state's chord).
 
 Objectives (:data:`OBJECTIVES`): ``"length"`` (OMPL's path length in the space's metric) and ``"team"``
 (:class:`TeamCostWeights`). ``GroundGuided`` (:mod:`tether_planner.guided`) is a Python planner run
@@ -116,7 +116,6 @@ class SetupBundle:
     #: planned lengths [m] of the start and goal states (default lengths of :meth:`alloc` for them)
     length_start: float | None = None
     length_goal: float | None = None
-    sampler: object = None
     goal: object = None
 
     def release(self) -> None:
@@ -127,7 +126,7 @@ class SetupBundle:
         reporting leaks at exit). The bundle is unusable afterwards.
         """
         self.ss = self.si = self.space = self.motion_validator = self.validity = self.objective = self.planner = None
-        self.sampler = self.goal = None
+        self.goal = None
 
     def to_length(self, state) -> float:
         """Planned tether length [m] of an OMPL state (``planned`` spaces only; NaN otherwise)."""
@@ -230,71 +229,7 @@ def build_setup(checker: TeamChecker, kind: str, parked_ugv=(0.0, 0.0, 0.0)) -> 
                                   to_length=bundle.to_length if planned else None)
     bundle.motion_validator = mv
     bundle.validity = is_valid
-    if planned and USE_LENGTH_SAMPLER and hasattr(space, "setStateSamplerAllocator"):
-        bundle.sampler = install_length_sampler(bundle)
     return bundle
-
-
-#: Draw the planned length near each sampled state's chord (:func:`install_length_sampler`); False
-#: leaves OMPL's uniform sampler (lengths uniform in ``[min_length, max_length]``).
-USE_LENGTH_SAMPLER: bool = True
-#: Share of the length sampler's draws just above the chord (the rest uniform over the bounds).
-NEAR_CHORD_SHARE: float = 0.8
-
-
-def install_length_sampler(bundle: "SetupBundle"):
-    """Install a state sampler on a ``planned`` space: OMPL's default sampler draws the UGV pose and
-    the UAV position (and a length), then, with probability :data:`NEAR_CHORD_SHARE`, the length is
-    redrawn uniformly in ``[lo, min(max_length, lo * (1 + 4 * slack + 0.02))]`` with
-    ``lo = max(chord, min_length)`` (a slack tether just above taut, where most valid lengths are);
-    otherwise it stays uniform over ``[min_length, max_length]`` (every length can be sampled).
-    Near and Gaussian draws are OMPL's. Draws use OMPL's RNG (seeded with it). Returns the
-    allocator (keep it alive with the bundle)."""
-    import ompl.base as ob
-    import ompl.util as ou
-
-    checker = bundle.checker
-    t = checker.model.tether
-    hi_slack = 4.0 * t.slack + 0.02
-
-    class LengthSampler(ob.StateSampler):
-        def __init__(self, space) -> None:
-            super().__init__(space)
-            self.base = space.allocDefaultStateSampler()
-            self.rng = ou.RNG()
-
-        def sampleUniform(self, state) -> None:  # noqa: N802 (OMPL's name)
-            self.base.sampleUniform(state)
-            try:
-                if self.rng.uniform01() >= NEAR_CHORD_SHARE:
-                    return
-                g, u = bundle.to_arrays(state)
-                chord = float(np.linalg.norm(u - checker.reel_positions(g)[0]))
-                lo = min(max(chord, t.min_length), t.max_length)
-                hi = min(t.max_length, lo * (1.0 + hi_slack))
-                L = self.rng.uniformReal(lo, hi) if hi > lo else lo
-                if bundle.kind == "uav":
-                    state[3] = L
-                else:
-                    state[1][3] = L
-            except Exception:  # never raise into C++: keep the uniform draw
-                LOG.exception("length sampler failed")
-
-        def sampleUniformNear(self, state, near, distance) -> None:  # noqa: N802
-            self.base.sampleUniformNear(state, near, distance)
-
-        def sampleGaussian(self, state, mean, stddev) -> None:  # noqa: N802
-            self.base.sampleGaussian(state, mean, stddev)
-
-    samplers: list = []
-
-    def alloc(space):
-        smp = LengthSampler(space)
-        samplers.append(smp)  # OMPL holds them by reference: keep them alive with the bundle
-        return smp
-
-    bundle.space.setStateSamplerAllocator(alloc)
-    return alloc, samplers
 
 
 def install_checks(ss, si, to_arrays, checker, what: str = "", to_length=None):

@@ -29,7 +29,7 @@ from tether_planner.world import World
 from tether_planner.checker import REASON_TEXT, Reason, TeamChecker, TeamModel, interpolate_states
 from tether_planner.ground_bound import shortest_ground_path
 from tether_planner.guided import ground_guided_path
-from tether_planner.length_variable import choose_lengths, payout_rates, valid_lengths
+from tether_planner.length_variable import choose_lengths, length_candidates, payout_rates, valid_lengths
 from tether_planner.ompl_setup import (OBJECTIVES, PLANNER_NAMES, PROBLEM_KINDS, PYTHON_PLANNERS, TeamCostWeights,
                                        build_setup, make_objective, make_planner, path_lengths, path_states)
 
@@ -335,7 +335,9 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
         length_start, code = float(chosen[0]), Reason(int(codes[0]))
     if code != Reason.OK and (request.mode == "tether-aware" or code < Reason.TETHER_TOO_LONG):
         base.status = "invalid_start"
-        base.reason = "start in collision: " + full.explain(ugv_start, uav_start, lengths=length_start)
+        base.reason = "start in collision: " + (
+            _no_length_text(full, ugv_start, uav_start) if planned and request.tether_start is None
+            else full.explain(ugv_start, uav_start, lengths=length_start))
         return base
     # --- goal ---
     if request.kind == "uav":
@@ -375,7 +377,9 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
     if gcode != Reason.OK and (request.mode == "tether-aware" or gcode < Reason.TETHER_TOO_LONG):
         base.status = "goal_out_of_reach" if gcode == Reason.TETHER_TOO_LONG else "invalid_goal"
         prefix = "goal out of tether reach: " if gcode == Reason.TETHER_TOO_LONG else "goal invalid: "
-        base.reason = prefix + aware.explain(ugv_goal, uav_goal, lengths=goal_lengths[0] if planned else None)
+        base.reason = prefix + (
+            _no_length_text(aware, ugv_goal, uav_goal) if planned and request.tether_goal is None
+            else aware.explain(ugv_goal, uav_goal, lengths=goal_lengths[0] if planned else None))
         return base
     # --- plan ---
     checker = aware if request.mode == "tether-aware" else \
@@ -401,6 +405,19 @@ def plan(world: World, request: PlanRequest, model: TeamModel | None = None,
     finally:
         del ss, si
         bundle.release()
+
+
+def _no_length_text(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> str:
+    """Why no candidate length makes a state valid (``length_rule="planned"``): the reasons with the
+    slack rule's length and with the tautest candidate [m]."""
+    if int(checker.reasons(ugv, uav, with_tether=False)[0]) != 0:
+        return checker.explain(ugv, uav)
+    cand = length_candidates(np.array([float(np.linalg.norm(uav - checker.reel_positions(ugv)[0]))]),
+                             checker.tether_lengths(checker.reel_positions(ugv), uav[None, :]), checker.model)[0]
+    t = checker.model.tether
+    return (f"no tether length up to {t.max_length:.2f} m is valid (the slack rule's {cand[0]:.2f} m: "
+            f"{checker.explain(ugv, uav, lengths=cand[0])}; nearly taut {cand[1]:.2f} m: "
+            f"{checker.explain(ugv, uav, lengths=cand[1])})")
 
 
 def set_goal_lengths(bundle, start, lengths: list[float]) -> None:
