@@ -302,3 +302,18 @@ def test_cli_plans_with_planned_lengths(capsys) -> None:
     code = marsupial_main(BASE + ["--length-rule", "planned", "--time", "10"])
     text = capsys.readouterr().out
     assert code == 0 and "fastest pay-out/reel-in" in text and "dense re-check: ok" in text
+
+
+def test_bench_planners_takes_the_planned_length(tmp_path, capsys) -> None:
+    code = marsupial_main(["bench", "planners", "--world", "cluttered", "--queries", "1", "--runs", "1", "--time", "5",
+                           "--planners", "RRTConnect", "--modes", "tether-aware", "--length-rule", "planned",
+                           "--no-plots", "--json", "--out", str(tmp_path)])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    s = out["planners"]["RRTConnect"]["tether-aware"]
+    assert s["revalidation_failures"] == 0 and out["failures"] == []
+    try:
+        code = marsupial_main(["bench", "planners", "--teams", "2", "--length-rule", "planned"])
+    except SystemExit as exc:
+        code = exc.code
+    assert code == 2 and "--length-rule planned" in capsys.readouterr().err
