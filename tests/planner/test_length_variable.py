@@ -181,7 +181,8 @@ def _check_planned_path(world: World, model: TeamModel, result, check_ugv: bool)
     assert (rates <= model.tether.payout_rate + 1e-9).all(), rates
     assert result.max_payout_rate == pytest.approx(float(rates.max()))
     for i in range(len(L) - 1):
-        assert abs(L[i + 1] - L[i]) <= model.tether.payout_rate * motion_duration(model, g[i], u[i], g[i + 1], u[i + 1]) + 1e-9
+        limit = model.tether.payout_rate * motion_duration(model, g[i], u[i], g[i + 1], u[i + 1])
+        assert abs(L[i + 1] - L[i]) <= limit + 1e-9
     assert path_valid(truth, g, u, lengths=L)
     rv = revalidate_path(truth, g, u, lengths=L)
     assert rv.ok, rv.reason
@@ -268,8 +269,8 @@ def test_recheck_refuses_planned_lengths_too_short_or_too_fast() -> None:
 
 
 # --- CLI ----------------------------------------------------------------------------------
-BASE = ["plan", "--world", "cluttered", "--kind", "uav", "--ugv-start", "-2.5", "0", "0", "--start", "-2.5", "0", "1.45",
-        "--goal", "-1", "0.5", "1.5"]
+BASE = ["plan", "--world", "cluttered", "--kind", "uav", "--ugv-start", "-2.5", "0", "0",
+        "--start", "-2.5", "0", "1.45", "--goal", "-1", "0.5", "1.5"]
 
 
 @pytest.mark.parametrize("extra, flag", [

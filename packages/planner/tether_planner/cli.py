@@ -58,7 +58,8 @@ def _flag_errors(args) -> list[str]:
         errs.append(f"--payout-rate: expected 0 < m/s <= {MAX_PAYOUT_M_S:g}, got {args.payout_rate:g}")
     for flag in ("ugv_speed", "uav_speed"):
         if hasattr(args, flag) and not (0 < getattr(args, flag) <= MAX_SPEED_M_S):
-            errs.append(f"--{flag.replace('_', '-')}: expected 0 < m/s <= {MAX_SPEED_M_S:g}, got {getattr(args, flag):g}")
+            errs.append(f"--{flag.replace('_', '-')}: expected 0 < m/s <= {MAX_SPEED_M_S:g}, "
+                        f"got {getattr(args, flag):g}")
     for flag in ("tether_start", "tether_goal"):
         v = getattr(args, flag, None)
         if v is None:
@@ -120,7 +121,8 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
                    help=f"with --length-rule planned: the reel's fastest pay-out / reel-in [m/s], 0-{MAX_PAYOUT_M_S:g} "
                         "(default 0.5)")
     g.add_argument("--ugv-speed", type=_finite, default=0.5, metavar="M_PER_S",
-                   help="with --length-rule planned: UGV speed that times a motion [m/s] (default 0.5; turning 0.5 rad/s)")
+                   help="with --length-rule planned: UGV speed that times a motion [m/s] (default 0.5; "
+                        "turning 0.5 rad/s)")
     g.add_argument("--uav-speed", type=_finite, default=0.5, metavar="M_PER_S",
                    help="with --length-rule planned: UAV speed that times a motion [m/s] (default 0.5)")
     g.add_argument("--clearance", type=_finite, default=0.05,

@@ -1,8 +1,8 @@
 """Options of the planner's robot and tether model: dataclasses with documented units and defaults.
 
-:class:`UgvModel` (footprint, reel mount), :class:`UavModel` (sphere), :class:`TetherOptions` (tether
-shape model, length rule (or the planned length variable) and limits, check resolution) and :class:`TeamModel` (all of them plus the
-motion-check resolution). The validity rules that use them are in :mod:`tether_planner.checker`.
+:class:`UgvModel` (footprint, reel mount, speeds), :class:`UavModel` (sphere, speed),
+:class:`TetherOptions` (tether shape model, length rule or the planned length variable, limits, pay-out
+rate, check resolution) and :class:`TeamModel` (all of them plus the motion-check resolution). The validity rules that use them are in :mod:`tether_planner.checker`.
 """
 
 from __future__ import annotations

@@ -533,7 +533,8 @@ def path_valid(checker: TeamChecker, ugv: NDArray[np.float64], uav: NDArray[np.f
     if L is None:
         return all(checker.motion_valid(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution)
                    for i in range(len(ugv) - 1))
-    return all(checker.motion_valid(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution, length_a=L[i], length_b=L[i + 1])
+    return all(checker.motion_valid(ugv[i], uav[i], ugv[i + 1], uav[i + 1], resolution,
+                                    length_a=L[i], length_b=L[i + 1])
                for i in range(len(ugv) - 1))
 
 
