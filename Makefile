@@ -7,7 +7,7 @@ PKGS   := packages/marsupial_core packages/marsupial_ros packages/tether_localiz
 DEPS   := constraints.txt pyproject.toml $(foreach p,$(PKGS),$(p)/pyproject.toml $(p)/setup.py $(p)/setup.cfg)
 PYTEST_ARGS ?=
 
-.PHONY: demo test venv clean
+.PHONY: demo test venv clean system-deps
 
 venv: $(STAMP)
 
@@ -20,8 +20,13 @@ $(STAMP): $(DEPS)
 demo: $(STAMP)
 	$(BIN)/marsupial demo
 
+# The Debian packages the tests use (Xvfb for the GUI test): installed when missing and root, else
+# one line says what to install (tools/system_deps.sh); never fails the build.
+system-deps:
+	@bash tools/system_deps.sh
+
 # pytest exits 5 when it collected no test: treat that as a failure, not a pass.
-test: $(STAMP)
+test: $(STAMP) system-deps
 	$(BIN)/python -m pytest $(PYTEST_ARGS); rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
