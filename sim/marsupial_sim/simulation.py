@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 
-
 import numpy as np
 
 from marsupial_sim.config import SimConfig

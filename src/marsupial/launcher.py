@@ -148,9 +148,9 @@ def initial_uav_state(mission: Mission) -> tuple[tuple[float, float, float], flo
     if t.mode == "length" and mission.uses_navigation:
         # what the navigation node will command (length_source catenary): the general catenary's
         # arc at the design tension, so the reel does not jump at the first command
-        from marsupial.navigation.tether_nav import desired_arc_length
+        from marsupial.navigation.tether_nav import catenary_reel_length
 
-        length = desired_arc_length(end, "general", t.design_tension) * (1.0 + t.slack)
+        length = catenary_reel_length(end, t.design_tension, t.slack)
     else:
         length = chord * (1.0 + t.slack) + t.extra
     length = max(length, chord + 1e-3)

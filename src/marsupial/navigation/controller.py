@@ -26,7 +26,7 @@ from marsupial_core import transforms as tf
 
 from marsupial.navigation.path_follow import PurePursuit, PurePursuitParams, UavPathParams, UavPathTracker
 from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrectorParams
-from marsupial.navigation.tether_nav import TetherNavigator, TetherNavParams, desired_arc_length
+from marsupial.navigation.tether_nav import TetherNavigator, TetherNavParams, catenary_reel_length
 
 MODES = ("position", "tether")
 #: where the reel length command comes from in position mode (see NavControllerParams)
@@ -280,7 +280,7 @@ class NavigationController:
                 # estimate is there), so the tether ends at the target's attachment point
                 end = target + np.asarray(p.tether_offset, float)
                 target_reel = reel[1].T @ (end - reel[0])
-                length_cmd = desired_arc_length(target_reel, "general", p.horizontal_tension) * (1 + p.length_slack)
+                length_cmd = catenary_reel_length(target_reel, p.horizontal_tension, p.length_slack)
         else:
             if reel is None:
                 status["uav"] = "tether mode needs /ugv/odom: no command"

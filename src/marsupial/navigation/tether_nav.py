@@ -164,6 +164,14 @@ def desired_arc_length(target_reel: np.ndarray, model: str = "general",
 
 
 
+def catenary_reel_length(end_reel: np.ndarray, horizontal_tension: float, slack: float = 0.0) -> float:
+    """The length [m] a length-mode reel pays out so that a tether ending at ``end_reel`` (the
+    attachment point in the reel frame [m]) hangs at ``horizontal_tension`` [N]: the general
+    catenary's arc, times ``1 + slack`` [-]. The one rule of the navigation node's
+    ``length_source: catenary`` and of a mission's initial length."""
+    return desired_arc_length(end_reel, "general", horizontal_tension) * (1.0 + slack)
+
+
 @dataclass(frozen=True)
 class TetherNavParams:
     """Options of :class:`TetherNavigator`.
