@@ -7,20 +7,30 @@ import sys
 
 from marsupial.ros_env import isolated_ros_env, release_domain, reserve_domain
 
-HOLDS = ("import sys; from marsupial.ros_env import reserve_domain; "
-         "ids = {reserve_domain() for _ in range(int(sys.argv[1]))}; print(' '.join(map(str, ids)))")
+#: reserve domains until none is left; print them and whether the reservation ran out cleanly
+HOLDS = ("from marsupial.ros_env import reserve_domain\n"
+         "ids = []\n"
+         "try:\n"
+         "    while True:\n"
+         "        ids.append(reserve_domain())\n"
+         "except RuntimeError as exc:\n"
+         "    print(' '.join(map(str, ids)))\n"
+         "    print('ran out:', exc)\n")
 
 
 def test_reserved_domains_are_distinct_and_exclusive_across_processes() -> None:
     mine = [reserve_domain(seed=0) for _ in range(50)]
     try:
         assert len(set(mine)) == 50
-        # another process may take the remaining 51 but none of ours
-        proc = subprocess.run([sys.executable, "-c", HOLDS, "51"], capture_output=True, text=True,
-                              timeout=60)
+        # another process takes what is left (all the rest, unless another run on this machine
+        # holds some at the moment: a mission of an earlier test still shutting down) but none
+        # of ours, and then gets a clear error, not a shared domain
+        proc = subprocess.run([sys.executable, "-c", HOLDS], capture_output=True, text=True, timeout=60)
         assert proc.returncode == 0, proc.stderr
-        theirs = {int(v) for v in proc.stdout.split()}
-        assert len(theirs) == 51 and not theirs & set(mine)
+        ids_line, end_line = proc.stdout.splitlines()[:2]
+        theirs = [int(v) for v in ids_line.split()]
+        assert len(set(theirs)) == len(theirs) and not set(theirs) & set(mine)
+        assert 40 <= len(theirs) <= 51 and "no free ROS_DOMAIN_ID" in end_line, proc.stdout
     finally:
         for d in mine:
             release_domain(d)
