@@ -27,7 +27,8 @@ Planned lengths (``length_rule="planned"``, the ``lengths`` argument): the tethe
 state has the length interpolated linearly between its segment's waypoint lengths (not the rule's);
 it must not be shorter than the reel-UAV distance (beyond ``SHORT_TOLERANCE``, relative) nor longer
 than the maximum, and each segment's length change must be within the reel's pay-out rate times the
-segment's duration at the robots' nominal speeds (recomputed here from the options).
+segment's duration at the robots' nominal speeds (the model's one definition,
+:func:`tether_planner.length_variable.max_payout`).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from tether_planner.geometry import footprint_corners
 from tether_planner.checker import TeamChecker, interpolate_states, wrap_angle
+from tether_planner.length_variable import max_payout
 from tether_planner.tether_shape import catenary_polylines, polyline_length, straight_shapes
 
 #: Least uniform points per tether in the re-check (plus the vertex, see :func:`catenary_polylines`).
@@ -224,15 +226,6 @@ def footprints_touch(checker: TeamChecker, poses: NDArray[np.float64]) -> NDArra
     return out
 
 
-def _segment_duration(checker: TeamChecker, ga: NDArray[np.float64], ua: NDArray[np.float64],
-                      gb: NDArray[np.float64], ub: NDArray[np.float64]) -> float:
-    """Duration [s] of one path segment at the robots' nominal speeds (written for the re-check: the
-    longest of UGV plan distance / speed, UGV turn / yaw rate and UAV distance / speed)."""
-    m = checker.model
-    turn = abs(math.remainder(float(gb[2] - ga[2]), 2.0 * math.pi))
-    return max(math.dist(ga[:2], gb[:2]) / m.ugv.speed, turn / m.ugv.yaw_rate, math.dist(ua, ub) / m.uav.speed)
-
-
 def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: float = 0.02,
                     tether_step: float = 0.02, length_tolerance: float = 0.02,
                     check_ugv: bool | None = None, chunk: int = 2048,
@@ -276,7 +269,7 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
                 float(np.hypot(*(g[i + 1, :2] - g[i, :2]))) + reach * abs(float(wrap_angle(g[i + 1, 2] - g[i, 2]))))
         if lv is not None:
             dl = abs(float(lv[i + 1] - lv[i]))
-            allowed = m.tether.payout_rate * _segment_duration(checker, g[i], u[i], g[i + 1], u[i + 1])
+            allowed = max_payout(m, g[i], u[i], g[i + 1], u[i + 1])
             if dl > allowed * (1.0 + 1e-9) + 1e-9:
                 return Revalidation(False, f"tether length changes by {dl:.3f} m on segment {i}, more than the "
                                            f"reel's {allowed:.3f} m at {m.tether.payout_rate:g} m/s", 0, float("nan"))

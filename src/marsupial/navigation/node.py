@@ -61,7 +61,7 @@ from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_SUB
 from marsupial_ros.messages import pose_stamped, xyz_of, xyzw_of
 from marsupial_ros.node_main import run_node
 
-from marsupial.navigation.controller import NavControllerParams, NavigationController
+from marsupial.navigation.controller import LENGTH_SOURCES, NavControllerParams, NavigationController
 from marsupial.navigation.path_follow import PurePursuitParams, UavPathParams
 from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
@@ -86,7 +86,7 @@ PARAMS: tuple[rp.Spec, ...] = (
     rp.Spec("horizontal_tension", 1.0, "horizontal tension of the reel length's catenary, and the set point "
             "of tether mode [N]", low=0.0, high=1000.0),
     rp.Spec("length_source", "schedule", "reel length in position mode: the planner's schedule along a path, "
-            "or always the catenary arc at horizontal_tension", choices=("schedule", "catenary")),
+            "or always the catenary arc at horizontal_tension", choices=LENGTH_SOURCES),
     rp.Spec("stale_timeout", 0.5, "an estimate older than this is not followed [s]", low=0.0, high=60.0,
             low_open=True),
     rp.Spec("max_estimate_sigma", 0.3, "an estimate with a larger position sigma is not followed [m]", low=0.0,
