@@ -245,6 +245,7 @@ def _team_commands(view: Mission, mission_file: Path, opts: RunOptions) -> dict[
             "ki": nav.ki, "kp": 0.0, "reel_mount": list(view.reel_mount.xyz),
             "command_reel": view.tether.mode == "length", "length_slack": view.tether.slack,
             "length_source": "catenary", "horizontal_tension": view.tether.design_tension,
+            "tension_trim_gain": view.tether.tension_trim,
             "lookahead": nav.lookahead, "max_linear": view.ugv.max_speed,
             "max_angular": view.ugv.max_turn_rate, "cruise_speed": nav.cruise_speed,
             "max_rate": max(view.uav_max_speed, 2.0 * nav.cruise_speed),

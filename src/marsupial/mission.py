@@ -218,6 +218,10 @@ class TetherSettings:
     design_tension: float = spec(0.5, unit="N", check="positive", low=0.01, high=20.0,
                                  doc="length mode with navigation: the reel pays out the arc of the general "
                                      "catenary to the UAV's target at this horizontal tension, x (1 + slack)")
+    tension_trim: float = spec(0.02, unit="m/s", check="nonneg", high=1.0,
+                               doc="length mode with navigation: the reel's load cell trims that arc toward the "
+                                   "design catenary's reel tension, at this rate per unit of ln(T / T_design) "
+                                   "(it only takes up slack, at most 0.1 m); 0 = off")
     extra: float = spec(0.0, unit="m", low=-10.0, high=10.0, doc="length mode: added length")
     tension: float = spec(0.5, unit="N", check="positive", low=0.01, high=20.0, doc="tension mode: set point")
     winch_gain: float = spec(0.0, unit="m/s/N", check="nonneg", high=10.0,

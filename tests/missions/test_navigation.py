@@ -306,3 +306,88 @@ def test_navigation_controller_catenary_length_source_holds_the_design_tension()
         NavControllerParams(length_source="bogus")
     with pytest.raises(ValueError, match="horizontal_tension"):
         NavControllerParams(length_source="catenary", horizontal_tension=0.0)
+
+
+def test_catenary_reel_tension_balances_the_tether_weight():
+    """The design catenary's reel tension: horizontal part H, and the vertical parts at the two
+    ends differ by the weight of the arc between them (V_end - V_reel = rho g S)."""
+    from marsupial.navigation.tether_nav import catenary_reel_tension, desired_arc_length
+
+    rho, g, h = 0.0061, 9.81, 0.5
+    for end in ([0.8, 0.0, 0.95], [2.2, -0.3, 1.0], [1.5, 0.0, -0.3], [0.3, 0.2, 2.0]):
+        end = np.array(end)
+        t_reel = catenary_reel_tension(end, h, rho, g)
+        s = desired_arc_length(end, "general", h, rho, g)
+        # the same curve seen from its other end: the reel at -end
+        t_end = catenary_reel_tension(-end, h, rho, g)
+        v_reel = math.copysign(math.sqrt(t_reel ** 2 - h ** 2), 1.0)
+        v_end = math.sqrt(t_end ** 2 - h ** 2)
+        # the reel end is below the vertex's far side when the slope there is negative; the sum of
+        # |V| at both ends of a dipping tether, or the difference of a rising one, is the weight
+        assert min(abs(v_end - v_reel), v_end + v_reel) == pytest.approx(rho * g * s, rel=1e-9)
+    straight = catenary_reel_tension(np.array([1.0, 0.0, 1.0]), 1e9, rho, g)
+    assert straight == pytest.approx(1e9 * math.sqrt(2.0), rel=1e-6)
+    assert math.isnan(catenary_reel_tension(np.array([0.0, 0.0, 1.0]), h))
+    assert math.isnan(catenary_reel_tension(np.array([1.0, 0.0, 1.0]), 0.0))
+
+
+def test_tension_trim_takes_up_slack_and_gives_it_back():
+    """Below the reference tension the trim reels in (negative, at most max_in); above it the
+    trim returns toward zero and never pays out beyond the arc (max_out 0); a stale or missing
+    reading, or a reference that is not finite, holds it."""
+    from marsupial.navigation.tether_nav import TensionTrim, TensionTrimParams
+
+    trim = TensionTrim(TensionTrimParams(gain=0.02, max_in=0.1, filter_tau=0.0))
+    assert trim.update(0.0, 0.75) == 0.0                       # no reading yet
+    t = 0.0
+    for _ in range(20):                                        # 1 s of a slack tether
+        t += 0.05
+        trim.on_tension(t, 0.05)
+        trim.update(t, 0.75)
+    assert trim.trim == pytest.approx(0.02 * math.log(0.05 / 0.75) * 1.0, rel=1e-6)   # 1 s since the first update
+    for _ in range(400):                                       # long enough to saturate
+        t += 0.05
+        trim.on_tension(t, 0.0)
+        trim.update(t, 0.75)
+    assert trim.trim == pytest.approx(-0.1)
+    held = trim.trim
+    assert trim.update(t + 0.6, 0.75) == held                  # reading 0.6 s old: stale
+    trim.on_tension(t + 0.6, 5.0)
+    assert trim.update(t + 0.65, math.nan) == held             # no reference
+    for _ in range(400):                                       # a heavy tether: back to the arc, no further
+        t += 0.05
+        trim.on_tension(t + 0.6, 5.0)
+        trim.update(t + 0.6, 0.75)
+    assert trim.trim == 0.0
+    trim.on_tension(t, math.nan)                               # ignored
+    with pytest.raises(ValueError):
+        TensionTrimParams(gain=-1.0)
+
+
+def test_navigation_controller_trims_the_catenary_length_from_the_load_cell():
+    """length_source 'catenary' with a tension trim: a slack reel reading shortens the command
+    below the design arc, and the diagnostics show the trim."""
+    from marsupial.navigation.controller import NavControllerParams, NavigationController
+    from marsupial.navigation.tether_nav import TensionTrimParams, catenary_reel_length
+
+    params = NavControllerParams(mode="position", length_source="catenary", horizontal_tension=0.5,
+                                 length_slack=0.0, tension_trim=TensionTrimParams(gain=0.05, max_in=0.1))
+    ctl = NavigationController(params)
+    ctl.on_goal([1.0, 0.0, 1.4], "odom")
+    arc = catenary_reel_length(np.array([1.0, 0.0, 1.4 - 0.45]), 0.5)
+    out = None
+    for k in range(60):
+        t = k * 0.05
+        ctl.on_odom(t, 0.0, 0.0, 0.0)
+        ctl.on_uav_pose(t, [1.0, 0.0, 1.4])
+        ctl.on_reel_tension(t, 0.02)
+        out = ctl.step(t)
+    assert out.length_cmd < arc - 0.05
+    assert float(out.status["tension_trim_m"]) == pytest.approx(out.length_cmd - arc, abs=1e-3)
+    off = NavigationController(NavControllerParams(mode="position", length_source="catenary",
+                                                   horizontal_tension=0.5, length_slack=0.0))
+    off.on_goal([1.0, 0.0, 1.4], "odom")
+    off.on_odom(0.0, 0.0, 0.0, 0.0)
+    off.on_uav_pose(0.0, [1.0, 0.0, 1.4])
+    off.on_reel_tension(0.0, 0.02)
+    assert off.step(0.0).length_cmd == pytest.approx(arc)      # gain 0 (the default): no trim

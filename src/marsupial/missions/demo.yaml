@@ -11,11 +11,12 @@
 #
 # The reel is in length mode, driven as the paper's navigation drives its reel: the navigation node
 # pays out the arc of the general catenary through the reel and the UAV's current target at
-# tether.design_tension (0.5 N of horizontal tension), so the tether keeps about that tension
-# wherever the UAV is sent. Measured (README, "The default mission"): catenary error 0.026 m mean
-# against 0.076 m with the constant-tension reel (tether.mode: tension, tension: 0.5, winch_gain:
-# 0.6), which lets the tension fall to 0.05-0.3 N while it reels in; a length schedule with 5 %
-# slack over the chord left ~0.05 N at the reel and 0.36-0.40 m of error.
+# tether.design_tension (0.5 N of horizontal tension), and the reel's load cell trims it
+# (tether.tension_trim): it reels in while the tether is lighter than that catenary, since a
+# centimetre between the target and where the UAV hovers leaves a near-taut tether slack (0.03-0.05 N
+# without the trim, and catenary errors up to 1.3 m). The trim only takes up slack: it never pays out
+# beyond the arc, so where the UAV hovers a few millimetres beyond the arc the tether stays taut
+# (measured 0.8-6 N at the reel; README, "The default mission").
 # About 70 s of simulated time. Schema: see marsupial/mission.py.
 name: demo
 description: UGV through the doorway, tethered UAV planned to an inspection point beyond it and back.

@@ -26,7 +26,8 @@ from marsupial_core import transforms as tf
 
 from marsupial.navigation.path_follow import PurePursuit, PurePursuitParams, UavPathParams, UavPathTracker
 from marsupial.navigation.position_mode import SetpointCorrector, SetpointCorrectorParams
-from marsupial.navigation.tether_nav import TetherNavigator, TetherNavParams, catenary_reel_length
+from marsupial.navigation.tether_nav import (TensionTrim, TensionTrimParams, TetherNavigator, TetherNavParams,
+                                             catenary_reel_length, catenary_reel_tension)
 
 MODES = ("position", "tether")
 #: where the reel length command comes from in position mode (see NavControllerParams)
@@ -54,6 +55,10 @@ class NavControllerParams:
             tether's end at the current target (the carrot along a path), at ``horizontal_tension``, times
             ``1 + length_slack``: a length-mode reel that holds about that tension wherever the
             UAV is sent, as the paper's navigation drives its reel to Eq. 18's arc).
+        tension_trim: with ``length_source`` ``"catenary"``, the load cell's correction of that
+            arc (:class:`~marsupial.navigation.tether_nav.TensionTrim`, off at ``gain`` 0): the
+            reel tension is brought to the design catenary's reel tension, since a centimetre
+            between the target and the UAV moves a near-taut tether's tension by a decade.
         tether_offset: the tether's attachment point relative to the UAV centre the set points
             are for, in ``odom`` [m] (the arc ends there; a few centimetres of length matter at
             light tension).
@@ -74,6 +79,7 @@ class NavControllerParams:
     length_slack: float = 0.05
     horizontal_tension: float = 1.0
     length_source: str = "schedule"
+    tension_trim: TensionTrimParams = field(default_factory=TensionTrimParams)
     tether_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     stale_timeout: float = 0.5
     max_estimate_sigma: float = 0.3
@@ -123,6 +129,7 @@ class NavigationController:
         self.tether_nav = TetherNavigator(p.tether_nav)
         self.pursuit = PurePursuit(p.pursuit)
         self.uav_tracker = UavPathTracker(p.uav_path)
+        self.tension_trim = TensionTrim(p.tension_trim)
         self._mount = np.asarray(p.reel_mount_xyz, float)
         self.goal_odom: np.ndarray | None = None
         self._pose: tuple[float, np.ndarray] | None = None        # (stamp, xyz odom)
@@ -162,6 +169,10 @@ class NavigationController:
     def on_odom(self, stamp: float, x: float, y: float, yaw: float) -> None:
         """UGV odometry ``odom -> base_link`` [m, m, rad]."""
         self._odom = (stamp, float(x), float(y), float(yaw))
+
+    def on_reel_tension(self, stamp: float, tension_n: float) -> None:
+        """The reel's load cell [N] at ``stamp`` [s] (``/tether/state``), for the tension trim."""
+        self.tension_trim.on_tension(stamp, tension_n)
 
     def on_goal(self, position, frame: str = "odom") -> None:
         """A new UAV goal [m] in ``odom`` (or ``map``, taken as ``odom``) or ``reel``.
@@ -281,6 +292,11 @@ class NavigationController:
                 end = target + np.asarray(p.tether_offset, float)
                 target_reel = reel[1].T @ (end - reel[0])
                 length_cmd = catenary_reel_length(target_reel, p.horizontal_tension, p.length_slack)
+                if p.length_source == "catenary" and p.tension_trim.gain > 0:
+                    trim = self.tension_trim.update(
+                        stamp, catenary_reel_tension(target_reel, p.horizontal_tension))
+                    length_cmd += trim
+                    status["tension_trim_m"] = f"{trim:+.3f}"
         else:
             if reel is None:
                 status["uav"] = "tether mode needs /ugv/odom: no command"

@@ -4,6 +4,7 @@ Subscribes
     ``/uav/pose`` (geometry_msgs/PoseWithCovarianceStamped, ``odom``) — the localizer's estimate;
     ``/uav/pose_reel`` (same type, ``reel``) — used in ``tether`` mode;
     ``/ugv/odom`` (nav_msgs/Odometry) — carrier pose, places the reel;
+    ``/tether/state`` (sensor_msgs/JointState) — the reel's tension, for the tension trim;
     ``/uav/goal`` (geometry_msgs/PoseStamped) — frame ``reel`` = relative to the reel, anything
     else is taken as ``odom``;
     ``/uav/path``, ``/ugv/path`` (nav_msgs/Path, ``odom``) and ``/tether/length_schedule``
@@ -22,7 +23,10 @@ Parameters
     latched ``/ugv/reel_mount`` overrides it once received),
     ``command_reel`` (true), ``length_slack`` (0.05), ``horizontal_tension`` [N] (1.0),
     ``length_source`` (``schedule``: the planner's lengths along a path; ``catenary``: always the
-    general catenary's arc to the target at ``horizontal_tension``),
+    general catenary's arc to the target at ``horizontal_tension``), ``tension_trim_gain`` [m/s]
+    (0.02; with ``catenary``, the reel's load cell on ``/tether/state`` trims that arc toward the
+    design catenary's reel tension at this rate per unit of ``ln(T / T_ref)``; 0 = off),
+    ``tension_trim_limit`` [m] (0.1: the trim only takes up slack, at most this much),
     ``stale_timeout`` [s] (0.5), ``max_estimate_sigma`` [m] (0.3: an estimate whose position
     standard deviation is larger is not followed), ``ki_length`` / ``ki_elevation`` / ``ki_azimuth`` (0.6, tether
     mode), ``lookahead`` [m] (0.5), ``max_linear`` [m/s] (0.3), ``max_angular`` [rad/s] (0.8),
@@ -49,23 +53,25 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import JointState
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray
 
 from marsupial_core import frames
+from marsupial_core.tether import TetherStateError
 from marsupial_core import transforms as tf
 from marsupial_ros import diagnostics
 from marsupial_ros import params as rp
 from marsupial_ros.health import OutputHealth
 from marsupial_ros.qos import LATCHED, RELIABLE, SENSOR_SUB
-from marsupial_ros.messages import pose_stamped, xyz_of, xyzw_of
+from marsupial_ros.messages import pose_stamped, tether_reading_of, xyz_of, xyzw_of
 from marsupial_ros.node_main import run_node
 
 from marsupial.navigation.controller import LENGTH_SOURCES, NavControllerParams, NavigationController
 from marsupial.navigation.path_follow import PurePursuitParams, UavPathParams
 from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
-from marsupial.navigation.tether_nav import TetherNavParams
+from marsupial.navigation.tether_nav import TensionTrimParams, TetherNavParams
 
 _V3 = dict(low=-1e6, high=1e6, lengths=(3,))
 #: the node's parameters (read-only; units in the descriptions)
@@ -87,6 +93,10 @@ PARAMS: tuple[rp.Spec, ...] = (
             "of tether mode [N]", low=0.0, high=1000.0),
     rp.Spec("length_source", "schedule", "reel length in position mode: the planner's schedule along a path, "
             "or always the catenary arc at horizontal_tension", choices=LENGTH_SOURCES),
+    rp.Spec("tension_trim_gain", 0.02, "length_source catenary: trim rate of the reel length per unit of "
+            "ln(reel tension / design catenary's reel tension) [m/s]; 0 = off", low=0.0, high=10.0),
+    rp.Spec("tension_trim_limit", 0.1, "largest tension trim of the reel length: reeled in below the arc [m]",
+            low=0.0, high=10.0),
     rp.Spec("stale_timeout", 0.5, "an estimate older than this is not followed [s]", low=0.0, high=60.0,
             low_open=True),
     rp.Spec("max_estimate_sigma", 0.3, "an estimate with a larger position sigma is not followed [m]", low=0.0,
@@ -152,6 +162,8 @@ class NavigationNode(Node):
             uav_path=UavPathParams(cruise_speed=v["cruise_speed"]),
             reel_mount_xyz=tuple(v["reel_mount"]), command_reel=v["command_reel"],
             length_slack=v["length_slack"], horizontal_tension=tension, length_source=v["length_source"],
+            tension_trim=TensionTrimParams(gain=v["tension_trim_gain"], max_in=v["tension_trim_limit"],
+                                           stale_timeout=v["stale_timeout"]),
             tether_offset=tuple(-float(a) for a in v["estimate_offset"]),
             stale_timeout=v["stale_timeout"], max_estimate_sigma=v["max_estimate_sigma"])
         self.ctl = NavigationController(params)
@@ -165,6 +177,7 @@ class NavigationNode(Node):
         self.create_subscription(PoseWithCovarianceStamped, "uav/pose", self._on_pose, SENSOR_SUB)
         self.create_subscription(PoseWithCovarianceStamped, "uav/pose_reel", self._on_pose_reel, SENSOR_SUB)
         self.create_subscription(Odometry, "ugv/odom", self._on_odom, SENSOR_SUB)
+        self.create_subscription(JointState, "tether/state", self._on_tether, SENSOR_SUB)
         self.create_subscription(PoseStamped, "uav/goal", self._on_goal, reliable)
         # volatile reliable: matches the planner's latched paths and any other reliable publisher
         self.create_subscription(Path, "uav/path", self._on_uav_path, reliable)
@@ -196,6 +209,13 @@ class NavigationNode(Node):
     def _on_odom(self, msg) -> None:
         p = msg.pose.pose.position
         self.ctl.on_odom(self._stamp(msg.header), p.x, p.y, tf.yaw_of(xyzw_of(msg.pose.pose.orientation)))
+
+    def _on_tether(self, msg) -> None:
+        try:
+            reading = tether_reading_of(msg)
+        except TetherStateError:
+            return  # the localizer reports a malformed reading; the trim holds
+        self.ctl.on_reel_tension(self._stamp(msg.header), reading.tension)
 
     def _on_reel_mount(self, msg) -> None:
         try:

@@ -172,6 +172,109 @@ def catenary_reel_length(end_reel: np.ndarray, horizontal_tension: float, slack:
     return desired_arc_length(end_reel, "general", horizontal_tension) * (1.0 + slack)
 
 
+def catenary_reel_tension(end_reel: np.ndarray, horizontal_tension: float, rho: float = 0.0061,
+                          g: float = 9.81) -> float:
+    """Tension [N] at the reel of the general catenary through the reel and ``end_reel`` (the
+    tether's end in the reel frame [m]) at ``horizontal_tension`` [N], for a tether of ``rho``
+    [kg/m] under ``g`` [m/s²]: ``H cosh((x_r − x_0) / a)``, ``x_0`` the vertex. NaN when the end
+    is (nearly) straight above the reel or the tension is not positive."""
+    p = np.asarray(end_reel, dtype=float).reshape(3)
+    span, rise = math.hypot(p[0], p[1]), float(p[2])
+    a = catenary_parameter(horizontal_tension, rho, g)
+    if not (math.isfinite(span) and math.isfinite(rise)) or span < 1e-6 or not horizontal_tension > 0:
+        return math.nan
+    if not math.isfinite(a):
+        return float(horizontal_tension) * math.hypot(1.0, rise / span)
+    u = span / (2.0 * a)
+    if u > 350.0:
+        return math.nan
+    # rise = 2 a sinh(u) sinh(m / a), m = span / 2 - x_0: the reel's slope is sinh((m - span / 2) / a)
+    m = a * math.asinh(rise / (2.0 * a * math.sinh(u)))
+    return float(horizontal_tension) * math.cosh((m - span / 2.0) / a)
+
+
+@dataclass(frozen=True)
+class TensionTrimParams:
+    """Options of :class:`TensionTrim`.
+
+    Attributes:
+        gain: trim rate per unit of ``ln(T_measured / T_reference)`` [m/s]; 0 turns the trim off.
+        max_in: largest trim below the arc (reeled in) [m].
+        max_out: largest trim beyond the arc (paid out) [m]; 0 (the default): the trim only
+            takes up slack, so the UAV is never held back by more than ``max_in`` short of the
+            arc to its target (a trim that also paid out fought the UAV's position loop in the
+            demo: the tension swung between 0 and 7 N).
+        filter_tau: time constant of the low-pass on the measured tension [s].
+        min_tension: floor of the filtered tension in the logarithm [N] (a slack tether reads
+            about zero).
+        stale_timeout: a tension older than this freezes the trim [s].
+    """
+
+    gain: float = 0.0
+    max_in: float = 0.1
+    max_out: float = 0.0
+    filter_tau: float = 0.2
+    min_tension: float = 0.01
+    stale_timeout: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not (self.gain >= 0 and self.max_in >= 0 and self.max_out >= 0 and self.filter_tau >= 0
+                and self.min_tension > 0 and self.stale_timeout > 0):
+            raise ValueError("TensionTrimParams: need gain, max_in, max_out, filter_tau >= 0 and min_tension, "
+                             "stale_timeout > 0")
+
+
+class TensionTrim:
+    """A slow correction [m] of a length-mode reel's command from the reel's load cell.
+
+    The arc length of the design catenary sets the reel's length; near taut, a centimetre of
+    difference between where that arc ends (the target) and where the UAV is swings the tension
+    between a slack tether and several newtons. The trim integrates ``gain · ln(T / T_ref)``: it
+    reels in while the tether is lighter than the design catenary's reel tension ``T_ref`` and
+    pays out while it is heavier, within ``[-max_in, max_out]``. The logarithm keeps the rate bounded over the
+    two decades of tension a near-taut tether covers. What a winch with a length feed-forward and
+    a tension trim does; the target tension, not a cap on length, so the UAV is never held back
+    by more than the design tension.
+    """
+
+    def __init__(self, params: TensionTrimParams | None = None) -> None:
+        self.params = params or TensionTrimParams()
+        self.trim = 0.0
+        self._filtered: float | None = None
+        self._measured: tuple[float, float] | None = None
+        self._last_stamp: float | None = None
+
+    def on_tension(self, stamp: float, tension_n: float) -> None:
+        """A reel tension reading [N] at ``stamp`` [s]; non-finite or negative ones are ignored."""
+        if math.isfinite(tension_n) and tension_n >= 0:
+            self._measured = (float(stamp), float(tension_n))
+
+    def update(self, stamp: float, reference_n: float) -> float:
+        """The trim [m] at ``stamp`` [s] toward the reel tension ``reference_n`` [N] (held when
+        the reference is not finite or the reading is stale or missing)."""
+        p = self.params
+        dt = 0.0 if self._last_stamp is None else max(0.0, stamp - self._last_stamp)
+        self._last_stamp = stamp
+        m = self._measured
+        if p.gain <= 0 or m is None or stamp - m[0] > p.stale_timeout or not (
+                math.isfinite(reference_n) and reference_n > 0):
+            return self.trim
+        if self._filtered is None:
+            self._filtered = m[1]
+        else:
+            alpha = 1.0 if p.filter_tau <= 0 else dt / (p.filter_tau + dt)
+            self._filtered += alpha * (m[1] - self._filtered)
+        ratio = max(self._filtered, p.min_tension) / max(reference_n, p.min_tension)
+        self.trim = min(max(self.trim + p.gain * math.log(ratio) * dt, -p.max_in), p.max_out)
+        return self.trim
+
+    def reset(self) -> None:
+        """Forget the trim and the filter."""
+        self.trim = 0.0
+        self._filtered = None
+        self._last_stamp = None
+
+
 @dataclass(frozen=True)
 class TetherNavParams:
     """Options of :class:`TetherNavigator`.
