@@ -54,7 +54,8 @@ otherwise the sim pauses itself at that time, as after a ``/sim/pause`` True), `
 ``wind_mean`` [m/s] (3 numbers), ``wind_turbulence`` [m/s], ``reel_mount`` (xyz [m] + rpy [rad]),
 ``uav_start`` (3 numbers: start offset from the reel, reel frame [m]),
 ``tether_initial_length`` [m] (0 = the sim's default, 1.15 x the start distance), ``ugv_input``,
-``cmd_timeout`` [s] (0.5), ``start_paused``, ``pre_roll`` [s sim] (0: the sim runs this long
+``cmd_timeout`` [s] (0.5), ``start_paused``, ``pre_roll_tension`` [N] (0; > 0: a length-mode reel winches
+at this tension during the pre-roll and then holds the settled length), ``pre_roll`` [s sim] (0: the sim runs this long
 before its clock starts, the UAV holding its start, so the tether is at rest at t = 0),
 ``reel_tension_gain`` [m/s/N] (the sim's 0.2: the
 constant-tension winch's pay-out speed per newton above the set point; it reels in at
@@ -131,6 +132,8 @@ PARAMS: tuple[rp.Spec, ...] = (
     rp.Spec("start_paused", False, "start paused (sim/pause False runs it)"),
     rp.Spec("pre_roll", 0.0, "sim time run before the clock starts, the UAV holding its start, so "
             "the tether is at rest at t = 0 [s]", low=0.0, high=60.0),
+    rp.Spec("pre_roll_tension", 0.0, "a length-mode reel winches at this tension during the pre-roll, then "
+            "holds the settled length [N]; 0 = it holds its initial length", low=0.0, high=100.0),
     rp.Spec("tether_shape_rate", 5.0, "rate of sim/tether [Hz]", low=0.0, high=10000.0, low_open=True),
     rp.Spec("teams_file", "", "YAML with the team list (several teams; see parse_bridge_teams); \"\" = one team"),
     rp.FRAME_PREFIX,
@@ -294,7 +297,7 @@ class SimBridge(Node):
         except ValueError as exc:
             raise ValueError(f"parameter {exc}") from None
         self.sim = MarsupialSim(self.client, self.cfg)
-        self.sim.pre_roll(float(get("pre_roll", 0.0)))
+        self.sim.pre_roll(float(get("pre_roll", 0.0)), float(get("pre_roll_tension", 0.0)))
         if gui and speed <= 0:
             speed = 1.0
         self.loop = BridgeLoop(sensor_every=int(round(ratio)), shape_every=shape_every,

@@ -279,10 +279,15 @@ class MarsupialSim:
         for _ in range(int(round(seconds / self._dt_ctrl))):
             self.step()
 
-    def pre_roll(self, seconds: float) -> None:
+    def pre_roll(self, seconds: float, reel_tension_n: float = 0.0) -> None:
         """Let the world come to rest before the run: step ``seconds`` [s] (whole control periods)
         with the commands as they are (the UAV holding its start, the reel its initial length or
         tension), then restart the clock at 0.
+
+        With ``reel_tension_n`` [N] > 0, every reel in length mode winches at that tension while
+        the world settles and then holds the length it settled at (length mode again): the slack a
+        near-taut tether gets when the UAV settles a centimetre off its start is taken up before
+        t = 0, as a crew tensions the tether before take-off.
 
         A chain built along a curve is not in equilibrium: for its first second or two it swings
         and its tension is not the static one, and an estimator reading it sees a tether that
@@ -290,7 +295,14 @@ class MarsupialSim:
         streams advance while settling (the run stays deterministic for a seed)."""
         if not (isinstance(seconds, (int, float)) and math.isfinite(seconds) and seconds >= 0):
             raise ValueError(f"pre_roll: expected seconds >= 0, got {seconds!r}")
+        if not (isinstance(reel_tension_n, (int, float)) and math.isfinite(reel_tension_n) and reel_tension_n >= 0):
+            raise ValueError(f"pre_roll: expected reel_tension_n >= 0 [N], got {reel_tension_n!r}")
+        winched = [team for team in self.teams if reel_tension_n > 0 and team.reel_mode == "length"]
+        for team in winched:
+            team.set_reel_tension_cmd(float(reel_tension_n))
         self.run_for(float(seconds))
+        for team in winched:
+            team.set_reel_length_cmd(team.reel_length)
         self._steps = 0
 
     # ------------------------------------------------------------------ GUI

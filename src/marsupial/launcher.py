@@ -281,6 +281,15 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions,
         start, length0 = initial_uav_state(mission)
         sim_params.update({"reel_mount": list(mission.reel_mount.xyz) + list(mission.reel_mount.rpy),
                            "uav_start": list(start), "tether_initial_length": length0})
+        t = mission.tether
+        if t.mode == "length" and mission.uses_navigation and t.tension_trim > 0:
+            # the tension trim's reference at the start, held while the world settles
+            from marsupial_core import frames
+            from marsupial.navigation.tether_nav import catenary_reel_tension
+
+            t0 = catenary_reel_tension(frames.attachment_from_centre(start), t.design_tension)
+            if t0 == t0:   # not NaN (a start straight above the reel has no catenary)
+                sim_params["pre_roll_tension"] = float(t0)
         if mission.tether.winch_gain > 0:
             sim_params["reel_tension_gain"] = mission.tether.winch_gain
     cmds: dict[str, list[str]] = {

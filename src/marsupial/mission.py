@@ -218,7 +218,7 @@ class TetherSettings:
     design_tension: float = spec(0.5, unit="N", check="positive", low=0.01, high=20.0,
                                  doc="length mode with navigation: the reel pays out the arc of the general "
                                      "catenary to the UAV's target at this horizontal tension, x (1 + slack)")
-    tension_trim: float = spec(0.02, unit="m/s", check="nonneg", high=1.0,
+    tension_trim: float = spec(0.05, unit="m/s", check="nonneg", high=1.0,
                                doc="length mode with navigation: the reel's load cell trims that arc toward the "
                                    "design catenary's reel tension, at this rate per unit of ln(T / T_design) "
                                    "(it only takes up slack, at most 0.1 m); 0 = off")

@@ -92,3 +92,30 @@ def test_pre_roll_starts_the_clock_with_the_tether_at_rest(client):
             sim.pre_roll(float("nan"))
     finally:
         c2.disconnect()
+
+
+def test_pre_roll_with_a_reel_tension_takes_up_the_slack(client):
+    """``pre_roll(seconds, reel_tension_n)``: a length-mode reel paid out with slack winches at
+    that tension while the world settles, then holds the settled length, back in length mode."""
+    from dataclasses import replace
+
+    import pytest
+
+    cfg = SimConfig()
+    chord = float(np.linalg.norm(np.add(cfg.uav.start_offset_reel_m, cfg.uav.tether_attach_body_m)))
+    cfg = replace(cfg, tether=replace(cfg.tether, initial_length_m=chord * 1.03),
+                  reel=replace(cfg.reel, mode="length"))
+    slack = MarsupialSim(client, cfg)
+    slack.pre_roll(2.0)
+    t_slack = slack.ground_truth().tension_reel
+    sim = MarsupialSim(client, cfg)
+    sim.pre_roll(2.0, reel_tension_n=0.8)
+    team = sim.teams[0]
+    assert team.reel_mode == "length" and team.reel_length < chord * 1.03 - 0.01
+    settled = team.reel_length
+    for _ in range(20):
+        sim.step()
+    assert team.reel_length == pytest.approx(settled, abs=1e-9)   # held, not winched on
+    assert sim.ground_truth().tension_reel > 3.0 * t_slack, (sim.ground_truth().tension_reel, t_slack)
+    with pytest.raises(ValueError, match="reel_tension_n"):
+        sim.pre_roll(0.0, reel_tension_n=-1.0)

@@ -24,7 +24,7 @@ Parameters
     ``command_reel`` (true), ``length_slack`` (0.05), ``horizontal_tension`` [N] (1.0),
     ``length_source`` (``schedule``: the planner's lengths along a path; ``catenary``: always the
     general catenary's arc to the target at ``horizontal_tension``), ``tension_trim_gain`` [m/s]
-    (0.02; with ``catenary``, the reel's load cell on ``/tether/state`` trims that arc toward the
+    (0.05; with ``catenary``, the reel's load cell on ``/tether/state`` trims that arc toward the
     design catenary's reel tension at this rate per unit of ``ln(T / T_ref)``; 0 = off),
     ``tension_trim_limit`` [m] (0.1: the trim only takes up slack, at most this much),
     ``stale_timeout`` [s] (0.5), ``max_estimate_sigma`` [m] (0.3: an estimate whose position
@@ -93,7 +93,7 @@ PARAMS: tuple[rp.Spec, ...] = (
             "of tether mode [N]", low=0.0, high=1000.0),
     rp.Spec("length_source", "schedule", "reel length in position mode: the planner's schedule along a path, "
             "or always the catenary arc at horizontal_tension", choices=LENGTH_SOURCES),
-    rp.Spec("tension_trim_gain", 0.02, "length_source catenary: trim rate of the reel length per unit of "
+    rp.Spec("tension_trim_gain", 0.05, "length_source catenary: trim rate of the reel length per unit of "
             "ln(reel tension / design catenary's reel tension) [m/s]; 0 = off", low=0.0, high=10.0),
     rp.Spec("tension_trim_limit", 0.1, "largest tension trim of the reel length: reeled in below the arc [m]",
             low=0.0, high=10.0),
