@@ -25,11 +25,6 @@ duration: 70.0
 seed: 0
 localizer:
   method: catenary
-  # the localizer's noise model (not the sim's noise): the load cell's 0.02 N plus the tether's
-  # dynamics, and the UAV's lean, which departs from the static balance by 1-3 deg while it starts
-  # along a path (measured on this mission; in a still hover it matches to 0.02 deg)
-  noise_lean: 0.02
-  noise_tension: 0.03
 ugv:
   max_speed: 0.2
   max_turn_rate: 0.6

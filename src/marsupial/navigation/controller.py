@@ -53,8 +53,8 @@ class NavControllerParams:
             planner's lengths while a path that carries them is followed, else the arc below) or
             ``"catenary"`` (always the arc of the general catenary through the reel and the
             tether's end at the current target (the carrot along a path), at ``horizontal_tension``, times
-            ``1 + length_slack``: a length-mode reel that holds about that tension wherever the
-            UAV is sent, as the paper's navigation drives its reel to Eq. 18's arc).
+            ``1 + length_slack``: a length-mode reel on the design catenary to wherever the UAV is
+            sent, as the paper's navigation drives its reel to Eq. 18's arc).
         tension_trim: with ``length_source`` ``"catenary"``, the load cell's correction of that
             arc (:class:`~marsupial.navigation.tether_nav.TensionTrim`, off at ``gain`` 0): the
             reel tension is brought to the design catenary's reel tension, since a centimetre
