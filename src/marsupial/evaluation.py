@@ -311,15 +311,24 @@ class OfflineResult:
     covariance: dict[str, np.ndarray] = field(default_factory=dict)
     error: dict[str, np.ndarray] = field(default_factory=dict)
     nees: dict[str, np.ndarray] = field(default_factory=dict)
+    status: dict[str, np.ndarray] = field(default_factory=dict)
 
     def stats(self, method: str, t_min_ns: int = 0) -> dict[str, Any]:
-        """:func:`error_stats` of ``method`` over readings stamped at or after ``t_min_ns``."""
+        """:func:`error_stats` of ``method`` over readings stamped at or after ``t_min_ns``, with
+        ``ok_fraction``: the share of readings the localizer called ``ok`` (or only ``grounded``,
+        which is information, not a warning)."""
         sel = self.stamps >= t_min_ns
         if not np.any(sel) or method not in self.error:
             return error_stats(np.array([]), valid_fraction=0.0)
         err = self.error[method][sel]
         valid = np.isfinite(err)
-        return error_stats(err[valid], valid_fraction=float(valid.mean()), nees=self.nees[method][sel])
+        out = error_stats(err[valid], valid_fraction=float(valid.mean()), nees=self.nees[method][sel])
+        if method in self.status:
+            from tether_localizer.status import Status
+
+            st = self.status[method][sel]
+            out["ok_fraction"] = float(((st & ~int(Status.GROUNDED)) == 0).mean())
+        return out
 
 
 def offline(rec: Recording, methods: tuple[str, ...], params=None, noise=None,
@@ -340,6 +349,7 @@ def offline(rec: Recording, methods: tuple[str, ...], params=None, noise=None,
         valid = np.isfinite(pos).all(axis=1)
         err = np.where(valid, np.linalg.norm(pos - res.truth, axis=1), np.nan)
         res.position[m], res.covariance[m], res.error[m] = pos, cov, err
+        res.status[m] = np.asarray(est.status, dtype=np.int64).reshape(-1)
         res.nees[m] = np.array([nees(pos[i] - res.truth[i], cov[i]) if valid[i] else math.nan
                                 for i in range(len(stamps))])
     return res
@@ -439,7 +449,7 @@ def _summary(rec: Recording, off: OfflineResult, methods, in_loop_method, t_min_
 
 def format_table(summary: dict[str, Any]) -> str:
     """A short human-readable table of the localization errors [m]."""
-    rows = ["position error [m]       n     mean   median      p95      max  valid"]
+    rows = ["position error [m]       n     mean   median      p95      max  valid    ok"]
     loc = summary.get("localization", {})
     for m, s in loc.get("offline", {}).items():
         rows.append(_row(f"offline {m}", s))
@@ -461,6 +471,7 @@ def format_table(summary: dict[str, Any]) -> str:
 def _row(name: str, s: dict[str, Any]) -> str:
     def f(v):
         return "     -" if v is None else f"{v:8.3f}"
-    vf = s.get("valid_fraction")
+    vf, okf = s.get("valid_fraction"), s.get("ok_fraction")
     return (f"{name:<22}{s.get('n', 0):>5} {f(s.get('mean'))} {f(s.get('median'))} {f(s.get('p95'))} "
-            f"{f(s.get('max'))}  {'' if vf is None else f'{vf:.2f}'}")
+            f"{f(s.get('max'))}  {'' if vf is None else f'{vf:.2f}'}"
+            f"{'' if okf is None else f'  {okf:.2f}'}").rstrip()

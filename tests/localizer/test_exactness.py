@@ -92,8 +92,17 @@ def test_paper_hand_computed():
     ly = a * (2.0 / math.sqrt(3.0) - 1.0)
     q = tuple(lean_quaternion(b, ph, yaw=0.3))
     est = estimate("paper", 2.0, th, ph, q)
-    assert est.status == 0
+    # the model's own arc, S = a tan(30 deg) = 18.35 m, is not the 2 m paid out: the estimate is
+    # the published one, with the warning model_mismatch
+    assert est.status_words() == "model_mismatch"
     np.testing.assert_allclose(est.position, [lx * math.sqrt(0.5), lx * math.sqrt(0.5), ly], rtol=1e-13)
+    s_model = a * math.tan(th)
+    consistent = estimate("paper", s_model, th, ph, q)
+    assert consistent.status == 0
+    np.testing.assert_allclose(consistent.position, est.position, rtol=1e-13)
+    batch = estimate("paper", np.array([2.0, s_model]), np.full(2, th), np.full(2, ph), np.array([q, q]))
+    assert batch.status_words() == ["model_mismatch", "ok"]
+    np.testing.assert_allclose(batch.position[0], est.position, rtol=1e-12)
     # numbers as printed in the README
     np.testing.assert_allclose([a, lx, ly], [31.78295464057559, 17.45857226915873, 4.916840194180372],
                                rtol=1e-12)
@@ -134,8 +143,8 @@ def test_paper_far_off_when_reel_is_not_the_vertex():
 def test_zero_length_is_the_reel_point(method):
     q = tuple(lean_quaternion(1.2, 0.0))
     est = estimate(method, 0.0, 0.5, 0.0, q)
-    if method == "paper":  # never uses the length
-        assert est.status == 0
+    if method == "paper":  # never uses the length, but says that its own arc is not 0 m
+        assert est.status_words() == "model_mismatch" and np.all(np.isfinite(est.position))
     else:
         np.testing.assert_allclose(est.position, 0.0, atol=1e-15)
 

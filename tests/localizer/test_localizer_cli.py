@@ -52,7 +52,13 @@ def test_localize_good_file(tmp_path, good_csv, method, capsys):
     np.testing.assert_allclose(cov[:, 0], est.covariance[:, 0, 0], rtol=1e-10)
     if method == "catenary":
         np.testing.assert_allclose(pos, r.position, atol=1e-9)
-    assert all(row[10] == "ok" for row in rows)
+    if method == "paper":
+        # general-catenary readings whose tether leaves the reel upward: the published model's arc
+        # (Eq. 18) is not the length paid out, so the estimates carry the warning
+        assert [row[10] for row in rows] == list(est.status_words())
+        assert {row[10] for row in rows} <= {"ok", "model_mismatch"}
+    else:
+        assert all(row[10] == "ok" for row in rows)
     assert "3 readings" in capsys.readouterr().err
 
 

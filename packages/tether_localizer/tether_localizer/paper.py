@@ -19,7 +19,12 @@ usual case: a taut-ish tether leaves the reel upward) the model is wrong by the 
 the catenary; ``a`` comes only from the lean angle, which is singular as ``beta -> theta`` (a taut
 tether: the tension grows without bound, small lean noise moves the estimate a lot) and zero for a
 level UAV; wind, accelerating flight and thrust-model error all corrupt ``beta``. Readings with
-``theta <= 0`` (no vertex below the UAV) get ``nonpositive_elevation`` and NaN.
+``theta <= 0`` (no vertex below the UAV) get ``nonpositive_elevation`` and NaN. The one thing added
+to the published steps is a diagnostic that leaves the estimate alone: where the model's own arc
+length ``S = a tan(theta)`` (Eq. 18, what the paper's reel is driven to) and the measured length
+differ by more than ``MISMATCH_REL`` of it plus 3 sigma, the reading gets the warning
+``model_mismatch`` (the vertex is not at the reel; e.g. the demo's taut tether leaving a reel on a
+UGV upward, where the estimate is tens of metres off).
 
 ``Ly`` is computed in the algebraically equal form ``a tan^2(theta) / (sec(theta) + 1)`` so that
 ``cosh(.) - 1`` loses no digits for small angles; the covariance is the first-order propagation of
@@ -34,6 +39,15 @@ import numpy as np
 
 from tether_localizer import _common as cm
 from tether_localizer.params import LocalizerParams, SensorNoise
+
+#: relative difference between the model's arc ``S`` (Eq. 18) and the measured length above which
+#: a reading gets ``model_mismatch`` (plus 3 sigma of the length) [-]
+MISMATCH_REL = 0.25
+
+
+def _mismatch(s_model, length, sigma_length):
+    """Whether Eq. 18's arc ``s_model`` [m] disagrees with the measured ``length`` [m]."""
+    return np.abs(s_model - length) > MISMATCH_REL * length + 3.0 * sigma_length
 
 
 def paper_correction(elevation, lean, params: LocalizerParams | None = None):
@@ -96,6 +110,7 @@ def paper_vec(length, elevation, azimuth, quat, params: LocalizerParams, noise: 
     if not ok.all():
         pos[~ok] = np.nan
         cov[~ok] = np.nan
+    status |= cm.flag(ok & _mismatch(a * ss / cs, L, noise.length_m), cm.MODEL_MISMATCH)
     return pos, cov, status
 
 
@@ -135,4 +150,5 @@ def paper_scalar(length, elevation, azimuth, quat, params: LocalizerParams, nois
                                  dx_t * dz_t * vt + dx_b * dz_b * vb,
                                  dz_t * dz_t * vt + dz_b * dz_b * vb,
                                  cm.azimuth_var(noise.azimuth_rad, c))
-    return (lx * cph, lx * sph, ly), cov, 0
+    st = cm.MODEL_MISMATCH if bool(_mismatch(a * s / c, length, noise.length_m)) else 0
+    return (lx * cph, lx * sph, ly), cov, st

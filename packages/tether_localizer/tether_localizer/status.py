@@ -6,7 +6,7 @@ lower case) used in CSV files and diagnostics; several flags are joined with ``+
 
 Flags that make the position NaN: ``nan_input``, ``negative_length``, ``length_out_of_range``,
 ``elevation_out_of_range``, ``bad_reel_attitude``,
-and, for ``paper``, any flag (it has no fallback). ``catenary`` falls back to ``straight`` (flag
+and, for ``paper``, any flag but the warning ``model_mismatch`` (it has no fallback). ``catenary`` falls back to ``straight`` (flag
 ``fallback_straight``, inflated covariance) when no usable tension figure remains.
 """
 
@@ -56,6 +56,12 @@ class Status(enum.IntFlag):
     #: information, ``catenary`` only: part of the tether lies on the floor (``floor_z`` given);
     #: the estimate is the touchdown shape. Not an error.
     GROUNDED = 1 << 14
+    #: warning, ``paper`` only: the published model's own arc length ``S = a tan(theta)``
+    #: (Eq. 18) and the measured length differ by more than ``paper.MISMATCH_REL`` (25 %) plus 3
+    #: sigma of the length: the tether does not leave the reel horizontally, as the model assumes,
+    #: and the estimate (still exactly the published one) is off by the missing or extra part of
+    #: the catenary.
+    MODEL_MISMATCH = 1 << 15
 
     @property
     def word(self) -> str:
