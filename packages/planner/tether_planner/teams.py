@@ -22,8 +22,11 @@ Modes (:data:`TEAM_MODES`):
     is spent. Valid by construction, but the teams never move at the same time, and a team that must get
     out of the way first and come back later is beyond it (the joint mode handles that).
 ``"auto"``
+    First each team planned alone (as ``"one-at-a-time"``), kept only when the merged timed joint path
+    passes the joint motion validator (tether-aware, every inter-team rule) on every joint motion; then
     ``"sequential"`` for the team orders whose starts and goals are compatible with the others parked
-    (none: skipped at once), then ``"joint"`` for the rest of the budget.
+    (none: skipped at once); then ``"joint"`` for the rest of the budget. Cheap answers first: teams
+    whose paths do not meet need no joint search.
 ``"baseline"`` (tether-unaware)
     The same joint space, but no tether rule at all (neither a team's own nor between teams): UGVs and
     UAVs only.
@@ -66,7 +69,9 @@ UGV_SPEED, UAV_SPEED, UGV_TURN_RATE = 0.5, 1.0, 1.0
 MAX_TEAMS = 6
 #: Range of range-limited planners as a fraction of the joint space's extent over the number of teams.
 RANGE_FRACTION = 0.2
-#: Share of the budget the ``"auto"`` mode gives the sequential attempts before the joint planner.
+#: Share of the budget the ``"auto"`` mode gives the independent plans, then the sequential attempts,
+#: before the joint planner.
+AUTO_INDEPENDENT_SHARE = 0.25
 AUTO_SEQUENTIAL_SHARE = 0.5
 #: Time for the joint path's shortcuts, per team [s].
 SIMPLIFY_TIME_PER_TEAM = 0.1
@@ -336,13 +341,22 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
     if mode == "one-at-a-time":
         return _one_at_a_time(world, team_specs, goals, model, planner, time_budget, seed, stop, base, truth)
     seq_spent = 0.0
+    t_auto = time.monotonic()
+    if mode == "auto":
+        ind = _independent_checked(world, team_specs, goals, model, planner, AUTO_INDEPENDENT_SHARE * time_budget,
+                                   seed, stop, base, truth)
+        if ind is not None:
+            return ind
+        base.status, base.reason = "error", ""
     if mode in ("sequential", "auto"):
-        t_seq = time.monotonic()
         seq_budget = time_budget if mode == "sequential" else AUTO_SEQUENTIAL_SHARE * time_budget
+        t_seq = time.monotonic()
         seq = _sequential(truth, g0, u0, goals, u1, planner, seq_budget, simplify, stop, base)
+        if mode == "auto" and seq.ok:
+            seq.solve_time += t_seq - t_auto   # the independent attempt's time counts
         if mode == "sequential" or seq.ok or seq.status == "interrupted":
             return seq
-        seq_spent = time.monotonic() - t_seq
+        seq_spent = time.monotonic() - t_auto
         time_budget = time_budget - seq_spent
         if time_budget <= 0.01:
             return seq
@@ -371,7 +385,7 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
             return base
         base.solve_time = float(ss.getLastPlanComputationTime() or wall)
         if mode == "auto":
-            base.solve_time += seq_spent   # the sequential attempts' time counts
+            base.solve_time += seq_spent   # the independent and sequential attempts' time counts
         g, u = bundle.path_arrays(ss.getSolutionPath())
         if simplify:
             g, u = shortcut_path(checker, g, u, time.monotonic() + SIMPLIFY_TIME_PER_TEAM * n)
@@ -482,6 +496,38 @@ def _one_at_a_time(world, specs, goals, model, planner, budget, seed, stop, base
     base.solve_time = total
     base.status = "solved"
     base.reason = f"each team solved alone by {planner} in {total:.3f} s (not checked against each other)"
+    return base
+
+
+def _independent_checked(world, specs, goals, model, planner, budget, seed, stop, base: TeamsPlanResult,
+                         truth: MultiTeamChecker) -> TeamsPlanResult | None:
+    """``"auto"``'s first attempt: every team planned alone within ``budget`` [s] (shared out
+    among the teams left), the paths timed and merged as ``"one-at-a-time"`` does, and kept only
+    when the joint path is valid by the joint rules (``truth``) at every joint motion. None when
+    a team finds no path or the teams' paths meet."""
+    t0 = time.perf_counter()
+    deadline = time.monotonic() + float(budget)
+    paths = []
+    n = len(specs)
+    for k, s in enumerate(specs):
+        left = deadline - time.monotonic()
+        if left <= 0.01 or (stop is not None and stop()):
+            return None
+        req = PlanRequest(uav_start=tuple(s.uav_start), uav_goal=tuple(s.uav_goal), ugv_start=tuple(s.ugv_start),
+                          ugv_goal=tuple(float(x) for x in goals[k]), kind="marsupial", planner=planner,
+                          time_budget=float(left / (n - k)), seed=int(seed))
+        r = plan(world, req, model, stop=stop)
+        if not r.ok:
+            return None
+        paths.append((np.array([w.ugv for w in r.waypoints]), np.array([w.uav for w in r.waypoints])))
+    G, U = merge_timed_paths(paths)
+    if not _joint_path_valid(truth, G, U):
+        return None
+    base.paths = [make_waypoints(truth.team, G[:, i], U[:, i]) for i in range(n)]
+    base.solve_time = time.perf_counter() - t0
+    base.status = "solved"
+    base.reason = (f"each team solved alone by {planner} and their timed paths checked against each other "
+                   f"(auto) in {base.solve_time:.3f} s")
     return base
 
 
