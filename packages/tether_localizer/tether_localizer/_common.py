@@ -208,14 +208,20 @@ def azimuth_var(azimuth_rad: float, c):
     return azimuth_rad * azimuth_rad / max(c * c, VERTICAL_COS * VERTICAL_COS)
 
 
-def assemble_cov_vec(x_h, cph, sph, axx, axz, azz, var_phi) -> np.ndarray:
+def assemble_cov_vec(x_h, cph, sph, axx, axz, azz, var_phi, x_sq=None) -> np.ndarray:
     """(N, 3, 3) covariance of ``(X cos phi, X sin phi, Z)`` given the variances/covariance of
     the horizontal span ``X`` and rise ``Z`` [m^2] (``axx``, ``axz``, ``azz``) from inputs
     independent of the azimuth, and the azimuth variance [rad^2] (float or (N,), see
-    :func:`azimuth_var`)."""
+    :func:`azimuth_var`).
+
+    Across the azimuth the variance is ``x_sq * var_phi``; ``x_sq`` [m^2] defaults to ``X^2``
+    (first order). A posterior summary passes ``E[X^2] = X^2 + axx``, the variance of the product
+    of two independent errors: where ``X`` itself is barely known (a slack tether whose span may be
+    anywhere from 0 to the length), an estimated span near 0 would otherwise say that the azimuth
+    moves nothing."""
     n = x_h.shape[0]
     cov = np.empty((n, 3, 3))
-    xp = x_h * x_h * var_phi
+    xp = (x_h * x_h if x_sq is None else x_sq) * var_phi
     c2 = cph * cph
     s2 = sph * sph
     cov[:, 0, 0] = c2 * axx + s2 * xp

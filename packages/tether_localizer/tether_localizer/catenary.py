@@ -288,6 +288,8 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
         hard |= shaped & (s > 0.0) & down
     hard |= post & ~(rel <= LOCAL_REL_MAX)
     hard |= rescue
+    # readings whose estimate and covariance come from the posterior over H (not first order)
+    summarized = np.zeros(n, dtype=bool)
     if post.any() or hard.any():
         x_h, z, axx, axz, azz = (v.copy() for v in (x_h, z, axx, axz, azz))
         # the lean speaks for H only where a hovering UAV can lean so: between the tether angle
@@ -308,6 +310,7 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
             j = i[contained]
             x_h[j], z[j], axx[j], axz[j], azz[j] = (v[contained] for v in
                                                     (r.x, r.z, r.axx, r.axz, r.azz))
+            summarized[j] = True
             status[j] |= cm.flag(r.weak[contained] | (rel[j] > noise.weak_tension_rel),
                                  cm.WEAK_TENSION)
             hard[i[~contained]] = True
@@ -324,6 +327,7 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
                          axis=1)
         r = h_posterior_vec(Li, ci, si, beta[i], lean_on[i], T_i, h_all[i], *extra, seeds)
         x_h[i], z[i], axx[i], axz[i], azz[i] = r.x, r.z, r.axx, r.axz, r.azz
+        summarized[i] = True
         # the posterior judges the reel tension itself (a tether on the floor pulls less than any
         # free catenary allows, so the free model's bad_tension does not apply; both roots of an
         # ambiguous one are in it, and the flag stays to say so)
@@ -336,7 +340,8 @@ def catenary_vec(length, elevation, azimuth, quat, tension, params: LocalizerPar
     pos[:, 0] = x_h * cph
     pos[:, 1] = x_h * sph
     pos[:, 2] = z
-    cov = cm.assemble_cov_vec(x_h, cph, sph, axx, axz, azz, cm.azimuth_var(noise.azimuth_rad, c))
+    cov = cm.assemble_cov_vec(x_h, cph, sph, axx, axz, azz, cm.azimuth_var(noise.azimuth_rad, c),
+                              x_sq=x_h * x_h + np.where(summarized, axx, 0.0))
 
     if fallback.any():
         idx = np.flatnonzero(fallback)
