@@ -124,3 +124,21 @@ def test_nees_command_json(capsys):
     assert rows[2]["nees_first_order"] > rows[2]["nees"]
     assert 2.0 < rows[-1]["nees"] < 4.5 and rows[-1]["weak_fraction"] == 0.0
     assert main(["bench", "localizer-nees", "-n", "0"]) == 2
+
+
+def test_width_across_the_azimuth_holds_an_uncertain_span():
+    """A slack reading whose span may be anywhere from 0 to a metre: the posterior's variance
+    across the azimuth is E[X^2] sigma_phi^2, so the error across it is about one sigma (first
+    order, X_hat^2 sigma_phi^2 with X_hat near 0, gave a mean of 2.7 and single readings of 300)."""
+    noise = SensorNoise()
+    rng = np.random.default_rng(1)
+    truth = studio_readings(2000, rng, None, h_tension=(0.03, 0.06))
+    m = add_noise(truth, noise, rng)
+    e = estimate("catenary", m.length, m.elevation, m.azimuth, m.quat, tension=None, noise=noise)
+    post = ((np.asarray(e.status) & Status.WEAK_TENSION) != 0) & (truth.length <= 10)
+    assert post.sum() > 1000
+    across = np.stack([-np.sin(m.azimuth), np.cos(m.azimuth), np.zeros_like(m.azimuth)], axis=1)
+    err = np.einsum("ni,ni->n", e.position - truth.position, across)
+    var = np.einsum("ni,nij,nj->n", across, e.covariance, across)
+    ratio = (err * err / var)[post]
+    assert ratio.mean() < 2.0 and ratio.max() < 100.0, (ratio.mean(), ratio.max())
