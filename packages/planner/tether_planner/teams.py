@@ -476,27 +476,45 @@ def merge_timed_paths(paths: list[tuple[NDArray[np.float64], NDArray[np.float64]
     return G, U
 
 
+def _plan_alone(world, spec: TeamSpec, ugv_goal, model, planner: str, budget: float, seed: int, stop):
+    """One team planned alone (:func:`~tether_planner.planning.plan`, tether-aware, the other
+    teams ignored) to its joint UGV goal: the :class:`~tether_planner.planning.PlanResult`."""
+    req = PlanRequest(uav_start=tuple(spec.uav_start), uav_goal=tuple(spec.uav_goal), ugv_start=tuple(spec.ugv_start),
+                      ugv_goal=tuple(float(x) for x in ugv_goal), kind="marsupial", planner=planner,
+                      time_budget=float(budget), seed=int(seed))
+    return plan(world, req, model, stop=stop)
+
+
+def _path_arrays(result) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(W, 3)`` UGV poses and ``(W, 3)`` UAV positions of a one-team plan's waypoints."""
+    return np.array([w.ugv for w in result.waypoints]), np.array([w.uav for w in result.waypoints])
+
+
+def _solved(base: TeamsPlanResult, truth: MultiTeamChecker, G: NDArray[np.float64], U: NDArray[np.float64],
+            solve_time: float, reason: str) -> TeamsPlanResult:
+    """``base`` filled in with the joint path ``(W, N, 3)``, ``(W, N, 3)`` as one waypoint list per team."""
+    base.paths = [make_waypoints(truth.team, G[:, i], U[:, i]) for i in range(G.shape[1])]
+    base.solve_time = solve_time
+    base.status = "solved"
+    base.reason = reason
+    return base
+
+
 def _one_at_a_time(world, specs, goals, model, planner, budget, seed, stop, base: TeamsPlanResult,
                    truth: MultiTeamChecker) -> TeamsPlanResult:
     paths = []
     total = 0.0
     for k, s in enumerate(specs):
-        req = PlanRequest(uav_start=tuple(s.uav_start), uav_goal=tuple(s.uav_goal), ugv_start=tuple(s.ugv_start),
-                          ugv_goal=tuple(float(x) for x in goals[k]), kind="marsupial", planner=planner,
-                          time_budget=float(budget), seed=int(seed))
-        r = plan(world, req, model, stop=stop)
+        r = _plan_alone(world, s, goals[k], model, planner, budget, seed, stop)
         if not r.ok:
             base.status = "interrupted" if r.status == "interrupted" else "no_solution"
             base.reason = f"{s.name}: {r.reason}"
             return base
         total += r.solve_time
-        paths.append((np.array([w.ugv for w in r.waypoints]), np.array([w.uav for w in r.waypoints])))
+        paths.append(_path_arrays(r))
     G, U = merge_timed_paths(paths)
-    base.paths = [make_waypoints(truth.team, G[:, i], U[:, i]) for i in range(len(specs))]
-    base.solve_time = total
-    base.status = "solved"
-    base.reason = f"each team solved alone by {planner} in {total:.3f} s (not checked against each other)"
-    return base
+    return _solved(base, truth, G, U, total,
+                   f"each team solved alone by {planner} in {total:.3f} s (not checked against each other)")
 
 
 def _independent_checked(world, specs, goals, model, planner, budget, seed, stop, base: TeamsPlanResult,
@@ -513,22 +531,16 @@ def _independent_checked(world, specs, goals, model, planner, budget, seed, stop
         left = deadline - time.monotonic()
         if left <= 0.01 or (stop is not None and stop()):
             return None
-        req = PlanRequest(uav_start=tuple(s.uav_start), uav_goal=tuple(s.uav_goal), ugv_start=tuple(s.ugv_start),
-                          ugv_goal=tuple(float(x) for x in goals[k]), kind="marsupial", planner=planner,
-                          time_budget=float(left / (n - k)), seed=int(seed))
-        r = plan(world, req, model, stop=stop)
+        r = _plan_alone(world, s, goals[k], model, planner, left / (n - k), seed, stop)
         if not r.ok:
             return None
-        paths.append((np.array([w.ugv for w in r.waypoints]), np.array([w.uav for w in r.waypoints])))
+        paths.append(_path_arrays(r))
     G, U = merge_timed_paths(paths)
     if not _joint_path_valid(truth, G, U):
         return None
-    base.paths = [make_waypoints(truth.team, G[:, i], U[:, i]) for i in range(n)]
-    base.solve_time = time.perf_counter() - t0
-    base.status = "solved"
-    base.reason = (f"each team solved alone by {planner} and their timed paths checked against each other "
-                   f"(auto) in {base.solve_time:.3f} s")
-    return base
+    t = time.perf_counter() - t0
+    return _solved(base, truth, G, U, t, f"each team solved alone by {planner} and their timed paths checked "
+                                         f"against each other (auto) in {t:.3f} s")
 
 
 class _OneTeamView:
@@ -622,13 +634,10 @@ def _sequential(truth: MultiTeamChecker, g0, u0, goals, u1, planner: str, budget
                 joint_g.append(g.copy())
                 joint_u.append(u.copy())
         else:
-            G, U = np.array(joint_g), np.array(joint_u)
-            base.paths = [make_waypoints(truth.team, G[:, i], U[:, i]) for i in range(n)]
-            base.solve_time = time.perf_counter() - t_start
-            base.status = "solved"
-            base.reason = (f"solved one team after the other ({', '.join(base.teams[i] for i in order)}) by {planner} "
-                           f"in {base.solve_time:.3f} s")
-            return base
+            t = time.perf_counter() - t_start
+            return _solved(base, truth, np.array(joint_g), np.array(joint_u), t,
+                           f"solved one team after the other ({', '.join(base.teams[i] for i in order)}) by "
+                           f"{planner} in {t:.3f} s")
         if time.monotonic() >= deadline or (stop is not None and stop()):
             break
     base.status = "interrupted" if stop is not None and stop() else "no_solution"
