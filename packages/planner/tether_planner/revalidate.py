@@ -42,7 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from tether_planner.geometry import footprint_corners
 from tether_planner.checker import TeamChecker, interpolate_states, wrap_angle
 from tether_planner.length_variable import max_payout
-from tether_planner.tether_shape import catenary_polylines, polyline_length, straight_shapes
+from tether_planner.tether_shape import Scratch, catenary_polylines, polyline_length, straight_shapes
 
 #: Least uniform points per tether in the re-check (plus the vertex, see :func:`catenary_polylines`).
 MIN_TETHER_POINTS = 65
@@ -107,29 +107,83 @@ class _BoxGrid:
         padded = gx * self.pny + gy
         order = np.argsort(padded, kind="stable")
         self.box_of = np.concatenate(owners)[order]
-        self.count = np.bincount(padded, minlength=(self.nx + 2) * self.pny).astype(np.int64)
+        n_cells = (self.nx + 2) * self.pny
+        self.count = np.bincount(padded, minlength=n_cells).astype(np.int64)
         self.start = np.concatenate([[0], np.cumsum(self.count)[:-1]])
+        # height range of each cell's boxes (grown bounds; empty cells: +inf / -inf, an empty range)
+        self.cell_zlo = np.full(n_cells, np.inf)
+        self.cell_zhi = np.full(n_cells, -np.inf)
+        np.minimum.at(self.cell_zlo, padded, self.lo[np.concatenate(owners), 2])
+        np.maximum.at(self.cell_zhi, padded, self.hi[np.concatenate(owners), 2])
+
+    def _cells(self, x: NDArray[np.float64], y: NDArray[np.float64], scratch: Scratch | None = None
+               ) -> NDArray[np.int64]:
+        """Padded cell index of each plan position ``x, y`` [m] (outside points: the empty border)."""
+        work = Scratch() if scratch is None else scratch
+        m = x.shape
+        inv = 1.0 / self.cell
+        tmp = work.get("cell_f", m)
+        # truncation instead of floor only moves points of the first row/column's outer half-cell
+        # into it: more candidates, never fewer (the exact bounds test decides)
+        np.subtract(x, self.origin[0], out=tmp)
+        tmp *= inv
+        ix = work.get("cell_ix", m, np.int64)
+        np.copyto(ix, tmp, casting="unsafe")
+        ix += 1
+        np.clip(ix, 0, self.nx + 1, out=ix)
+        np.subtract(y, self.origin[1], out=tmp)
+        tmp *= inv
+        iy = work.get("cell_iy", m, np.int64)
+        np.copyto(iy, tmp, casting="unsafe")
+        iy += 1
+        np.clip(iy, 0, self.ny + 1, out=iy)
+        ix *= self.pny
+        ix += iy
+        return ix
+
+    def _expand(self, pts: NDArray[np.int64], cid: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Every (point, box) pair of the points ``pts`` in cells ``cid`` (boxes in cell order)."""
+        cnt = self.count[cid]
+        total = int(cnt.sum())
+        first = np.cumsum(cnt) - cnt
+        pi = np.repeat(pts, cnt)
+        bi = self.box_of[np.repeat(self.start[cid] - first, cnt) + np.arange(total)]
+        return pi, bi
+
+    def pairs3(self, x: NDArray[np.float64], y: NDArray[np.float64], z: NDArray[np.float64],
+               scratch: Scratch | None = None) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """``(point index, box index)`` arrays for points given by coordinate arrays ``x, y, z`` [m]
+        (``(M,)`` each): the pairs whose grown bounds hold the point in all three axes, the same as
+        :meth:`pairs` followed by the height test. Points outside their cell's height range (the
+        boxes' grown bounds there) are dropped before any pair is formed."""
+        if self.n == 0 or x.shape[0] == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        work = Scratch() if scratch is None else scratch
+        m = x.shape
+        cid = self._cells(x, y, work)
+        bound = np.take(self.cell_zlo, cid, out=work.get("cell_z", m))
+        near = np.greater_equal(z, bound, out=work.get("near", m, np.bool_))
+        np.take(self.cell_zhi, cid, out=bound)
+        near &= np.less_equal(z, bound, out=work.get("near2", m, np.bool_))
+        pts = np.flatnonzero(near)
+        if pts.size == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        pi, bi = self._expand(pts, cid[pts])
+        px, py, pz = x[pi], y[pi], z[pi]
+        keep = ((px >= self.lo[bi, 0]) & (px <= self.hi[bi, 0]) & (py >= self.lo[bi, 1]) & (py <= self.hi[bi, 1])
+                & (pz >= self.lo[bi, 2]) & (pz <= self.hi[bi, 2]))
+        return pi[keep], bi[keep]
 
     def pairs(self, xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """``(point index, box index)`` arrays for ``(M, 2+)`` points (plan-view bounds test)."""
         if self.n == 0 or xy.shape[0] == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        inv = 1.0 / self.cell
-        # truncation instead of floor only moves points of the first row/column's outer half-cell
-        # into it: more candidates, never fewer (the exact bounds test below decides)
-        ix = np.clip(((xy[:, 0] - self.origin[0]) * inv).astype(np.int64) + 1, 0, self.nx + 1)
-        iy = np.clip(((xy[:, 1] - self.origin[1]) * inv).astype(np.int64) + 1, 0, self.ny + 1)
-        ix *= self.pny
-        ix += iy
+        ix = self._cells(xy[:, 0], xy[:, 1])
         cnt = self.count[ix]
         pts = np.flatnonzero(cnt)
         if pts.size == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        cid, cnt = ix[pts], cnt[pts]
-        total = int(cnt.sum())
-        first = np.cumsum(cnt) - cnt
-        pi = np.repeat(pts, cnt)
-        bi = self.box_of[np.repeat(self.start[cid] - first, cnt) + np.arange(total)]
+        pi, bi = self._expand(pts, ix[pts])
         p = xy[pi]
         keep = ((p[:, 0] >= self.lo[bi, 0]) & (p[:, 0] <= self.hi[bi, 0])
                 & (p[:, 1] >= self.lo[bi, 1]) & (p[:, 1] <= self.hi[bi, 1]))
@@ -138,30 +192,31 @@ class _BoxGrid:
 
 def _grid(checker: TeamChecker, margin: float) -> _BoxGrid:
     """The re-check's grid for ``checker``'s boxes and ``margin``, built once per checker."""
-    cache = checker.__dict__.setdefault("_recheck_grids", {})
+    cache = checker.__dict__.setdefault("_recheck_box_grids", {})
     grid = cache.get(margin)
     if grid is None:
         grid = cache[margin] = _BoxGrid(checker, margin)
     return grid
 
 
-def _points_touch(checker: TeamChecker, pts: NDArray[np.float64], margin: float
-                  ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def _points_touch(checker: TeamChecker, pts: NDArray[np.float64] | tuple[NDArray[np.float64], ...],
+                  margin: float, scratch: Scratch | None = None) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """``(point, box)`` pairs with the point within ``margin`` [m] of the box (closed), by projection on
-    the box axes, for ``(M, 3)`` points; candidates from :class:`_BoxGrid`."""
+    the box axes, for ``(M, 3)`` points or their coordinate arrays ``(x, y, z)`` (``(M,)`` each);
+    candidates from :class:`_BoxGrid`. Pairs come in increasing point order, a point's boxes in
+    increasing box order."""
+    x, y, z = (pts[:, 0], pts[:, 1], pts[:, 2]) if isinstance(pts, np.ndarray) else pts
     grid = _grid(checker, margin)
-    pi, bi = grid.pairs(pts)
+    pi, bi = grid.pairs3(x, y, z, scratch)
     if pi.size == 0:
         return pi, bi
-    p = pts[pi]
-    zin = (p[:, 2] >= grid.lo[bi, 2]) & (p[:, 2] <= grid.hi[bi, 2])
-    pi, bi, p = pi[zin], bi[zin], p[zin]
     b = checker.boxes
-    rel = p - b.centers[bi]
+    cen = b.centers[bi]
+    rx, ry, rz = x[pi] - cen[:, 0], y[pi] - cen[:, 1], z[pi] - cen[:, 2]
     c, s = b.cos_yaw[bi], b.sin_yaw[bi]
-    px = np.maximum(np.abs(c * rel[:, 0] + s * rel[:, 1]) - b.half[bi, 0], 0.0)
-    py = np.maximum(np.abs(-s * rel[:, 0] + c * rel[:, 1]) - b.half[bi, 1], 0.0)
-    pz = np.maximum(np.abs(rel[:, 2]) - b.half[bi, 2], 0.0)
+    px = np.maximum(np.abs(c * rx + s * ry) - b.half[bi, 0], 0.0)
+    py = np.maximum(np.abs(-s * rx + c * ry) - b.half[bi, 1], 0.0)
+    pz = np.maximum(np.abs(rz) - b.half[bi, 2], 0.0)
     touch = px * px + py * py + pz * pz <= margin * margin
     return pi[touch], bi[touch]
 
@@ -295,6 +350,7 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
     # all states' lengths first: the spacing of the tether points is set per batch from its longest
     reel_all = checker.reel_positions(G)
     L_all = checker.tether_lengths(reel_all, U) if lv is None else np.concatenate(states_l)
+    work = Scratch()                # the batches' large work arrays, reused from batch to batch
     s0 = 0
     while s0 < len(G):
         # batches of about POINTS_PER_BATCH tether points, so memory stays bounded for long tethers
@@ -353,22 +409,23 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
         if m.tether.model == "straight":
             shapes = straight_shapes(reel, us, n_pts)
         else:
-            shapes = catenary_polylines(reel, us, L, n_pts)
+            shapes = catenary_polylines(reel, us, L, n_pts, scratch=work)
         if not shapes.valid.all():
             j = int(np.argmin(shapes.valid))
             return Revalidation(False, f"tether shape not computable ({where(s0 + j)})", len(G), max_len)
-        poly = polyline_length(shapes.points)
+        poly = polyline_length(shapes.points, scratch=work)
         expect = np.where(shapes.taut, np.linalg.norm(us - reel, axis=1), L)
         bad_len = np.abs(poly - expect) > length_tolerance * np.maximum(expect, 1e-9) + 1e-6
         if bad_len.any():
             j = int(np.argmax(bad_len))
             return Revalidation(False, f"tether curve length {poly[j]:.3f} m differs from planned {expect[j]:.3f} m "
                                        f"({where(s0 + j)})", len(G), max_len)
-        if world.ground and (shapes.points[..., 2] < 0.0).any():
-            j = int(np.argmax((shapes.points[..., 2] < 0.0).any(axis=1)))
+        # per coordinate, state-major (contiguous for catenary_polylines' coordinate-major points)
+        xs, ys, zs = (shapes.points[..., i].ravel() for i in range(3))
+        if world.ground and (zs < 0.0).any():
+            j = int(np.argmax(zs < 0.0)) // shapes.points.shape[1]
             return Revalidation(False, f"tether goes below the floor ({where(s0 + j)})", len(G), max_len)
-        flat = shapes.points.reshape(-1, 3)
-        pi, bi = _points_touch(checker, flat, 0.0)
+        pi, bi = _points_touch(checker, (xs, ys, zs), 0.0, scratch=work)
         if pi.size:
             p = int(pi.min())
             n = int(bi[pi == p][0])

@@ -272,11 +272,29 @@ _TABLE_X = np.linspace(-30.0, 32.0, 4000)
 _TABLE_A = _newton_from_upper_bound(1.0 + np.exp(_TABLE_X))
 
 
-def polyline_length(points: ArrayLike) -> NDArray[np.float64]:
-    """Length of each polyline in ``(K, n, 3)`` points [m] (for checks of a shape's arc length)."""
+def polyline_length(points: ArrayLike, scratch: "Scratch | None" = None) -> NDArray[np.float64]:
+    """Length of each polyline in ``(K, n, 3)`` points [m] (for checks of a shape's arc length).
+
+    Summed one coordinate at a time (``dx^2 + dy^2 + dz^2`` per segment, in that order), which reads
+    each coordinate's block contiguously when ``points`` is a coordinate-major view (as
+    :func:`catenary_polylines` returns); ``scratch`` (a :class:`Scratch`) holds the work arrays.
+    """
     p = np.asarray(points, dtype=float)
-    d = np.diff(p, axis=-2)
-    return np.sqrt(np.einsum("...i,...i->...", d, d)).sum(axis=-1)
+    if p.shape[-1] == 0 or p.shape[-2] < 2:
+        return np.zeros(p.shape[:-2])
+    seg = p.shape[:-2] + (p.shape[-2] - 1,)
+    acc = np.empty(seg) if scratch is None else scratch.get("poly_acc", seg)
+    d = np.empty(seg) if scratch is None else scratch.get("poly_d", seg)
+    for i in range(p.shape[-1]):
+        c = p[..., i]
+        np.subtract(c[..., 1:], c[..., :-1], out=acc if i == 0 else d)
+        if i == 0:
+            acc *= acc
+        else:
+            d *= d
+            acc += d
+    np.sqrt(acc, out=acc)
+    return acc.sum(axis=-1)
 
 
 def _pair(p0: ArrayLike, p1: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -356,7 +374,55 @@ def arc_bounds(p0: NDArray[np.float64], p1: NDArray[np.float64], length: NDArray
                      ok=shapes.valid & np.isfinite(shapes.lowest_z))
 
 
-def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) -> TetherShapes:
+class Scratch:
+    """Work arrays reused across calls of the same batch computation (the dense re-check's batches).
+
+    Large fresh temporaries cost more than the arithmetic done on them (each call touches new pages);
+    :meth:`get` hands out views of buffers kept between calls and grown when a call needs more. An
+    array from :meth:`get` is valid until the next request of the same name.
+    """
+
+    def __init__(self) -> None:
+        self._buffers: dict[str, NDArray] = {}
+
+    def get(self, name: str, shape: tuple[int, ...], dtype: type = np.float64) -> NDArray:
+        """An uninitialised array of ``shape`` and ``dtype`` stored under ``name``."""
+        size = math.prod(shape)
+        buf = self._buffers.get(name)
+        if buf is None or buf.dtype != np.dtype(dtype) or buf.size < size:
+            grown = size if buf is None or buf.dtype != np.dtype(dtype) else max(size, buf.size + buf.size // 4)
+            buf = self._buffers[name] = np.empty(grown, dtype=dtype)
+        return buf[:size].reshape(shape)
+
+
+def _arcsinh_with_root(x: NDArray[np.float64], root: NDArray[np.float64], scratch: Scratch,
+                       out: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``arcsinh(x)`` (dimensionless) into ``out``, given ``root = sqrt(1 + x^2)``: within 2 ulp of
+    ``np.arcsinh`` and several times faster (one vectorised ``log`` instead of the scalar ``asinh``).
+
+    ``arcsinh|x| = log1p(w)`` with ``w = |x| + x^2 / (1 + root)`` (exact algebra, no cancellation), and
+    ``log1p(w) = log(u) * w / (u - 1)`` with ``u = 1 + w`` rounded (Goldberg's formula, accurate to a few
+    ulp), ``w`` itself where ``u`` rounds to 1. Meant for finite ``root`` (elsewhere the caller's
+    curve is not finite either). Call inside ``np.seterr(all="ignore")``.
+    """
+    y = np.abs(x, out=scratch.get("asinh_y", x.shape))
+    w = np.multiply(y, y, out=scratch.get("asinh_w", x.shape))
+    u = np.add(root, 1.0, out=scratch.get("asinh_u", x.shape))
+    w /= u
+    w += y
+    np.add(w, 1.0, out=u)
+    np.log(u, out=out)
+    u -= 1.0
+    tiny = np.equal(u, 0.0, out=scratch.get("asinh_tiny", x.shape, np.bool_))   # log1p(w) = w there
+    np.divide(w, u, out=u)                                  # w / (u - 1): 1 up to rounding
+    out *= u
+    if tiny.any():
+        np.copyto(out, w, where=tiny)
+    return np.copysign(out, x, out=out)
+
+
+def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int,
+                       scratch: Scratch | None = None) -> TetherShapes:
     """Catenaries like :func:`catenary_shapes` (``n`` points uniform in arc length), with the lowest
     point (the vertex) inserted in order as one more point: ``(K, n + 1, 3)`` points.
 
@@ -369,20 +435,28 @@ def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) 
     floor and box tests. Where the vertex is not inside the curve (monotone tethers) or the tether is
     taut, the extra point duplicates the start.
 
+    The points are a coordinate-major view (``points[..., i]`` is one contiguous ``(K, n + 1)``
+    block per coordinate), which the re-check's per-coordinate passes read contiguously.
+
     Args:
         p0, p1: ``(K, 3)`` or ``(3,)`` end points [m].
         length: ``(K,)`` or scalar arc lengths [m].
         n: uniform points per tether (>= 2), before the vertex is added.
+        scratch: work arrays to reuse across calls (the points then live in it and are overwritten
+            by the next call with the same ``scratch``); None: fresh arrays.
     """
     p0a, p1a = _pair(p0, p1)
     k = p0a.shape[0]
     n = max(int(n), 2)
+    own = scratch is None
+    scratch = Scratch() if own else scratch
     lengths = np.broadcast_to(np.asarray(length, dtype=float), (k,))
     d = p1a - p0a
     chord = np.sqrt((d * d).sum(axis=1))
     finite = np.isfinite(chord) & np.isfinite(lengths)
     taut = ~(lengths > chord * (1.0 + TAUT_SLACK))
     t = _unit_grid(n)
+    shape = (k, n + 1)
     old = np.seterr(all="ignore")
     try:
         h_true, h, v, L, a, s_m, cm = _fit_catenaries(d, chord, lengths, taut)
@@ -393,30 +467,35 @@ def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) 
         j = np.clip(np.floor(f_v * (n - 1)).astype(np.int64) + 1, 1, n)
         col = np.arange(n + 1)
         tt = np.concatenate([t, [1.0]])
-        frac = np.where(col[None, :] < j[:, None], tt[None, :], tt[np.maximum(col - 1, 0)][None, :])
+        frac = scratch.get("frac", shape)
+        frac[...] = tt[None, :]
+        after = np.greater_equal(col[None, :], j[:, None], out=scratch.get("after", shape, np.bool_))
+        np.copyto(frac, tt[np.maximum(col - 1, 0)][None, :], where=after)
         frac[np.arange(k), j] = f_v
         # sa = (sigma0 + L frac) / a, in place
         sa = frac
         sa *= (L / a)[:, None]
         sa += (sigma0 / a)[:, None]
-        z = np.multiply(sa, sa)
-        z += 1.0
-        np.sqrt(z, out=z)
-        z -= cm[:, None]
+        # coordinate-major storage: each coordinate is one contiguous (K, n + 1) block
+        coords = np.empty((3,) + shape) if own else scratch.get("coords", (3,) + shape)
+        root = np.multiply(sa, sa, out=scratch.get("root", shape))   # sqrt(1 + sa^2): z and arcsinh
+        root += 1.0
+        np.sqrt(root, out=root)
+        z = np.subtract(root, cm[:, None], out=coords[2])
         z *= a[:, None]
-        s = np.arcsinh(sa, out=sa)
+        z += p0a[:, None, 2]
+        s = _arcsinh_with_root(sa, root, scratch, out=root)
         s *= a[:, None]
         s += s_m[:, None]
         s *= (h_true / h)[:, None]
         safe_h = np.where(h_true > 0, h_true, 1.0)
         ux = np.where(h_true > 0, d[:, 0] / safe_h, 1.0)
         uy = np.where(h_true > 0, d[:, 1] / safe_h, 0.0)
-        pts = np.empty((k, n + 1, 3))
-        np.multiply(ux[:, None], s, out=pts[:, :, 0])
-        pts[:, :, 0] += p0a[:, None, 0]
-        np.multiply(uy[:, None], s, out=pts[:, :, 1])
-        pts[:, :, 1] += p0a[:, None, 1]
-        np.add(z, p0a[:, None, 2], out=pts[:, :, 2])
+        np.multiply(ux[:, None], s, out=coords[0])
+        coords[0] += p0a[:, None, 0]
+        np.multiply(uy[:, None], s, out=coords[1])
+        coords[1] += p0a[:, None, 1]
+        pts = coords.transpose(1, 2, 0)                     # (K, n + 1, 3) view
         lowest = np.where(inside, p0a[:, 2] + a * (1.0 - cm), np.minimum(p0a[:, 2], p1a[:, 2]))
         if taut.any():
             rows = np.flatnonzero(taut)
@@ -426,7 +505,10 @@ def catenary_polylines(p0: ArrayLike, p1: ArrayLike, length: ArrayLike, n: int) 
     finally:
         np.seterr(**old)
     out_len = np.where(taut, chord, lengths)
-    valid = finite & np.isfinite(pts).all(axis=(1, 2)) & np.isfinite(lowest)
+    valid = finite & np.isfinite(lowest)
+    fin = scratch.get("after", shape, np.bool_)
+    for c in coords:
+        valid &= np.isfinite(c, out=fin).all(axis=1)
     if not valid.all():
-        pts = np.where(valid[:, None, None], pts, np.nan)
+        coords[:, ~valid, :] = np.nan
     return TetherShapes(points=pts, length=out_len, taut=taut, valid=valid, lowest_z=lowest)
