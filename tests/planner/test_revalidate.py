@@ -145,3 +145,134 @@ def test_reach_is_the_full_maximum_length() -> None:
     assert c.reasons(np.zeros(3), beyond)[0] == Reason.TETHER_TOO_LONG
     r = revalidate_path(c, np.zeros((2, 3)), np.array([reel + [0, 0, 1.0], near_max]))
     assert r.ok and r.max_tether_length == 10.0
+
+
+# --- the re-check's optimised code paths against straightforward references -------------------------
+
+def _reference_polylines(p0, p1, length, n):
+    """The re-check's tethers computed plainly: np.arcsinh, point-major (K, n + 1, 3) arrays."""
+    from tether_planner.tether_shape import TAUT_SLACK, TetherShapes, _fit_catenaries
+    p0a, p1a = np.atleast_2d(np.asarray(p0, float)), np.atleast_2d(np.asarray(p1, float))
+    p0a, p1a = np.broadcast_arrays(p0a, p1a)
+    k = p0a.shape[0]
+    lengths = np.broadcast_to(np.asarray(length, float), (k,))
+    d = p1a - p0a
+    chord = np.linalg.norm(d, axis=1)
+    taut = ~(lengths > chord * (1.0 + TAUT_SLACK))
+    with np.errstate(all="ignore"):
+        h_true, h, v, L, a, s_m, cm = _fit_catenaries(d, chord, lengths, taut)
+        sigma0 = a * np.sinh(-s_m / a)
+        inside = (s_m > 0) & (s_m < h) & ~taut
+        f_v = np.where(inside, -sigma0 / L, 0.0)
+        tt = np.append(np.linspace(0.0, 1.0, n), 1.0)
+        j = np.clip(np.floor(f_v * (n - 1)).astype(np.int64) + 1, 1, n)
+        col = np.arange(n + 1)
+        frac = np.where(col[None, :] < j[:, None], tt[None, :], tt[np.maximum(col - 1, 0)][None, :])
+        frac[np.arange(k), j] = f_v
+        # the original operation order (the curve is ill-conditioned: reordering alone moves points
+        # by micrometres on near-taut tethers, whose catenary parameter is huge)
+        sa = frac * (L / a)[:, None] + (sigma0 / a)[:, None]
+        z = (np.sqrt(sa * sa + 1.0) - cm[:, None]) * a[:, None]
+        s = (np.arcsinh(sa) * a[:, None] + s_m[:, None]) * (h_true / h)[:, None]
+        ux = np.where(h_true > 0, d[:, 0] / np.where(h_true > 0, h_true, 1.0), 1.0)
+        uy = np.where(h_true > 0, d[:, 1] / np.where(h_true > 0, h_true, 1.0), 0.0)
+        pts = np.stack([ux[:, None] * s + p0a[:, None, 0], uy[:, None] * s + p0a[:, None, 1], z + p0a[:, None, 2]], -1)
+        pts = np.where(taut[:, None, None], p0a[:, None, :] + d[:, None, :] * tt[None, :, None], pts)
+        pts[:, 0], pts[:, -1] = p0a, p1a
+        lowest = np.where(inside, p0a[:, 2] + a * (1.0 - cm), np.minimum(p0a[:, 2], p1a[:, 2]))
+    valid = np.isfinite(pts).all(axis=(1, 2)) & np.isfinite(lowest) & np.isfinite(chord) & np.isfinite(lengths)
+    return TetherShapes(points=np.where(valid[:, None, None], pts, np.nan), length=np.where(taut, chord, lengths),
+                        taut=taut, valid=valid, lowest_z=lowest)
+
+
+def _reference_points_touch(checker, pts, margin, scratch=None):
+    """Every (point, box) pair, no grid: point within ``margin`` of the box (closed), in point order."""
+    p = pts if isinstance(pts, np.ndarray) else np.column_stack(pts)
+    b = checker.boxes
+    pi, bi = [], []
+    for n in range(len(b)):
+        rel = p - b.centers[n]
+        px = np.maximum(np.abs(rel[:, 0] * b.cos_yaw[n] + rel[:, 1] * b.sin_yaw[n]) - b.half[n, 0], 0.0)
+        py = np.maximum(np.abs(-rel[:, 0] * b.sin_yaw[n] + rel[:, 1] * b.cos_yaw[n]) - b.half[n, 1], 0.0)
+        pz = np.maximum(np.abs(rel[:, 2]) - b.half[n, 2], 0.0)
+        hit = np.flatnonzero(px * px + py * py + pz * pz <= margin * margin)
+        pi.append(hit)
+        bi.append(np.full(hit.size, n))
+    pi, bi = np.concatenate(pi), np.concatenate(bi)
+    order = np.lexsort((bi, pi))
+    return pi[order], bi[order]
+
+
+def test_fast_arcsinh_is_within_two_ulp() -> None:
+    from tether_planner.tether_shape import Scratch, _arcsinh_with_root
+    rng = np.random.default_rng(11)
+    x = np.concatenate([rng.uniform(-1, 1, 200_000) * 10.0 ** rng.uniform(-20, 20, 200_000),
+                        [0.0, -0.0, 5e-324, -1e-300, 1e-8, 1.1e-16, 1.0, -1.0, 1e150]])
+    with np.errstate(all="ignore"):
+        got = _arcsinh_with_root(x, np.sqrt(x * x + 1.0), Scratch(), np.empty_like(x))
+    want = np.arcsinh(x)
+    assert (np.signbit(got) == np.signbit(want)).all()
+    assert (np.abs(got - want) <= 2 * np.spacing(np.abs(want))).all()
+
+
+def test_coordinate_major_polylines_match_the_plain_computation() -> None:
+    from tether_planner.tether_shape import Scratch
+    rng = np.random.default_rng(12)
+    k = 600
+    p0 = rng.uniform(-1, 1, (k, 3))
+    d = rng.normal(size=(k, 3))
+    d[: k // 3, :2] *= 1e-4                                  # nearly vertical
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    chord = np.exp(rng.uniform(np.log(0.01), np.log(50), k))
+    length = chord * (1 + np.exp(rng.uniform(np.log(1e-6), np.log(3), k)))
+    length[::9] = chord[::9] * 0.999                         # taut
+    p1 = p0 + d * chord[:, None]
+    p1[5] = np.nan                                           # not computable
+    work = Scratch()
+    for s0 in range(0, k, 50):                               # the scratch is reused across sizes
+        sl = slice(s0, s0 + 50 - s0 // 100)
+        n = int(min(max(MIN_TETHER_POINTS, np.ceil(length[sl].max() / 0.02) + 1), 1600))
+        ref = _reference_polylines(p0[sl], p1[sl], length[sl], n)
+        for got in (catenary_polylines(p0[sl], p1[sl], length[sl], n),
+                    catenary_polylines(p0[sl], p1[sl], length[sl], n, scratch=work)):
+            assert (got.valid == ref.valid).all() and (got.taut == ref.taut).all()
+            np.testing.assert_array_equal(got.lowest_z, ref.lowest_z)
+            np.testing.assert_allclose(got.points, ref.points, rtol=0, atol=1e-7, equal_nan=True)
+            d2 = np.diff(ref.points, axis=1)
+            want = np.sqrt((d2 * d2).sum(-1)).sum(-1)
+            np.testing.assert_allclose(polyline_length(got.points, scratch=work), want, rtol=1e-12, atol=1e-7)
+    assert not catenary_polylines(p0[:10], p1[:10], length[:10], 65).valid[5]
+
+
+def test_optimised_recheck_gives_the_plain_verdicts(monkeypatch) -> None:
+    # random paths through random boxes: the re-check with its grid, scratch arrays, coordinate-major
+    # points and fast arcsinh against the same re-check with plain tethers and all-pairs box tests
+    import tether_planner.revalidate as rv
+    rng = np.random.default_rng(13)
+    boxes = [Box(name=f"b{i}", center=(float(x), float(y), float(z)), size=(float(a), float(b), float(h)),
+                 yaw=float(t))
+             for i, (x, y, z, a, b, h, t) in enumerate(zip(
+                 rng.uniform(-9, 9, 40), rng.uniform(-9, 9, 40), rng.uniform(0.3, 4.0, 40),
+                 rng.uniform(0.1, 1.5, 40), rng.uniform(0.1, 1.5, 40), rng.uniform(0.1, 1.0, 40),
+                 rng.uniform(-math.pi, math.pi, 40)))]
+    world = room(*boxes, half=10.0, height=6.0)
+    model = TeamModel(tether=TetherOptions(max_length=12.0, length_rule="tapered"))
+    paths = []
+    for _ in range(40):
+        w = int(rng.integers(2, 5))
+        g = np.column_stack([rng.uniform(-8, 8, w), rng.uniform(-8, 8, w), rng.uniform(-math.pi, math.pi, w)])
+        g[1:, :2] = g[:1, :2] + rng.uniform(-1.5, 1.5, (w - 1, 2))
+        u = np.column_stack([g[:, 0] + rng.uniform(-4, 4, w), g[:, 1] + rng.uniform(-4, 4, w), rng.uniform(0.5, 5.5, w)])
+        paths.append((g, u))
+    fast = []
+    for g, u in paths:
+        fast.append(rv.revalidate_path(TeamChecker(world, model), g, u))
+    monkeypatch.setattr(rv, "catenary_polylines", lambda p0, p1, L, n, scratch=None: _reference_polylines(p0, p1, L, n))
+    monkeypatch.setattr(rv, "_points_touch", _reference_points_touch)
+    reasons = set()
+    for (g, u), f in zip(paths, fast):
+        plain = rv.revalidate_path(TeamChecker(world, model), g, u)
+        assert (f.ok, f.reason, f.checked_states, f.max_tether_length) == \
+               (plain.ok, plain.reason, plain.checked_states, plain.max_tether_length)
+        reasons.add("ok" if f.ok else f.reason.split(" (")[0].split("'")[0])
+    assert "ok" in reasons and "tether touches " in reasons and len(reasons) >= 4, reasons
