@@ -73,7 +73,9 @@ class Revalidation:
 
 class _BoxGrid:
     """Which boxes a point can touch: a uniform plan-view grid over the boxes' world-frame bounds
-    grown by ``margin`` [m] (written for the re-check, independent of the planner's culling).
+    grown by ``margin`` [m] (written for the re-check, independent of the planner's culling). A box
+    is listed only in the cells near its rotated rectangle, and each cell keeps its boxes' height
+    range (:meth:`pairs3` drops points outside it before forming pairs).
 
     :meth:`pairs` returns every (point, box) pair whose grown bounds hold the point in plan view: a
     superset of the pairs within ``margin`` of each other, which the caller then tests exactly.
@@ -95,11 +97,22 @@ class _BoxGrid:
         self.nx, self.ny = (int(v) + 1 for v in np.floor(span / self.cell))
         i0 = np.floor((self.lo[:, :2] - self.origin) / self.cell).astype(np.int64)
         i1 = np.floor((self.hi[:, :2] - self.origin) / self.cell).astype(np.int64)
+        # a box is listed in the cells of its bounds that can hold a point within ``margin`` of its
+        # rotated plan rectangle: the cell's centre within margin + half the cell's diagonal of it
+        # (a yawed wall's bounds cover many cells it is far from). Slack for the rounding of a
+        # point's cell index; the exact tests decide.
+        reach = margin + self.cell * math.sqrt(0.5) + 1e-6 * (1.0 + self.cell)
         cells, owners = [], []
         for j in range(self.n):
             gx, gy = np.meshgrid(np.arange(i0[j, 0], i1[j, 0] + 1), np.arange(i0[j, 1], i1[j, 1] + 1), indexing="ij")
-            cells.append((gx * self.ny + gy).ravel())
-            owners.append(np.full(gx.size, j, dtype=np.int64))
+            gx, gy = gx.ravel(), gy.ravel()
+            rx = self.origin[0] + (gx + 0.5) * self.cell - b.centers[j, 0]
+            ry = self.origin[1] + (gy + 0.5) * self.cell - b.centers[j, 1]
+            qx = np.maximum(np.abs(b.cos_yaw[j] * rx + b.sin_yaw[j] * ry) - b.half[j, 0], 0.0)
+            qy = np.maximum(np.abs(-b.sin_yaw[j] * rx + b.cos_yaw[j] * ry) - b.half[j, 1], 0.0)
+            near = qx * qx + qy * qy <= reach * reach
+            cells.append(gx[near] * self.ny + gy[near])
+            owners.append(np.full(int(near.sum()), j, dtype=np.int64))
         cell_of = np.concatenate(cells)
         # padded by one empty cell on every side: clipped indices of outside points land there
         gx, gy = cell_of // self.ny + 1, cell_of % self.ny + 1
