@@ -419,33 +419,56 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
                                            f"{chord[j]:.3f} m (or the shortest length) ({where(s0 + j)})",
                                     len(G), max_len)
         n_pts = _tether_points(float(L.max()), tether_step, m.tether.max_points)
-        if m.tether.model == "straight":
-            shapes = straight_shapes(reel, us, n_pts)
-        else:
-            shapes = catenary_polylines(reel, us, L, n_pts, scratch=work)
-        if not shapes.valid.all():
-            j = int(np.argmin(shapes.valid))
-            return Revalidation(False, f"tether shape not computable ({where(s0 + j)})", len(G), max_len)
-        poly = polyline_length(shapes.points, scratch=work)
-        expect = np.where(shapes.taut, np.linalg.norm(us - reel, axis=1), L)
-        bad_len = np.abs(poly - expect) > length_tolerance * np.maximum(expect, 1e-9) + 1e-6
-        if bad_len.any():
-            j = int(np.argmax(bad_len))
-            return Revalidation(False, f"tether curve length {poly[j]:.3f} m differs from planned {expect[j]:.3f} m "
-                                       f"({where(s0 + j)})", len(G), max_len)
-        # per coordinate, state-major (contiguous for catenary_polylines' coordinate-major points)
-        xs, ys, zs = (shapes.points[..., i].ravel() for i in range(3))
-        if world.ground and (zs < 0.0).any():
-            j = int(np.argmax(zs < 0.0)) // shapes.points.shape[1]
-            return Revalidation(False, f"tether goes below the floor ({where(s0 + j)})", len(G), max_len)
-        pi, bi = _points_touch(checker, (xs, ys, zs), 0.0, scratch=work)
-        if pi.size:
-            p = int(pi.min())
-            n = int(bi[pi == p][0])
-            j = p // shapes.points.shape[1]
-            return Revalidation(False, f"tether touches {checker.boxes.names[n]!r} ({where(s0 + j)})", len(G), max_len)
+        # the batch's tethers, all with n_pts points, in sub-blocks of at most POINTS_PER_BATCH points
+        # (a batch sized by its first, short tether can hold long ones: 2048 x 1601 points); the
+        # batch's first failure is the one the whole batch at once gives: the first failing test in
+        # the order below, at its first state
+        first: tuple[int, int, str] | None = None
+        per = max(1, POINTS_PER_BATCH // (n_pts + 1))
+        for b0 in range(0, len(us), per):
+            found = _tether_failure(checker, reel[b0:b0 + per], us[b0:b0 + per], L[b0:b0 + per], n_pts,
+                                    length_tolerance, work)
+            if found is not None:
+                rank, j, msg = found
+                if first is None or rank < first[0]:
+                    first = (rank, b0 + j, msg)
+                if rank == 0:
+                    break                   # nothing in a later sub-block comes first
+        if first is not None:
+            return Revalidation(False, f"{first[2]} ({where(s0 + first[1])})", len(G), max_len)
         s0 += size
     return Revalidation(True, "ok", len(G), max_len)
+
+
+def _tether_failure(checker: TeamChecker, reel: NDArray[np.float64], us: NDArray[np.float64], L: NDArray[np.float64],
+                    n_pts: int, length_tolerance: float, work: Scratch) -> tuple[int, int, str] | None:
+    """The first failure of the tethers ``reel -> us`` (``(K, 3)`` [m]) of lengths ``L`` [m], each with
+    ``n_pts`` uniform points (plus the vertex): ``(rank, state, message)`` with the rank of the test
+    (0 shape not computable, 1 polyline length, 2 floor, 3 box contact) and the first state failing
+    it, for the lowest failing rank; None when every tether is clear."""
+    m = checker.model
+    if m.tether.model == "straight":
+        shapes = straight_shapes(reel, us, n_pts)
+    else:
+        shapes = catenary_polylines(reel, us, L, n_pts, scratch=work)
+    if not shapes.valid.all():
+        return 0, int(np.argmin(shapes.valid)), "tether shape not computable"
+    poly = polyline_length(shapes.points, scratch=work)
+    expect = np.where(shapes.taut, np.linalg.norm(us - reel, axis=1), L)
+    bad_len = np.abs(poly - expect) > length_tolerance * np.maximum(expect, 1e-9) + 1e-6
+    if bad_len.any():
+        j = int(np.argmax(bad_len))
+        return 1, j, f"tether curve length {poly[j]:.3f} m differs from planned {expect[j]:.3f} m"
+    # per coordinate, state-major (contiguous for catenary_polylines' coordinate-major points)
+    xs, ys, zs = (shapes.points[..., i].ravel() for i in range(3))
+    if checker.world.ground and (zs < 0.0).any():
+        return 2, int(np.argmax(zs < 0.0)) // shapes.points.shape[1], "tether goes below the floor"
+    pi, bi = _points_touch(checker, (xs, ys, zs), 0.0, scratch=work)
+    if pi.size:
+        p = int(pi.min())
+        n = int(bi[pi == p][0])
+        return 3, p // shapes.points.shape[1], f"tether touches {checker.boxes.names[n]!r}"
+    return None
 
 
 def _tether_points(longest: float, step: float, max_points: int) -> int:
