@@ -267,6 +267,13 @@ def test_optimised_recheck_gives_the_plain_verdicts(monkeypatch) -> None:
     fast = []
     for g, u in paths:
         fast.append(rv.revalidate_path(TeamChecker(world, model), g, u))
+    # sub-blocks of a few tethers: the same points, so the same first failure
+    with monkeypatch.context() as mp:
+        mp.setattr(rv, "POINTS_PER_BLOCK", 700)
+        for (g, u), f in zip(paths, fast):
+            small = rv.revalidate_path(TeamChecker(world, model), g, u)
+            assert (f.ok, f.reason, f.checked_states, f.max_tether_length) == \
+                   (small.ok, small.reason, small.checked_states, small.max_tether_length)
     monkeypatch.setattr(rv, "catenary_polylines", lambda p0, p1, L, n, scratch=None: _reference_polylines(p0, p1, L, n))
     monkeypatch.setattr(rv, "_points_touch", _reference_points_touch)
     reasons = set()

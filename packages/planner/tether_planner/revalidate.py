@@ -48,6 +48,9 @@ from tether_planner.tether_shape import Scratch, catenary_polylines, polyline_le
 MIN_TETHER_POINTS = 65
 #: Tether points per vectorized batch of states (bounds memory for long tethers).
 POINTS_PER_BATCH = 400_000
+#: Most tether points computed at once within a batch (a batch sized by a short first tether may
+#: hold long ones); the points and the verdict do not depend on it.
+POINTS_PER_BLOCK = 400_000
 #: Planned lengths may fall this much (relative) short of the reel-UAV distance between the planner's
 #: checked states before the re-check calls the tether too short (the chord of a turning UGV's reel
 #: is not exactly convex along a motion).
@@ -419,12 +422,12 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
                                            f"{chord[j]:.3f} m (or the shortest length) ({where(s0 + j)})",
                                     len(G), max_len)
         n_pts = _tether_points(float(L.max()), tether_step, m.tether.max_points)
-        # the batch's tethers, all with n_pts points, in sub-blocks of at most POINTS_PER_BATCH points
+        # the batch's tethers, all with n_pts points, in sub-blocks of at most POINTS_PER_BLOCK points
         # (a batch sized by its first, short tether can hold long ones: 2048 x 1601 points); the
         # batch's first failure is the one the whole batch at once gives: the first failing test in
         # the order below, at its first state
         first: tuple[int, int, str] | None = None
-        per = max(1, POINTS_PER_BATCH // (n_pts + 1))
+        per = max(1, POINTS_PER_BLOCK // (n_pts + 1))
         for b0 in range(0, len(us), per):
             found = _tether_failure(checker, reel[b0:b0 + per], us[b0:b0 + per], L[b0:b0 + per], n_pts,
                                     length_tolerance, work)
