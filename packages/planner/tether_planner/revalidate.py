@@ -15,8 +15,10 @@ written differently on purpose:
   its points against the floor.
 
 Every state and every tether point is tested; only the (point, box) pairs are culled, by a plan-view
-grid over the boxes' bounds written for this module (:class:`_BoxGrid`), not by the planner's
-enclosures. The length test holds for short and near-vertical slack tethers because the vertex is a
+grid over the boxes' bounds written for this module (:class:`_BoxGrid`: a box in the cells near its
+rotated rectangle, each cell with its boxes' height range), not by the planner's enclosures. The
+tethers of a batch are computed in sub-blocks of at most ``POINTS_PER_BLOCK`` points with reused work
+arrays (:class:`~tether_planner.tether_shape.Scratch`); neither changes a point or a verdict. The length test holds for short and near-vertical slack tethers because the vertex is a
 sample: without it, uniform samples cut the fold of a U-shaped tether and the polyline comes out up
 to two sample spacings short (0.300 m for a 0.315 m tether hanging from a reel 0.3 m below the UAV).
 
