@@ -15,8 +15,10 @@ written differently on purpose:
   its points against the floor.
 
 Every state and every tether point is tested; only the (point, box) pairs are culled, by a plan-view
-grid over the boxes' bounds written for this module (:class:`_BoxGrid`), not by the planner's
-enclosures. The length test holds for short and near-vertical slack tethers because the vertex is a
+grid over the boxes' bounds written for this module (:class:`_BoxGrid`: a box in the cells near its
+rotated rectangle, each cell with its boxes' height range), not by the planner's enclosures. The
+tethers of a batch are computed in sub-blocks of at most ``POINTS_PER_BLOCK`` points with reused work
+arrays (:class:`~tether_planner.tether_shape.Scratch`); neither changes a point or a verdict. The length test holds for short and near-vertical slack tethers because the vertex is a
 sample: without it, uniform samples cut the fold of a U-shaped tether and the polyline comes out up
 to two sample spacings short (0.300 m for a 0.315 m tether hanging from a reel 0.3 m below the UAV).
 
@@ -42,12 +44,15 @@ from numpy.typing import ArrayLike, NDArray
 from tether_planner.geometry import footprint_corners
 from tether_planner.checker import TeamChecker, interpolate_states, wrap_angle
 from tether_planner.length_variable import max_payout
-from tether_planner.tether_shape import catenary_polylines, polyline_length, straight_shapes
+from tether_planner.tether_shape import Scratch, catenary_polylines, polyline_length, straight_shapes
 
 #: Least uniform points per tether in the re-check (plus the vertex, see :func:`catenary_polylines`).
 MIN_TETHER_POINTS = 65
 #: Tether points per vectorized batch of states (bounds memory for long tethers).
 POINTS_PER_BATCH = 400_000
+#: Most tether points computed at once within a batch (a batch sized by a short first tether may
+#: hold long ones); the points and the verdict do not depend on it.
+POINTS_PER_BLOCK = 400_000
 #: Planned lengths may fall this much (relative) short of the reel-UAV distance between the planner's
 #: checked states before the re-check calls the tether too short (the chord of a turning UGV's reel
 #: is not exactly convex along a motion).
@@ -73,7 +78,9 @@ class Revalidation:
 
 class _BoxGrid:
     """Which boxes a point can touch: a uniform plan-view grid over the boxes' world-frame bounds
-    grown by ``margin`` [m] (written for the re-check, independent of the planner's culling).
+    grown by ``margin`` [m] (written for the re-check, independent of the planner's culling). A box
+    is listed only in the cells near its rotated rectangle, and each cell keeps its boxes' height
+    range (:meth:`pairs3` drops points outside it before forming pairs).
 
     :meth:`pairs` returns every (point, box) pair whose grown bounds hold the point in plan view: a
     superset of the pairs within ``margin`` of each other, which the caller then tests exactly.
@@ -95,11 +102,22 @@ class _BoxGrid:
         self.nx, self.ny = (int(v) + 1 for v in np.floor(span / self.cell))
         i0 = np.floor((self.lo[:, :2] - self.origin) / self.cell).astype(np.int64)
         i1 = np.floor((self.hi[:, :2] - self.origin) / self.cell).astype(np.int64)
+        # a box is listed in the cells of its bounds that can hold a point within ``margin`` of its
+        # rotated plan rectangle: the cell's centre within margin + half the cell's diagonal of it
+        # (a yawed wall's bounds cover many cells it is far from). Slack for the rounding of a
+        # point's cell index; the exact tests decide.
+        reach = margin + self.cell * math.sqrt(0.5) + 1e-6 * (1.0 + self.cell)
         cells, owners = [], []
         for j in range(self.n):
             gx, gy = np.meshgrid(np.arange(i0[j, 0], i1[j, 0] + 1), np.arange(i0[j, 1], i1[j, 1] + 1), indexing="ij")
-            cells.append((gx * self.ny + gy).ravel())
-            owners.append(np.full(gx.size, j, dtype=np.int64))
+            gx, gy = gx.ravel(), gy.ravel()
+            rx = self.origin[0] + (gx + 0.5) * self.cell - b.centers[j, 0]
+            ry = self.origin[1] + (gy + 0.5) * self.cell - b.centers[j, 1]
+            qx = np.maximum(np.abs(b.cos_yaw[j] * rx + b.sin_yaw[j] * ry) - b.half[j, 0], 0.0)
+            qy = np.maximum(np.abs(-b.sin_yaw[j] * rx + b.cos_yaw[j] * ry) - b.half[j, 1], 0.0)
+            near = qx * qx + qy * qy <= reach * reach
+            cells.append(gx[near] * self.ny + gy[near])
+            owners.append(np.full(int(near.sum()), j, dtype=np.int64))
         cell_of = np.concatenate(cells)
         # padded by one empty cell on every side: clipped indices of outside points land there
         gx, gy = cell_of // self.ny + 1, cell_of % self.ny + 1
@@ -107,29 +125,83 @@ class _BoxGrid:
         padded = gx * self.pny + gy
         order = np.argsort(padded, kind="stable")
         self.box_of = np.concatenate(owners)[order]
-        self.count = np.bincount(padded, minlength=(self.nx + 2) * self.pny).astype(np.int64)
+        n_cells = (self.nx + 2) * self.pny
+        self.count = np.bincount(padded, minlength=n_cells).astype(np.int64)
         self.start = np.concatenate([[0], np.cumsum(self.count)[:-1]])
+        # height range of each cell's boxes (grown bounds; empty cells: +inf / -inf, an empty range)
+        self.cell_zlo = np.full(n_cells, np.inf)
+        self.cell_zhi = np.full(n_cells, -np.inf)
+        np.minimum.at(self.cell_zlo, padded, self.lo[np.concatenate(owners), 2])
+        np.maximum.at(self.cell_zhi, padded, self.hi[np.concatenate(owners), 2])
+
+    def _cells(self, x: NDArray[np.float64], y: NDArray[np.float64], scratch: Scratch | None = None
+               ) -> NDArray[np.int64]:
+        """Padded cell index of each plan position ``x, y`` [m] (outside points: the empty border)."""
+        work = Scratch() if scratch is None else scratch
+        m = x.shape
+        inv = 1.0 / self.cell
+        tmp = work.get("cell_f", m)
+        # truncation instead of floor only moves points of the first row/column's outer half-cell
+        # into it: more candidates, never fewer (the exact bounds test decides)
+        np.subtract(x, self.origin[0], out=tmp)
+        tmp *= inv
+        ix = work.get("cell_ix", m, np.int64)
+        np.copyto(ix, tmp, casting="unsafe")
+        ix += 1
+        np.clip(ix, 0, self.nx + 1, out=ix)
+        np.subtract(y, self.origin[1], out=tmp)
+        tmp *= inv
+        iy = work.get("cell_iy", m, np.int64)
+        np.copyto(iy, tmp, casting="unsafe")
+        iy += 1
+        np.clip(iy, 0, self.ny + 1, out=iy)
+        ix *= self.pny
+        ix += iy
+        return ix
+
+    def _expand(self, pts: NDArray[np.int64], cid: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Every (point, box) pair of the points ``pts`` in cells ``cid`` (boxes in cell order)."""
+        cnt = self.count[cid]
+        total = int(cnt.sum())
+        first = np.cumsum(cnt) - cnt
+        pi = np.repeat(pts, cnt)
+        bi = self.box_of[np.repeat(self.start[cid] - first, cnt) + np.arange(total)]
+        return pi, bi
+
+    def pairs3(self, x: NDArray[np.float64], y: NDArray[np.float64], z: NDArray[np.float64],
+               scratch: Scratch | None = None) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """``(point index, box index)`` arrays for points given by coordinate arrays ``x, y, z`` [m]
+        (``(M,)`` each): the pairs whose grown bounds hold the point in all three axes, the same as
+        :meth:`pairs` followed by the height test. Points outside their cell's height range (the
+        boxes' grown bounds there) are dropped before any pair is formed."""
+        if self.n == 0 or x.shape[0] == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        work = Scratch() if scratch is None else scratch
+        m = x.shape
+        cid = self._cells(x, y, work)
+        bound = np.take(self.cell_zlo, cid, out=work.get("cell_z", m))
+        near = np.greater_equal(z, bound, out=work.get("near", m, np.bool_))
+        np.take(self.cell_zhi, cid, out=bound)
+        near &= np.less_equal(z, bound, out=work.get("near2", m, np.bool_))
+        pts = np.flatnonzero(near)
+        if pts.size == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        pi, bi = self._expand(pts, cid[pts])
+        px, py, pz = x[pi], y[pi], z[pi]
+        keep = ((px >= self.lo[bi, 0]) & (px <= self.hi[bi, 0]) & (py >= self.lo[bi, 1]) & (py <= self.hi[bi, 1])
+                & (pz >= self.lo[bi, 2]) & (pz <= self.hi[bi, 2]))
+        return pi[keep], bi[keep]
 
     def pairs(self, xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """``(point index, box index)`` arrays for ``(M, 2+)`` points (plan-view bounds test)."""
         if self.n == 0 or xy.shape[0] == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        inv = 1.0 / self.cell
-        # truncation instead of floor only moves points of the first row/column's outer half-cell
-        # into it: more candidates, never fewer (the exact bounds test below decides)
-        ix = np.clip(((xy[:, 0] - self.origin[0]) * inv).astype(np.int64) + 1, 0, self.nx + 1)
-        iy = np.clip(((xy[:, 1] - self.origin[1]) * inv).astype(np.int64) + 1, 0, self.ny + 1)
-        ix *= self.pny
-        ix += iy
+        ix = self._cells(xy[:, 0], xy[:, 1])
         cnt = self.count[ix]
         pts = np.flatnonzero(cnt)
         if pts.size == 0:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
-        cid, cnt = ix[pts], cnt[pts]
-        total = int(cnt.sum())
-        first = np.cumsum(cnt) - cnt
-        pi = np.repeat(pts, cnt)
-        bi = self.box_of[np.repeat(self.start[cid] - first, cnt) + np.arange(total)]
+        pi, bi = self._expand(pts, ix[pts])
         p = xy[pi]
         keep = ((p[:, 0] >= self.lo[bi, 0]) & (p[:, 0] <= self.hi[bi, 0])
                 & (p[:, 1] >= self.lo[bi, 1]) & (p[:, 1] <= self.hi[bi, 1]))
@@ -138,30 +210,31 @@ class _BoxGrid:
 
 def _grid(checker: TeamChecker, margin: float) -> _BoxGrid:
     """The re-check's grid for ``checker``'s boxes and ``margin``, built once per checker."""
-    cache = checker.__dict__.setdefault("_recheck_grids", {})
+    cache = checker.__dict__.setdefault("_recheck_box_grids", {})
     grid = cache.get(margin)
     if grid is None:
         grid = cache[margin] = _BoxGrid(checker, margin)
     return grid
 
 
-def _points_touch(checker: TeamChecker, pts: NDArray[np.float64], margin: float
-                  ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+def _points_touch(checker: TeamChecker, pts: NDArray[np.float64] | tuple[NDArray[np.float64], ...],
+                  margin: float, scratch: Scratch | None = None) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """``(point, box)`` pairs with the point within ``margin`` [m] of the box (closed), by projection on
-    the box axes, for ``(M, 3)`` points; candidates from :class:`_BoxGrid`."""
+    the box axes, for ``(M, 3)`` points or their coordinate arrays ``(x, y, z)`` (``(M,)`` each);
+    candidates from :class:`_BoxGrid`. Pairs come in increasing point order, a point's boxes in
+    increasing box order."""
+    x, y, z = (pts[:, 0], pts[:, 1], pts[:, 2]) if isinstance(pts, np.ndarray) else pts
     grid = _grid(checker, margin)
-    pi, bi = grid.pairs(pts)
+    pi, bi = grid.pairs3(x, y, z, scratch)
     if pi.size == 0:
         return pi, bi
-    p = pts[pi]
-    zin = (p[:, 2] >= grid.lo[bi, 2]) & (p[:, 2] <= grid.hi[bi, 2])
-    pi, bi, p = pi[zin], bi[zin], p[zin]
     b = checker.boxes
-    rel = p - b.centers[bi]
+    cen = b.centers[bi]
+    rx, ry, rz = x[pi] - cen[:, 0], y[pi] - cen[:, 1], z[pi] - cen[:, 2]
     c, s = b.cos_yaw[bi], b.sin_yaw[bi]
-    px = np.maximum(np.abs(c * rel[:, 0] + s * rel[:, 1]) - b.half[bi, 0], 0.0)
-    py = np.maximum(np.abs(-s * rel[:, 0] + c * rel[:, 1]) - b.half[bi, 1], 0.0)
-    pz = np.maximum(np.abs(rel[:, 2]) - b.half[bi, 2], 0.0)
+    px = np.maximum(np.abs(c * rx + s * ry) - b.half[bi, 0], 0.0)
+    py = np.maximum(np.abs(-s * rx + c * ry) - b.half[bi, 1], 0.0)
+    pz = np.maximum(np.abs(rz) - b.half[bi, 2], 0.0)
     touch = px * px + py * py + pz * pz <= margin * margin
     return pi[touch], bi[touch]
 
@@ -295,6 +368,7 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
     # all states' lengths first: the spacing of the tether points is set per batch from its longest
     reel_all = checker.reel_positions(G)
     L_all = checker.tether_lengths(reel_all, U) if lv is None else np.concatenate(states_l)
+    work = Scratch()                # the batches' large work arrays, reused from batch to batch
     s0 = 0
     while s0 < len(G):
         # batches of about POINTS_PER_BATCH tether points, so memory stays bounded for long tethers
@@ -350,32 +424,56 @@ def revalidate_path(checker: TeamChecker, ugv: ArrayLike, uav: ArrayLike, step: 
                                            f"{chord[j]:.3f} m (or the shortest length) ({where(s0 + j)})",
                                     len(G), max_len)
         n_pts = _tether_points(float(L.max()), tether_step, m.tether.max_points)
-        if m.tether.model == "straight":
-            shapes = straight_shapes(reel, us, n_pts)
-        else:
-            shapes = catenary_polylines(reel, us, L, n_pts)
-        if not shapes.valid.all():
-            j = int(np.argmin(shapes.valid))
-            return Revalidation(False, f"tether shape not computable ({where(s0 + j)})", len(G), max_len)
-        poly = polyline_length(shapes.points)
-        expect = np.where(shapes.taut, np.linalg.norm(us - reel, axis=1), L)
-        bad_len = np.abs(poly - expect) > length_tolerance * np.maximum(expect, 1e-9) + 1e-6
-        if bad_len.any():
-            j = int(np.argmax(bad_len))
-            return Revalidation(False, f"tether curve length {poly[j]:.3f} m differs from planned {expect[j]:.3f} m "
-                                       f"({where(s0 + j)})", len(G), max_len)
-        if world.ground and (shapes.points[..., 2] < 0.0).any():
-            j = int(np.argmax((shapes.points[..., 2] < 0.0).any(axis=1)))
-            return Revalidation(False, f"tether goes below the floor ({where(s0 + j)})", len(G), max_len)
-        flat = shapes.points.reshape(-1, 3)
-        pi, bi = _points_touch(checker, flat, 0.0)
-        if pi.size:
-            p = int(pi.min())
-            n = int(bi[pi == p][0])
-            j = p // shapes.points.shape[1]
-            return Revalidation(False, f"tether touches {checker.boxes.names[n]!r} ({where(s0 + j)})", len(G), max_len)
+        # the batch's tethers, all with n_pts points, in sub-blocks of at most POINTS_PER_BLOCK points
+        # (a batch sized by its first, short tether can hold long ones: 2048 x 1601 points); the
+        # batch's first failure is the one the whole batch at once gives: the first failing test in
+        # the order below, at its first state
+        first: tuple[int, int, str] | None = None
+        per = max(1, POINTS_PER_BLOCK // (n_pts + 1))
+        for b0 in range(0, len(us), per):
+            found = _tether_failure(checker, reel[b0:b0 + per], us[b0:b0 + per], L[b0:b0 + per], n_pts,
+                                    length_tolerance, work)
+            if found is not None:
+                rank, j, msg = found
+                if first is None or rank < first[0]:
+                    first = (rank, b0 + j, msg)
+                if rank == 0:
+                    break                   # nothing in a later sub-block comes first
+        if first is not None:
+            return Revalidation(False, f"{first[2]} ({where(s0 + first[1])})", len(G), max_len)
         s0 += size
     return Revalidation(True, "ok", len(G), max_len)
+
+
+def _tether_failure(checker: TeamChecker, reel: NDArray[np.float64], us: NDArray[np.float64], L: NDArray[np.float64],
+                    n_pts: int, length_tolerance: float, work: Scratch) -> tuple[int, int, str] | None:
+    """The first failure of the tethers ``reel -> us`` (``(K, 3)`` [m]) of lengths ``L`` [m], each with
+    ``n_pts`` uniform points (plus the vertex): ``(rank, state, message)`` with the rank of the test
+    (0 shape not computable, 1 polyline length, 2 floor, 3 box contact) and the first state failing
+    it, for the lowest failing rank; None when every tether is clear."""
+    m = checker.model
+    if m.tether.model == "straight":
+        shapes = straight_shapes(reel, us, n_pts)
+    else:
+        shapes = catenary_polylines(reel, us, L, n_pts, scratch=work)
+    if not shapes.valid.all():
+        return 0, int(np.argmin(shapes.valid)), "tether shape not computable"
+    poly = polyline_length(shapes.points, scratch=work)
+    expect = np.where(shapes.taut, np.linalg.norm(us - reel, axis=1), L)
+    bad_len = np.abs(poly - expect) > length_tolerance * np.maximum(expect, 1e-9) + 1e-6
+    if bad_len.any():
+        j = int(np.argmax(bad_len))
+        return 1, j, f"tether curve length {poly[j]:.3f} m differs from planned {expect[j]:.3f} m"
+    # per coordinate, state-major (contiguous for catenary_polylines' coordinate-major points)
+    xs, ys, zs = (shapes.points[..., i].ravel() for i in range(3))
+    if checker.world.ground and (zs < 0.0).any():
+        return 2, int(np.argmax(zs < 0.0)) // shapes.points.shape[1], "tether goes below the floor"
+    pi, bi = _points_touch(checker, (xs, ys, zs), 0.0, scratch=work)
+    if pi.size:
+        p = int(pi.min())
+        n = int(bi[pi == p][0])
+        return 3, p // shapes.points.shape[1], f"tether touches {checker.boxes.names[n]!r}"
+    return None
 
 
 def _tether_points(longest: float, step: float, max_points: int) -> int:
