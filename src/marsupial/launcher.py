@@ -288,7 +288,7 @@ def node_commands(mission: Mission, mission_file: Path, opts: RunOptions,
             from marsupial.navigation.tether_nav import catenary_reel_tension
 
             t0 = catenary_reel_tension(frames.attachment_from_centre(start), t.design_tension)
-            if t0 == t0:   # not NaN (a start straight above the reel has no catenary)
+            if math.isfinite(t0):   # a start straight above the reel has no catenary
                 sim_params["pre_roll_tension"] = float(t0)
         if mission.tether.winch_gain > 0:
             sim_params["reel_tension_gain"] = mission.tether.winch_gain

@@ -112,14 +112,21 @@ def test_vertex_sampling_keeps_polyline_length() -> None:
     assert worst_uniform > 0.01            # the cause: without the vertex a fold is cut
 
 
+def _random_boxes(rng, n: int, xy: float, z: tuple[float, float], side: tuple[float, float],
+                  height: tuple[float, float]) -> list[Box]:
+    """``n`` yawed boxes: centres in ``[-xy, xy]^2 x z``, plan sides in ``side``, heights in ``height`` [m]
+    (drawn in this order, so a seed gives the same boxes as the inline draws it replaces)."""
+    return [Box(name=f"b{i}", center=(float(x), float(y), float(zc)), size=(float(a), float(b), float(h)),
+                yaw=float(t))
+            for i, (x, y, zc, a, b, h, t) in enumerate(zip(
+                rng.uniform(-xy, xy, n), rng.uniform(-xy, xy, n), rng.uniform(*z, n),
+                rng.uniform(*side, n), rng.uniform(*side, n), rng.uniform(*height, n),
+                rng.uniform(-math.pi, math.pi, n)))]
+
+
 def test_grid_culled_point_test_matches_all_pairs() -> None:
     rng = np.random.default_rng(8)
-    boxes = [Box(name=f"b{i}", center=(float(x), float(y), float(z)), size=(float(a), float(b), float(h)),
-                 yaw=float(t))
-             for i, (x, y, z, a, b, h, t) in enumerate(zip(
-                 rng.uniform(-3, 3, 30), rng.uniform(-3, 3, 30), rng.uniform(0.2, 2.5, 30),
-                 rng.uniform(0.05, 2.0, 30), rng.uniform(0.05, 2.0, 30), rng.uniform(0.05, 1.5, 30),
-                 rng.uniform(-math.pi, math.pi, 30)))]
+    boxes = _random_boxes(rng, 30, xy=3.0, z=(0.2, 2.5), side=(0.05, 2.0), height=(0.05, 1.5))
     c = TeamChecker(room(*boxes), TeamModel())
     pts = np.column_stack([rng.uniform(-4, 4, 20000), rng.uniform(-4, 4, 20000), rng.uniform(0, 3, 20000)])
     for margin in (0.0, 0.2, 0.7):
@@ -249,12 +256,7 @@ def test_optimised_recheck_gives_the_plain_verdicts(monkeypatch) -> None:
     # points and fast arcsinh against the same re-check with plain tethers and all-pairs box tests
     import tether_planner.revalidate as rv
     rng = np.random.default_rng(13)
-    boxes = [Box(name=f"b{i}", center=(float(x), float(y), float(z)), size=(float(a), float(b), float(h)),
-                 yaw=float(t))
-             for i, (x, y, z, a, b, h, t) in enumerate(zip(
-                 rng.uniform(-9, 9, 40), rng.uniform(-9, 9, 40), rng.uniform(0.3, 4.0, 40),
-                 rng.uniform(0.1, 1.5, 40), rng.uniform(0.1, 1.5, 40), rng.uniform(0.1, 1.0, 40),
-                 rng.uniform(-math.pi, math.pi, 40)))]
+    boxes = _random_boxes(rng, 40, xy=9.0, z=(0.3, 4.0), side=(0.1, 1.5), height=(0.1, 1.0))
     world = room(*boxes, half=10.0, height=6.0)
     model = TeamModel(tether=TetherOptions(max_length=12.0, length_rule="tapered"))
     paths = []

@@ -138,26 +138,25 @@ class _BoxGrid:
                ) -> NDArray[np.int64]:
         """Padded cell index of each plan position ``x, y`` [m] (outside points: the empty border)."""
         work = Scratch() if scratch is None else scratch
-        m = x.shape
-        inv = 1.0 / self.cell
-        tmp = work.get("cell_f", m)
-        # truncation instead of floor only moves points of the first row/column's outer half-cell
-        # into it: more candidates, never fewer (the exact bounds test decides)
-        np.subtract(x, self.origin[0], out=tmp)
-        tmp *= inv
-        ix = work.get("cell_ix", m, np.int64)
-        np.copyto(ix, tmp, casting="unsafe")
-        ix += 1
-        np.clip(ix, 0, self.nx + 1, out=ix)
-        np.subtract(y, self.origin[1], out=tmp)
-        tmp *= inv
-        iy = work.get("cell_iy", m, np.int64)
-        np.copyto(iy, tmp, casting="unsafe")
-        iy += 1
-        np.clip(iy, 0, self.ny + 1, out=iy)
+        ix = self._axis_cells(x, 0, self.nx, "cell_ix", work)
+        iy = self._axis_cells(y, 1, self.ny, "cell_iy", work)
         ix *= self.pny
         ix += iy
         return ix
+
+    def _axis_cells(self, v: NDArray[np.float64], axis: int, n: int, name: str, work: Scratch) -> NDArray[np.int64]:
+        """Padded cell index along one plan axis (``axis`` 0: x, 1: y; ``n`` cells) of positions ``v``
+        [m], in the scratch array ``name``."""
+        tmp = work.get("cell_f", v.shape)
+        # truncation instead of floor only moves points of the first row/column's outer half-cell
+        # into it: more candidates, never fewer (the exact bounds test decides)
+        np.subtract(v, self.origin[axis], out=tmp)
+        tmp *= 1.0 / self.cell
+        idx = work.get(name, v.shape, np.int64)
+        np.copyto(idx, tmp, casting="unsafe")
+        idx += 1
+        np.clip(idx, 0, n + 1, out=idx)
+        return idx
 
     def _expand(self, pts: NDArray[np.int64], cid: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """Every (point, box) pair of the points ``pts`` in cells ``cid`` (boxes in cell order)."""

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from marsupial_core import transforms as tf
+from marsupial_core import validate
 
 from marsupial.navigation.pid import PID, PIDGains
 
@@ -218,10 +219,10 @@ class TensionTrimParams:
     stale_timeout: float = 0.5
 
     def __post_init__(self) -> None:
-        if not (self.gain >= 0 and self.max_in >= 0 and self.max_out >= 0 and self.filter_tau >= 0
-                and self.min_tension > 0 and self.stale_timeout > 0):
-            raise ValueError("TensionTrimParams: need gain, max_in, max_out, filter_tau >= 0 and min_tension, "
-                             "stale_timeout > 0")
+        for name in ("gain", "max_in", "max_out", "filter_tau"):
+            validate.number(getattr(self, name), f"TensionTrimParams.{name}", nonneg=True)
+        for name in ("min_tension", "stale_timeout"):
+            validate.number(getattr(self, name), f"TensionTrimParams.{name}", positive=True)
 
 
 class TensionTrim:
