@@ -161,6 +161,9 @@ class TaskRunner:
                                                 dashboard_address=None, silence_logs=logging.CRITICAL,
                                                 env=self.worker_env)
                 self.client = Client(self.cluster)
+            from marsupial_core.dask_worker_setup import FreezeStartupObjects
+
+            self.client.register_plugin(FreezeStartupObjects())
         except (OSError, TimeoutError) as exc:
             self.close()
             raise DistributedSetupError(f"could not reach the Dask cluster at {self.where}: {exc}") from None
