@@ -161,13 +161,22 @@ class TaskRunner:
                                                 dashboard_address=None, silence_logs=logging.CRITICAL,
                                                 env=self.worker_env)
                 self.client = Client(self.cluster)
-            from marsupial_core.dask_worker_setup import FreezeStartupObjects
-
-            self.client.register_plugin(FreezeStartupObjects())
+            self._set_up_workers()
         except (OSError, TimeoutError) as exc:
             self.close()
             raise DistributedSetupError(f"could not reach the Dask cluster at {self.where}: {exc}") from None
         return self
+
+    def _set_up_workers(self) -> None:
+        """Register :class:`~marsupial_core.dask_worker_setup.FreezeStartupObjects` on every worker
+        (now and later ones); a cluster that refuses it (say, workers without this package) runs the
+        tasks all the same, only slower, and says so."""
+        try:
+            from marsupial_core.dask_worker_setup import FreezeStartupObjects
+
+            self.client.register_plugin(FreezeStartupObjects())
+        except Exception as exc:  # an optional speed-up: never the reason a run fails
+            LOG.warning("Dask worker set-up skipped (%s: %s): the tasks run without it", type(exc).__name__, exc)
 
     def __exit__(self, *exc) -> None:
         self.close()
