@@ -126,18 +126,15 @@ def _boxes_distance_local(pts_local: NDArray, half: NDArray) -> NDArray[np.float
 def rects_overlap(pa: NDArray, pb: NDArray, length: float, width: float, grow: float) -> NDArray[np.bool_]:
     """``(K,)`` True where rectangles ``length x width`` [m] grown by ``grow`` [m] at poses ``pa`` and
     ``pb`` (``(K, 3)`` ``x, y, yaw``) overlap (separating-axis test over the four edge normals)."""
-    hl = np.array([length / 2 + grow, width / 2 + grow])
+    h0, h1 = length / 2 + grow, width / 2 + grow
     ca, sa, cb, sb = np.cos(pa[:, 2]), np.sin(pa[:, 2]), np.cos(pb[:, 2]), np.sin(pb[:, 2])
-    axes_a = np.stack([np.stack([ca, sa], 1), np.stack([-sa, ca], 1)], 1)   # (K, 2, 2)
-    axes_b = np.stack([np.stack([cb, sb], 1), np.stack([-sb, cb], 1)], 1)
-    d = pb[:, :2] - pa[:, :2]
+    dx, dy = pb[:, 0] - pa[:, 0], pb[:, 1] - pa[:, 1]
     sep = np.zeros(pa.shape[0], dtype=bool)
-    for axes in (axes_a, axes_b):
-        for i in range(2):
-            ax = axes[:, i, :]
-            ra = hl[0] * np.abs((ax * axes_a[:, 0]).sum(-1)) + hl[1] * np.abs((ax * axes_a[:, 1]).sum(-1))
-            rb = hl[0] * np.abs((ax * axes_b[:, 0]).sum(-1)) + hl[1] * np.abs((ax * axes_b[:, 1]).sum(-1))
-            sep |= np.abs((d * ax).sum(-1)) > ra + rb
+    # each axis (x, y) against both rectangles' axes (ca, sa), (-sa, ca) and (cb, sb), (-sb, cb)
+    for x, y in ((ca, sa), (-sa, ca), (cb, sb), (-sb, cb)):
+        ra = h0 * np.abs(x * ca + y * sa) + h1 * np.abs(x * -sa + y * ca)
+        rb = h0 * np.abs(x * cb + y * sb) + h1 * np.abs(x * -sb + y * cb)
+        sep |= np.abs(dx * x + dy * y) > ra + rb
     return ~sep
 
 
@@ -166,6 +163,27 @@ class MultiTeamChecker:
         self._ugv_half = np.array([ug.length / 2, ug.width / 2, ug.height / 2])
         self._ugv_reach = math.hypot(ug.length / 2, ug.width / 2)
         self._r_uav = self.model.uav.radius
+        # the pairs i < j of teams, in the order the rules visit them
+        pairs = [(i, j) for i in range(self.n) for j in range(i + 1, self.n)]
+        self._pair_i = np.array([p[0] for p in pairs], dtype=np.int64)
+        self._pair_j = np.array([p[1] for p in pairs], dtype=np.int64)
+        # verdicts already computed (the checker's world, model and rules never change): joint states,
+        # and one team's own rules at one state (a team standing still is checked again and again)
+        self._joint_cache: dict[bytes, bool] = {}
+        self._own_cache: dict[bytes, int] = {}
+        # quick rejection of a state (conservative, see _quick_reject): disks inside each grown UGV
+        # footprint along its long axis, against the boxes a UGV body can touch (plan view)
+        grown = (ug.length / 2 + ug.clearance, ug.width / 2 + ug.clearance)
+        self._disk_r = min(grown)
+        along = max(grown) - self._disk_r
+        self._disk_offsets = (0.0, along, -along) if along > 0 else (0.0,)
+        self._disk_axis = 2 if ug.length >= ug.width else 3   # robot x (cos, sin) or robot y (-sin, cos)
+        bx = self.team.boxes
+        self._qr_boxes = (bx.centers[:, 0], bx.centers[:, 1], bx.centers[:, 2], bx.cos_yaw, bx.sin_yaw, bx.half[:, 0],
+                          bx.half[:, 1], bx.half[:, 2])
+        # squared plan distance under which a disk overlaps a box (-1: a box the UGV body cannot touch)
+        self._qr_disk2 = np.where(self.team._ugv_mask, (self._disk_r - QUICK_MARGIN) ** 2, -1.0)
+        self._qr_uav2 = (self.team._r_uav - QUICK_MARGIN) ** 2
 
     # --- joint states ------------------------------------------------------------------------
     def team_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
@@ -249,24 +267,52 @@ class MultiTeamChecker:
 
     def state_valid(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> bool:
         """Validity of one joint state ``(N, 3)`` UGV poses, ``(N, 3)`` UAV positions (the answer of
-        ``reasons(...) == 0``), cheap rules first: every team's robots, the robots between teams, every
-        team's tether, the tethers between teams."""
+        ``reasons(...) == 0``), cheap rules first: the robots between teams, every team's own rules
+        (robots, then tether), the tethers between teams. Verdicts are remembered per joint state and
+        per team state (a sampling planner asks about the same states again, and a team that stands
+        still has the same state in every joint state)."""
         g = np.asarray(ugv, dtype=float).reshape(self.n, 3)
         u = np.asarray(uav, dtype=float).reshape(self.n, 3)
-        team = self.team
+        key = g.tobytes() + u.tobytes()
+        known = self._joint_cache.get(key)
+        if known is not None:
+            return known
+        ok = self._state_valid(g, u)
+        _remember(self._joint_cache, key, ok)
+        return ok
+
+    def _state_valid(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
         if not (np.isfinite(g).all() and np.isfinite(u).all()):
             return False
-        if self.n > 1 and self._robots_conflict(g[None], u[None]).any():
+        if self._quick_reject(g, u):
             return False
+        if self.n > 1 and self._robots_conflict_one(g, u):
+            return False
+        keys = [g[t].tobytes() + u[t].tobytes() for t in range(self.n)]
         for t in range(self.n):
-            if not team._cheap_motion_valid(g[t], u[t], g[t], u[t], g[t:t + 1], u[t:t + 1]):
+            if self._own_state(g[t], u[t], keys[t], tether=False) == _OWN_BAD:
                 return False
         if not self.tether_aware:
             return True
         for t in range(self.n):
-            if team._tether_codes(g[t:t + 1], u[t:t + 1], early_exit=True).any():
+            if self._own_state(g[t], u[t], keys[t], tether=True) != _OWN_OK:
                 return False
-        return not bool(self.inter_reasons(g[None], u[None], early_exit=True, robots=False).any())
+        return self._inter_tethers_valid(g[None], u[None])
+
+    def _own_state(self, g: NDArray[np.float64], u: NDArray[np.float64], key: bytes, tether: bool) -> int:
+        """One team's own rules at one state ``(3,)``, ``(3,)`` (the answer of :meth:`TeamChecker.state_valid`
+        in two parts: robots, then with ``tether`` its tether), remembered per state: :data:`_OWN_BAD`
+        (robots fail), :data:`_OWN_ROBOTS` (robots pass, tether not checked), :data:`_OWN_TETHER` (robots
+        pass, tether fails), :data:`_OWN_OK`."""
+        code = self._own_cache.get(key)
+        team = self.team
+        if code is None:
+            code = _OWN_ROBOTS if team._cheap_motion_valid(g, u, g, u, g[None], u[None]) else _OWN_BAD
+            _remember(self._own_cache, key, code)
+        if tether and code == _OWN_ROBOTS:
+            code = _OWN_TETHER if team._tether_codes(g[None], u[None], early_exit=True).any() else _OWN_OK
+            _remember(self._own_cache, key, code)
+        return code
 
     def motion_steps(self, ga: NDArray, ua: NDArray, gb: NDArray, ub: NDArray, resolution: float | None = None) -> int:
         """Segments of the joint motion: the most any team's motion needs (-1 when not finite)."""
@@ -286,8 +332,9 @@ class MultiTeamChecker:
     def motion_valid(self, ugv_a: NDArray, uav_a: NDArray, ugv_b: NDArray, uav_b: NDArray) -> bool:
         """True if every team's motion is valid (its own rules: the answer of
         :meth:`TeamChecker.motion_valid`) and the inter-team rules hold at every common fraction ``k / n``
-        (the end state included). Cheap rules first: every team's robots, then the robots between teams,
-        then every team's tether, then the tethers between teams."""
+        (the end state included). Cheap rules first: the end state, the robots between teams, every
+        team's robots, every team's tether, then the tethers between teams. A team that does not move
+        is checked by its (remembered) state verdict."""
         ga, ua = np.asarray(ugv_a, float).reshape(self.n, 3), np.asarray(uav_a, float).reshape(self.n, 3)
         gb, ub = np.asarray(ugv_b, float).reshape(self.n, 3), np.asarray(uav_b, float).reshape(self.n, 3)
         # the end state first: most motions a sampling planner proposes end in an invalid state, and one
@@ -311,6 +358,9 @@ class MultiTeamChecker:
             k = steps[i]
             t = np.arange(1, k + 1, dtype=float) / k
             gi, ui = interpolate_states(ga[i], ua[i], gb[i], ub[i], t)
+            if k == 1 and np.array_equal(gi[0], ga[i]) and np.array_equal(ga[i], gb[i]) and np.array_equal(ua[i], ub[i]):
+                # standing still: its one checked state is its state (the end state, already valid)
+                continue
             if not team._cheap_motion_valid(ga[i], ua[i], gb[i], ub[i], gi, ui):
                 return False
             own.append((gi, ui))
@@ -321,23 +371,137 @@ class MultiTeamChecker:
                 return False
         if self.n < 2:
             return True
-        return not bool(self.inter_reasons(g, u, early_exit=True, robots=False).any())
+        return self._inter_tethers_valid(g, u)
+
+    def _quick_reject(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
+        """True when some team's own robots certainly collide with a box at the state ``(N, 3)``, ``(N, 3)``
+        (then :meth:`TeamChecker.state_valid` is False too), by two conservative tests, each with
+        :data:`QUICK_MARGIN` to spare: a disk of radius ``min(length, width) / 2 + clearance`` inside the
+        grown UGV footprint (at its centre and at both ends of its long axis) overlaps a box the UGV body
+        can touch (plan view; the footprint test finds that overlap), or a UAV centre lies within
+        ``radius + clearance`` of a box. False says nothing."""
+        cx, cy, cz, bc, bs, hx, hy, hz = self._qr_boxes
+        if cx.size == 0:
+            return False
+        n = self.n
+        c, sn = np.cos(g[:, 2]), np.sin(g[:, 2])
+        ax, ay = (c, sn) if self._disk_axis == 2 else (-sn, c)
+        px = np.concatenate([g[:, 0] + o * ax for o in self._disk_offsets] + [u[:, 0]])[:, None] - cx
+        py = np.concatenate([g[:, 1] + o * ay for o in self._disk_offsets] + [u[:, 1]])[:, None] - cy
+        qx = np.maximum(np.abs(bc * px + bs * py) - hx, 0.0)
+        qy = np.maximum(np.abs(bc * py - bs * px) - hy, 0.0)
+        d2 = qx * qx + qy * qy                                   # (disks + UAVs, boxes)
+        nd = n * len(self._disk_offsets)
+        if bool((d2[:nd] < self._qr_disk2).any()):
+            return True
+        qz = np.maximum(np.abs(u[:, 2][:, None] - cz) - hz, 0.0)
+        return bool((d2[nd:] + qz * qz < self._qr_uav2).any())
+
+    def _robots_conflict_one(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
+        """Rules 1-3 at one joint state ``(N, 3)``, ``(N, 3)``: the answer of ``_robots_conflict(g[None],
+        u[None])[0]``, decided in scalar arithmetic where a bound clears or fails a pair by more than
+        1e-9 m, else by :meth:`_robots_conflict`."""
+        eps = 1e-9
+        c = self.rules.clearance
+        r = self._r_uav
+        uu, ub = 2 * r + c, r + c
+        far, deep = 2 * (self._ugv_reach + c), 2 * (min(self.model.ugv.length, self.model.ugv.width) / 2 + c / 2)
+        reach, top = self._ugv_reach, 2 * self._ugv_half[2]
+        gl, ul = g.tolist(), u.tolist()
+        doubt = False
+        for i, j in zip(self._pair_i.tolist(), self._pair_j.tolist()):
+            (gix, giy, _), (gjx, gjy, _) = gl[i], gl[j]
+            (uix, uiy, uiz), (ujx, ujy, ujz) = ul[i], ul[j]
+            d = math.sqrt((uix - ujx) ** 2 + (uiy - ujy) ** 2 + (uiz - ujz) ** 2)
+            if d < uu - eps:
+                return True
+            doubt |= d <= uu + eps
+            d = math.sqrt((gix - gjx) ** 2 + (giy - gjy) ** 2)
+            if d < deep - eps:          # the grown footprints' inscribed disks overlap
+                return True
+            doubt |= d <= far + eps
+            for (x, y, z), (gx, gy) in (((uix, uiy, uiz), (gjx, gjy)), ((ujx, ujy, ujz), (gix, giy))):
+                # the body lies within ``reach`` of its centre in plan, between the floor and ``top``
+                rho = max(math.sqrt((x - gx) ** 2 + (y - gy) ** 2) - reach, 0.0)
+                dz = max(z - top, -z, 0.0)
+                doubt |= math.sqrt(rho * rho + dz * dz) <= ub + eps
+        return doubt and bool(self._robots_conflict(g[None], u[None])[0])
 
     def _robots_conflict(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.bool_]:
-        """``(K,)`` True where rules 1-3 (UGVs, UAV vs UGV, UAVs) fail between some pair of teams."""
+        """``(K,)`` True where rules 1-3 (UGVs, UAV vs UGV, UAVs) fail between some pair of teams; every
+        pair at once (the same element-wise arithmetic as one pair at a time)."""
         c = self.rules.clearance
         m = self.model
-        bad = np.zeros(ugv.shape[0], dtype=bool)
-        for i in range(self.n):
-            for j in range(i + 1, self.n):
-                gi, gj, ui, uj = ugv[:, i], ugv[:, j], uav[:, i], uav[:, j]
-                far = np.hypot(gi[:, 0] - gj[:, 0], gi[:, 1] - gj[:, 1]) > 2 * (self._ugv_reach + c)
-                if not far.all():
-                    bad |= ~far & rects_overlap(gi, gj, m.ugv.length, m.ugv.width, c / 2)
-                bad |= self._uav_body_distance(ui, gj) < self._r_uav + c
-                bad |= self._uav_body_distance(uj, gi) < self._r_uav + c
-                bad |= np.linalg.norm(ui - uj, axis=1) < 2 * self._r_uav + c
-        return bad
+        k = ugv.shape[0]
+        npair = self._pair_i.size
+        if npair == 0:
+            return np.zeros(k, dtype=bool)
+        gi, gj = ugv[:, self._pair_i].reshape(-1, 3), ugv[:, self._pair_j].reshape(-1, 3)   # (K * P, 3)
+        ui, uj = uav[:, self._pair_i].reshape(-1, 3), uav[:, self._pair_j].reshape(-1, 3)
+        bad = np.linalg.norm(ui - uj, axis=1) < 2 * self._r_uav + c
+        d = self._uav_body_distance(np.concatenate([ui, uj]), np.concatenate([gj, gi]))
+        bad |= (d < self._r_uav + c).reshape(2, -1).any(axis=0)
+        near = np.flatnonzero(~(np.hypot(gi[:, 0] - gj[:, 0], gi[:, 1] - gj[:, 1]) > 2 * (self._ugv_reach + c)))
+        if near.size:
+            bad[near] |= rects_overlap(gi[near], gj[near], m.ugv.length, m.ugv.width, c / 2)
+        return bad.reshape(k, npair).any(axis=1)
+
+    def _inter_tethers_valid(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> bool:
+        """True when rules 4-6 (tether vs UGV body, UAV vs tether, tether vs tether) hold between every
+        pair of teams at every state of ``(K, N, 3)``, ``(K, N, 3)`` (rules 1-3 known to hold): the answer
+        of ``not inter_reasons(ugv, uav, early_exit=True, robots=False).any()``.
+
+        The level-0 bounds of every rule and pair are computed in one pass (the same element-wise
+        arithmetic as :meth:`inter_reasons`); the finer levels run, with the same batches of states, only
+        for the rules and pairs whose level-0 bound leaves a doubt, and stop at the first failure."""
+        k = ugv.shape[0]
+        if self.n < 2:
+            return True
+        c = self.rules.clearance
+        need_ut = self._r_uav + c
+        cur = self._all_curves(ugv, uav)
+        every = np.arange(k)
+        # tests in the order inter_reasons visits them: per pair (i, j), tether i - UGV j, UAV i - tether j,
+        # tether j - UGV i, UAV j - tether i, tether i - tether j
+        tests = []
+        for i, j in zip(self._pair_i.tolist(), self._pair_j.tolist()):
+            tests += [("tg", i, j), ("ut", i, j), ("tg", j, i), ("ut", j, i), ("tt", i, j)]
+        a0, a1, b0, b1, dz, need = [], [], [], [], [], []
+        for kind, a, b in tests:
+            if kind == "tg":      # tether a against the body of UGV b (a point in plan)
+                ca = cur[a]
+                p = ugv[:, b, :2]
+                a0.append(ca.reel[:, :2]), a1.append(ca.uav[:, :2]), b0.append(p), b1.append(p)
+                dz.append(np.maximum(ca.z_lo - 2 * self._ugv_half[2], 0.0))
+                need.append(c + BOUND_MARGIN)
+            elif kind == "ut":    # tether b against the centre of UAV a
+                cb = cur[b]
+                p = uav[:, a]
+                a0.append(cb.reel[:, :2]), a1.append(cb.uav[:, :2]), b0.append(p[:, :2]), b1.append(p[:, :2])
+                dz.append(np.maximum(np.maximum(cb.z_lo - p[:, 2], p[:, 2] - cb.z_hi), 0.0))
+                need.append(need_ut + BOUND_MARGIN)
+            else:                 # tether a against tether b
+                ca, cb = cur[a], cur[b]
+                a0.append(ca.reel[:, :2]), a1.append(ca.uav[:, :2]), b0.append(cb.reel[:, :2]), b1.append(cb.uav[:, :2])
+                dz.append(np.maximum(np.maximum(ca.z_lo - cb.z_hi, cb.z_lo - ca.z_hi), 0.0))
+                need.append(c + BOUND_MARGIN)
+        dxy = segment_distance_2d(np.concatenate(a0), np.concatenate(a1), np.concatenate(b0),
+                                  np.concatenate(b1)).reshape(len(tests), k)
+        is_tg = np.array([kind == "tg" for kind, _, _ in tests])
+        dxy = np.where(is_tg[:, None], np.maximum(dxy - self._ugv_reach, 0.0), dxy)
+        doubt = np.hypot(dxy, np.stack(dz)) < np.array(need)[:, None]              # (T, K)
+        for ti in np.flatnonzero(doubt.any(axis=1)).tolist():
+            kind, a, b = tests[ti]
+            rows = np.flatnonzero(doubt[ti])
+            if kind == "tg":
+                bad = self._tether_near_body_doubtful(cur[a], every, ugv[:, b], c, rows)
+            elif kind == "ut":
+                bad = self._curve_near_doubtful(cur[b], every, _point_curves(uav[:, a]), need_ut, rows)
+            else:
+                bad = self._curve_near_doubtful(cur[a], every, cur[b], c, rows)
+            if bad.any():
+                return False
+        return True
 
     # --- pieces --------------------------------------------------------------------------------
     def _curves(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> "_TetherCurves":
@@ -347,6 +511,20 @@ class MultiTeamChecker:
         hi = np.maximum(reel[:, 2], u[:, 2])
         lo = np.minimum(reel[:, 2], u[:, 2]) if straight else lowest_bound(reel, u, L)
         return _TetherCurves(reel, u, L, lo, hi)
+
+    def _all_curves(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> list["_TetherCurves"]:
+        """Every team's tethers at ``(K, N, 3)`` states, computed in one batch (element-wise the same as
+        :meth:`_curves` team by team)."""
+        k = ugv.shape[0]
+        g = ugv.transpose(1, 0, 2).reshape(-1, 3)
+        u = uav.transpose(1, 0, 2).reshape(-1, 3)
+        allc = self._curves(g, u)
+        out = []
+        for t in range(self.n):
+            s = slice(t * k, (t + 1) * k)
+            out.append(_TetherCurves(allc.reel[s], allc.uav[s], None if allc.length is None else allc.length[s],
+                                     allc.z_lo[s], allc.z_hi[s]))
+        return out
 
     def _uav_body_distance(self, u: NDArray[np.float64], g: NDArray[np.float64]) -> NDArray[np.float64]:
         """Distance [m] from UAV centres ``(K, 3)`` to UGV bodies at poses ``(K, 3)``."""
@@ -358,12 +536,17 @@ class MultiTeamChecker:
     def _tether_near_body(self, cur: "_TetherCurves", sel: NDArray[np.int64], g: NDArray[np.float64],
                           clearance: float) -> NDArray[np.bool_]:
         """``(len(sel),)`` True where tether ``sel`` comes within ``clearance`` of the UGV body at ``g``."""
-        out = np.zeros(sel.size, dtype=bool)
         need = clearance + BOUND_MARGIN
         # level 0: the strip over the chord vs the body's circumscribed cylinder
         dxy = segment_distance_2d(cur.reel[sel, :2], cur.uav[sel, :2], g[:, :2], g[:, :2])
         dz = np.maximum(cur.z_lo[sel] - 2 * self._ugv_half[2], 0.0)
         doubt = np.flatnonzero(np.hypot(np.maximum(dxy - self._ugv_reach, 0.0), dz) < need)
+        return self._tether_near_body_doubtful(cur, sel, g, clearance, doubt)
+
+    def _tether_near_body_doubtful(self, cur: "_TetherCurves", sel: NDArray[np.int64], g: NDArray[np.float64],
+                                   clearance: float, doubt: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """:meth:`_tether_near_body` past level 0: ``doubt`` the positions in ``sel`` its bound left."""
+        out = np.zeros(sel.size, dtype=bool)
         if doubt.size == 0:
             return out
         pts = cur.sample(sel[doubt], self.model.tether.resolution)            # (D, n, 3)
@@ -376,14 +559,20 @@ class MultiTeamChecker:
     def _curve_near(self, a: "_TetherCurves", sel: NDArray[np.int64], b: "_TetherCurves", need: float
                     ) -> NDArray[np.bool_]:
         """``(len(sel),)`` True where curve ``a[sel[k]]`` and curve ``b[k]`` come closer than ``need`` [m]."""
-        out = np.zeros(sel.size, dtype=bool)
         margin = need + BOUND_MARGIN
         # level 0: strips over the plan chords, height ranges
         dxy = segment_distance_2d(a.reel[sel, :2], a.uav[sel, :2], b.reel[:, :2], b.uav[:, :2])
         dz = np.maximum(np.maximum(a.z_lo[sel] - b.z_hi, b.z_lo - a.z_hi[sel]), 0.0)
         doubt = np.flatnonzero(np.hypot(dxy, dz) < margin)
+        return self._curve_near_doubtful(a, sel, b, need, doubt)
+
+    def _curve_near_doubtful(self, a: "_TetherCurves", sel: NDArray[np.int64], b: "_TetherCurves", need: float,
+                             doubt: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """:meth:`_curve_near` past level 0: ``doubt`` the positions in ``sel`` its bound left."""
+        out = np.zeros(sel.size, dtype=bool)
         if doubt.size == 0:
             return out
+        margin = need + BOUND_MARGIN
         # level 1: sub-arc strips
         m1 = ARC_POINTS - 1
         aa, ab = a.arc_subset(sel[doubt]), b.arc_subset(doubt)
@@ -465,3 +654,18 @@ def _point_curves(p: NDArray[np.float64]) -> _TetherCurves:
 
 def _arc_view(ab, k: int, m1: int):
     return (ab.a_xy.reshape(k, m1, 2), ab.b_xy.reshape(k, m1, 2), ab.z_lo.reshape(k, m1), ab.z_hi.reshape(k, m1))
+
+
+#: Depth [m] by which :meth:`MultiTeamChecker._quick_reject` wants a robot inside a box before it rejects
+#: a state without the team's own test (far above rounding, so both always agree).
+QUICK_MARGIN = 1e-6
+#: Most verdicts a cache of :class:`MultiTeamChecker` keeps (then it starts afresh).
+CACHE_SIZE = 50_000
+#: A team's own verdict at one state (:meth:`MultiTeamChecker._own_state`).
+_OWN_BAD, _OWN_ROBOTS, _OWN_TETHER, _OWN_OK = 0, 1, 2, 3
+
+
+def _remember(cache: dict, key: bytes, value) -> None:
+    if len(cache) >= CACHE_SIZE:
+        cache.clear()
+    cache[key] = value
