@@ -19,6 +19,25 @@ from tether_planner.world import load_world
 
 
 # --- the reference: the joint checker as it was before the fast paths (one pair, one rule at a time) ---------
+def _ref_segment_distance_2d(a0, a1, b0, b1):
+    def pt_seg(p, s0, s1):
+        d = s1 - s0
+        den = (d * d).sum(-1)
+        t = np.clip(np.where(den > 0, ((p - s0) * d).sum(-1) / np.where(den > 0, den, 1.0), 0.0), 0.0, 1.0)
+        q = s0 + d * t[..., None]
+        return np.sqrt(((p - q) ** 2).sum(-1))
+
+    def cross(o, a, b):
+        return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
+
+    d1, d2 = cross(b0, b1, a0), cross(b0, b1, a1)
+    d3, d4 = cross(a0, a1, b0), cross(a0, a1, b1)
+    proper = (d1 * d2 < 0) & (d3 * d4 < 0)
+    d = np.minimum(np.minimum(pt_seg(a0, b0, b1), pt_seg(a1, b0, b1)),
+                   np.minimum(pt_seg(b0, a0, a1), pt_seg(b1, a0, a1)))
+    return np.where(proper, 0.0, d)
+
+
 def _ref_rects_overlap(pa, pb, length, width, grow):
     hl = np.array([length / 2 + grow, width / 2 + grow])
     ca, sa, cb, sb = np.cos(pa[:, 2]), np.sin(pa[:, 2]), np.cos(pb[:, 2]), np.sin(pb[:, 2])
@@ -54,7 +73,7 @@ def _ref_robots_conflict(mc: MultiTeamChecker, ugv, uav):
 def _ref_tether_near_body(mc: MultiTeamChecker, cur, sel, g, clearance):
     out = np.zeros(sel.size, dtype=bool)
     need = clearance + BOUND_MARGIN
-    dxy = segment_distance_2d(cur.reel[sel, :2], cur.uav[sel, :2], g[:, :2], g[:, :2])
+    dxy = _ref_segment_distance_2d(cur.reel[sel, :2], cur.uav[sel, :2], g[:, :2], g[:, :2])
     dz = np.maximum(cur.z_lo[sel] - 2 * mc._ugv_half[2], 0.0)
     doubt = np.flatnonzero(np.hypot(np.maximum(dxy - mc._ugv_reach, 0.0), dz) < need)
     if doubt.size == 0:
@@ -70,7 +89,7 @@ def _ref_tether_near_body(mc: MultiTeamChecker, cur, sel, g, clearance):
 def _ref_curve_near(mc: MultiTeamChecker, a, sel, b, need):
     out = np.zeros(sel.size, dtype=bool)
     margin = need + BOUND_MARGIN
-    dxy = segment_distance_2d(a.reel[sel, :2], a.uav[sel, :2], b.reel[:, :2], b.uav[:, :2])
+    dxy = _ref_segment_distance_2d(a.reel[sel, :2], a.uav[sel, :2], b.reel[:, :2], b.uav[:, :2])
     dz = np.maximum(np.maximum(a.z_lo[sel] - b.z_hi, b.z_lo - a.z_hi[sel]), 0.0)
     doubt = np.flatnonzero(np.hypot(dxy, dz) < margin)
     if doubt.size == 0:
@@ -79,7 +98,7 @@ def _ref_curve_near(mc: MultiTeamChecker, a, sel, b, need):
     aa, ab = a.arc_subset(sel[doubt]), b.arc_subset(doubt)
     A = _arc_view(aa, doubt.size, m1)
     B = _arc_view(ab, doubt.size, m1)
-    dxy1 = segment_distance_2d(A[0][:, :, None], A[1][:, :, None], B[0][:, None, :], B[1][:, None, :])
+    dxy1 = _ref_segment_distance_2d(A[0][:, :, None], A[1][:, :, None], B[0][:, None, :], B[1][:, None, :])
     dz1 = np.maximum(np.maximum(A[2][:, :, None] - B[3][:, None, :], B[2][:, None, :] - A[3][:, :, None]), 0.0)
     close = np.hypot(dxy1, dz1) < margin
     bad_shape = ~(aa.ok & ab.ok)
@@ -286,3 +305,19 @@ def test_robot_rules_between_teams_match_the_reference() -> None:
         one = np.array([mc._robots_conflict_one(g[i], u[i]) for i in range(k)])
         assert np.array_equal(one, want)
         assert 0.05 < want.mean() < 0.95
+
+
+def test_segment_distances_match_the_reference_bit_for_bit() -> None:
+    """The stacked plan-view segment distance is the reference's, to the last bit (degenerate segments,
+    shared ends and grid points included), in the shapes the checker broadcasts."""
+    rng = np.random.default_rng(2)
+    for shape in [(1,), (9,), (2000,)]:
+        a0, a1, b0, b1 = (rng.uniform(-1, 1, shape + (2,)) for _ in range(4))
+        a1[: shape[0] // 4] = a0[: shape[0] // 4]
+        b0[-(shape[0] // 4):] = a1[-(shape[0] // 4):]
+        grid = [np.round(x * 2) / 2 for x in (a0, a1, b0, b1)]
+        for args in ((a0, a1, b0, b1), grid):
+            assert np.array_equal(segment_distance_2d(*args), _ref_segment_distance_2d(*args))
+    a, b = rng.uniform(-1, 1, (2, 7, 8, 2))
+    args = (a[:, :, None], b[:, :, None], a[:, None, :], b[:, None, :])
+    assert np.array_equal(segment_distance_2d(*args), _ref_segment_distance_2d(*args))

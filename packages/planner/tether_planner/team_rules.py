@@ -71,22 +71,23 @@ class InterTeamRules:
 
 
 def segment_distance_2d(a0: NDArray, a1: NDArray, b0: NDArray, b1: NDArray) -> NDArray[np.float64]:
-    """Plan-view distance [m] between segments ``a0 -> a1`` and ``b0 -> b1`` (``(..., 2)`` arrays)."""
-    def pt_seg(p, s0, s1):
-        d = s1 - s0
-        den = (d * d).sum(-1)
-        t = np.clip(np.where(den > 0, ((p - s0) * d).sum(-1) / np.where(den > 0, den, 1.0), 0.0), 0.0, 1.0)
-        q = s0 + d * t[..., None]
-        return np.sqrt(((p - q) ** 2).sum(-1))
-
-    def cross(o, a, b):
-        return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
-
-    d1, d2 = cross(b0, b1, a0), cross(b0, b1, a1)
-    d3, d4 = cross(a0, a1, b0), cross(a0, a1, b1)
-    proper = (d1 * d2 < 0) & (d3 * d4 < 0)
-    d = np.minimum(np.minimum(pt_seg(a0, b0, b1), pt_seg(a1, b0, b1)),
-                   np.minimum(pt_seg(b0, a0, a1), pt_seg(b1, a0, a1)))
+    """Plan-view distance [m] between segments ``a0 -> a1`` and ``b0 -> b1`` (``(..., 2)`` arrays, broadcast):
+    0 where they cross, else the least of the four end-point-to-segment distances. The four point tests
+    (and the four orientation tests of the crossing) run as one stacked array operation."""
+    a0, a1, b0, b1 = np.broadcast_arrays(a0, a1, b0, b1)
+    p = np.stack([a0, a1, b0, b1])                  # the points, each against the other segment
+    s0 = np.stack([b0, b0, a0, a0])
+    s1 = np.stack([b1, b1, a1, a1])
+    dx, dy = s1[..., 0] - s0[..., 0], s1[..., 1] - s0[..., 1]
+    rx, ry = p[..., 0] - s0[..., 0], p[..., 1] - s0[..., 1]
+    den = dx * dx + dy * dy
+    pos = den > 0
+    t = np.clip(np.where(pos, (rx * dx + ry * dy) / np.where(pos, den, 1.0), 0.0), 0.0, 1.0)
+    ex, ey = p[..., 0] - (s0[..., 0] + dx * t), p[..., 1] - (s0[..., 1] + dy * t)
+    dist = np.sqrt(ex * ex + ey * ey)
+    side = dx * ry - dy * rx                        # orientation of each point against the other segment
+    proper = (side[0] * side[1] < 0) & (side[2] * side[3] < 0)
+    d = np.minimum(np.minimum(dist[0], dist[1]), np.minimum(dist[2], dist[3]))
     return np.where(proper, 0.0, d)
 
 
@@ -171,7 +172,7 @@ class MultiTeamChecker:
         # and one team's own rules at one state (a team standing still is checked again and again)
         self._joint_cache: dict[bytes, bool] = {}
         self._own_cache: dict[bytes, int] = {}
-        # quick rejection of a state (conservative, see _quick_reject): disks inside each grown UGV
+        # quick screen of a state (conservative, see _quick_screen): disks inside each grown UGV
         # footprint along its long axis, against the boxes a UGV body can touch (plan view)
         grown = (ug.length / 2 + ug.clearance, ug.width / 2 + ug.clearance)
         self._disk_r = min(grown)
@@ -184,6 +185,9 @@ class MultiTeamChecker:
         # squared plan distance under which a disk overlaps a box (-1: a box the UGV body cannot touch)
         self._qr_disk2 = np.where(self.team._ugv_mask, (self._disk_r - QUICK_MARGIN) ** 2, -1.0)
         self._qr_uav2 = (self.team._r_uav - QUICK_MARGIN) ** 2
+        # ... and over which the UGV centre's disk of the grown footprint's reach, and the UAV sphere, are clear
+        self._qr_reach2 = np.where(self.team._ugv_mask, (self.team._ugv_reach + QUICK_MARGIN) ** 2, -1.0)
+        self._qr_uav_clear2 = (self.team._r_uav + QUICK_MARGIN) ** 2
 
     # --- joint states ------------------------------------------------------------------------
     def team_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
@@ -284,13 +288,14 @@ class MultiTeamChecker:
     def _state_valid(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
         if not (np.isfinite(g).all() and np.isfinite(u).all()):
             return False
-        if self._quick_reject(g, u):
+        clear = self._quick_screen(g, u)
+        if clear is None:
             return False
         if self.n > 1 and self._robots_conflict_one(g, u):
             return False
         keys = [g[t].tobytes() + u[t].tobytes() for t in range(self.n)]
         for t in range(self.n):
-            if self._own_state(g[t], u[t], keys[t], tether=False) == _OWN_BAD:
+            if self._own_state(g[t], u[t], keys[t], tether=False, clear=clear[t]) == _OWN_BAD:
                 return False
         if not self.tether_aware:
             return True
@@ -299,20 +304,44 @@ class MultiTeamChecker:
                 return False
         return self._inter_tethers_valid(g[None], u[None])
 
-    def _own_state(self, g: NDArray[np.float64], u: NDArray[np.float64], key: bytes, tether: bool) -> int:
+    def _own_state(self, g: NDArray[np.float64], u: NDArray[np.float64], key: bytes, tether: bool,
+                   clear: bool = False) -> int:
         """One team's own rules at one state ``(3,)``, ``(3,)`` (the answer of :meth:`TeamChecker.state_valid`
         in two parts: robots, then with ``tether`` its tether), remembered per state: :data:`_OWN_BAD`
         (robots fail), :data:`_OWN_ROBOTS` (robots pass, tether not checked), :data:`_OWN_TETHER` (robots
-        pass, tether fails), :data:`_OWN_OK`."""
+        pass, tether fails), :data:`_OWN_OK`. ``clear``: the UGV footprint and the UAV sphere are known
+        to keep clear of every box (:meth:`_quick_screen`)."""
         code = self._own_cache.get(key)
         team = self.team
         if code is None:
-            code = _OWN_ROBOTS if team._cheap_motion_valid(g, u, g, u, g[None], u[None]) else _OWN_BAD
+            ok = (clear and self._robots_surely_valid(g, u)) or team._cheap_motion_valid(g, u, g, u, g[None], u[None])
+            code = _OWN_ROBOTS if ok else _OWN_BAD
             _remember(self._own_cache, key, code)
         if tether and code == _OWN_ROBOTS:
             code = _OWN_TETHER if team._tether_codes(g[None], u[None], early_exit=True).any() else _OWN_OK
             _remember(self._own_cache, key, code)
         return code
+
+    def _robots_surely_valid(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
+        """True when a team's own robot rules hold at the state ``(3,)``, ``(3,)`` whose UGV and UAV keep
+        clear of every box (known): the tests :meth:`TeamChecker._cheap_motion_valid` starts with (the
+        same comparisons, for a motion from the state to itself), the world bounds with the grown
+        footprint's reach and the UAV's radius, and the UAV far above or beside its own UGV's body, pass
+        (then it returns True without any per-state test). False says nothing."""
+        team = self.team
+        eps = BOUND_MARGIN
+        lo, hi = team.bounds_min, team.bounds_max
+        x, y = float(g[0]), float(g[1])
+        R = team._ugv_reach
+        if x - R < lo[0] + eps or x + R > hi[0] - eps or y - R < lo[1] + eps or y + R > hi[1] - eps:
+            return False
+        r = team._r_uav
+        if any(float(u[i]) < lo[i] + r + eps or float(u[i]) > hi[i] - r - eps for i in range(3)):
+            return False
+        if float(u[2]) - self.model.ugv.height <= r + eps:
+            if math.hypot(float(u[0] - g[0]), float(u[1] - g[1])) <= team._body_reach + r + eps:
+                return False
+        return True
 
     def motion_steps(self, ga: NDArray, ua: NDArray, gb: NDArray, ub: NDArray, resolution: float | None = None) -> int:
         """Segments of the joint motion: the most any team's motion needs (-1 when not finite)."""
@@ -373,29 +402,35 @@ class MultiTeamChecker:
             return True
         return self._inter_tethers_valid(g, u)
 
-    def _quick_reject(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
-        """True when some team's own robots certainly collide with a box at the state ``(N, 3)``, ``(N, 3)``
-        (then :meth:`TeamChecker.state_valid` is False too), by two conservative tests, each with
-        :data:`QUICK_MARGIN` to spare: a disk of radius ``min(length, width) / 2 + clearance`` inside the
-        grown UGV footprint (at its centre and at both ends of its long axis) overlaps a box the UGV body
-        can touch (plan view; the footprint test finds that overlap), or a UAV centre lies within
-        ``radius + clearance`` of a box. False says nothing."""
+    def _quick_screen(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.bool_] | None:
+        """Conservative screen of the robots of every team against the boxes at the state ``(N, 3)``,
+        ``(N, 3)``, each test with :data:`QUICK_MARGIN` to spare.
+
+        None when some team's own robots certainly collide with a box (then :meth:`TeamChecker.state_valid`
+        is False too): a disk of radius ``min(length, width) / 2 + clearance`` inside the grown UGV
+        footprint (at its centre and at both ends of its long axis) overlaps a box the UGV body can touch
+        (plan view; the footprint test finds that overlap), or a UAV centre lies within ``radius +
+        clearance`` of a box. Otherwise ``(N,)`` True for the teams whose grown footprint (within the
+        disk of its reach about the UGV centre) and UAV sphere certainly keep clear of every box."""
+        n = self.n
         cx, cy, cz, bc, bs, hx, hy, hz = self._qr_boxes
         if cx.size == 0:
-            return False
-        n = self.n
+            return np.ones(n, dtype=bool)
         c, sn = np.cos(g[:, 2]), np.sin(g[:, 2])
         ax, ay = (c, sn) if self._disk_axis == 2 else (-sn, c)
         px = np.concatenate([g[:, 0] + o * ax for o in self._disk_offsets] + [u[:, 0]])[:, None] - cx
         py = np.concatenate([g[:, 1] + o * ay for o in self._disk_offsets] + [u[:, 1]])[:, None] - cy
         qx = np.maximum(np.abs(bc * px + bs * py) - hx, 0.0)
         qy = np.maximum(np.abs(bc * py - bs * px) - hy, 0.0)
-        d2 = qx * qx + qy * qy                                   # (disks + UAVs, boxes)
+        d2 = qx * qx + qy * qy                                   # (disks + UAVs, boxes): disk rows first
         nd = n * len(self._disk_offsets)
         if bool((d2[:nd] < self._qr_disk2).any()):
-            return True
+            return None
         qz = np.maximum(np.abs(u[:, 2][:, None] - cz) - hz, 0.0)
-        return bool((d2[nd:] + qz * qz < self._qr_uav2).any())
+        d2u = d2[nd:] + qz * qz
+        if bool((d2u < self._qr_uav2).any()):
+            return None
+        return (d2[:n] > self._qr_reach2).all(axis=1) & (d2u > self._qr_uav_clear2).all(axis=1)
 
     def _robots_conflict_one(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
         """Rules 1-3 at one joint state ``(N, 3)``, ``(N, 3)``: the answer of ``_robots_conflict(g[None],
@@ -590,12 +625,11 @@ class MultiTeamChecker:
         res = self.model.tether.resolution
         pa = a.sample(sel[doubt[rows]], res, per_arc=True)                   # (R, m1, s+1, 3)
         pb = b.sample(doubt[rows], res, per_arc=True)
-        for r, row in enumerate(rows):
-            ia, ib = np.nonzero(close[row])
-            sa, sb = pa[r, ia], pb[r, ib]                                     # (P, s+1, 3)
-            d = segment_distance_3d(sa[:, :-1, None, :], sa[:, 1:, None, :], sb[:, None, :-1, :], sb[:, None, 1:, :])
-            if (d < need).any():
-                out[doubt[row]] = True
+        # every close pair of sub-arcs of every row at once: (P, s+1, 3) each
+        r, ia, ib = np.nonzero(close[rows])
+        sa, sb = pa[r, ia], pb[r, ib]
+        d = segment_distance_3d(sa[:, :-1, None, :], sa[:, 1:, None, :], sb[:, None, :-1, :], sb[:, None, 1:, :])
+        out[doubt[rows[r[(d < need).any(axis=(1, 2))]]]] = True
         return out
 
 
@@ -656,8 +690,9 @@ def _arc_view(ab, k: int, m1: int):
     return (ab.a_xy.reshape(k, m1, 2), ab.b_xy.reshape(k, m1, 2), ab.z_lo.reshape(k, m1), ab.z_hi.reshape(k, m1))
 
 
-#: Depth [m] by which :meth:`MultiTeamChecker._quick_reject` wants a robot inside a box before it rejects
-#: a state without the team's own test (far above rounding, so both always agree).
+#: Depth [m] by which :meth:`MultiTeamChecker._quick_screen` wants a robot inside a box before it rejects
+#: a state without the team's own test, or clear of it before it skips that test (far above rounding, so
+#: both always agree).
 QUICK_MARGIN = 1e-6
 #: Most verdicts a cache of :class:`MultiTeamChecker` keeps (then it starts afresh).
 CACHE_SIZE = 50_000
