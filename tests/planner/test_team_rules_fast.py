@@ -305,6 +305,17 @@ def test_robot_rules_between_teams_match_the_reference() -> None:
         one = np.array([mc._robots_conflict_one(g[i], u[i]) for i in range(k)])
         assert np.array_equal(one, want)
         assert 0.05 < want.mean() < 0.95
+        # a motion the sweep clears has no conflict at any of its checked states
+        ga, ua = g * [3.0, 3.0, 1.0], u * [3.0, 3.0, 1.0]
+        gb, ub = ga[rng.permutation(k)], ua[rng.permutation(k)]
+        cleared = 0
+        for i in range(400):
+            if mc._robots_sweep_clear(ga[i], ua[i], gb[i], ub[i]):
+                cleared += 1
+                n = mc.motion_steps(ga[i], ua[i], gb[i], ub[i])
+                gs, us = mc.interpolate(ga[i], ua[i], gb[i], ub[i], np.arange(1, n + 1) / n)
+                assert not _ref_robots_conflict(mc, gs, us).any()
+        assert 10 < cleared < 390
 
 
 def test_segment_distances_match_the_reference_bit_for_bit() -> None:

@@ -299,10 +299,37 @@ class MultiTeamChecker:
                 return False
         if not self.tether_aware:
             return True
+        cur = self._all_curves(g[None], u[None])
+        unknown = [t for t in range(self.n) if self._own_cache.get(keys[t]) == _OWN_ROBOTS]
+        if unknown:
+            for t in np.asarray(unknown)[self._tethers_surely_valid([cur[t] for t in unknown])].tolist():
+                _remember(self._own_cache, keys[t], _OWN_OK)
         for t in range(self.n):
             if self._own_state(g[t], u[t], keys[t], tether=True) != _OWN_OK:
                 return False
-        return self._inter_tethers_valid(g[None], u[None])
+        return self._inter_tethers_valid(g[None], u[None], cur)
+
+    def _tethers_surely_valid(self, curves: list["_TetherCurves"]) -> NDArray[np.bool_]:
+        """``(len(curves),)`` True for the one-state tethers (of teams whose robots pass) that certainly pass
+        their team's own tether rules (:meth:`TeamChecker._tether_codes` returns 0 at its first level): the
+        length within ``max_length``, the bottom of the focal spheroid :data:`QUICK_MARGIN` above the
+        level-0 floor test, and the level-0 strip (the same bound, ``BoxSet.strip_distance_bound`` with the
+        chord, over every box) clear of every box by :data:`QUICK_MARGIN` more than that level asks.
+        False says nothing."""
+        t = self.model.tether
+        reel = np.concatenate([c.reel for c in curves])
+        uav = np.concatenate([c.uav for c in curves])
+        z_lo = np.concatenate([c.z_lo for c in curves])
+        z_hi = np.concatenate([c.z_hi for c in curves])
+        L = self.team.tether_lengths(reel, uav)
+        ok = ~(L > t.max_length) & np.isfinite(z_lo)
+        if self.world.ground:
+            ok &= z_lo >= t.ground_margin + BOUND_MARGIN + QUICK_MARGIN
+        boxes = self.team.boxes
+        if len(boxes) and ok.any():
+            lb = boxes.strip_distance_bound(reel[:, :2], uav[:, :2], z_lo, z_hi, reel, uav)
+            ok &= (lb > t.clearance + BOUND_MARGIN + QUICK_MARGIN).all(axis=1)
+        return ok
 
     def _own_state(self, g: NDArray[np.float64], u: NDArray[np.float64], key: bytes, tether: bool,
                    clear: bool = False) -> int:
@@ -380,7 +407,7 @@ class MultiTeamChecker:
             n = max(steps)
             t = np.arange(1, n + 1, dtype=float) / n
             g, u = self.interpolate(ga, ua, gb, ub, t)
-            if self._robots_conflict(g, u).any():
+            if not self._robots_sweep_clear(ga, ua, gb, ub) and self._robots_conflict(g, u).any():
                 return False
         own = []
         for i in range(self.n):
@@ -462,6 +489,42 @@ class MultiTeamChecker:
                 doubt |= math.sqrt(rho * rho + dz * dz) <= ub + eps
         return doubt and bool(self._robots_conflict(g[None], u[None])[0])
 
+    def _robots_sweep_clear(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
+                            ub: NDArray[np.float64]) -> bool:
+        """True when rules 1-3 certainly hold between every pair of teams all along the joint straight
+        motion ``a -> b`` (``(N, 3)`` each; UGV centres and UAVs move linearly with the common fraction):
+        the least distance over the whole motion of two UAVs, of a UAV and a UGV centre (less the body's
+        plan reach, combined with the UAV's least height gap to the body), and of two UGV centres (against
+        the distance beyond which the rectangles are not even tested) each exceeds its bound by 1e-9 m.
+        False says nothing (the states are then checked one by one)."""
+        eps = 1e-9
+        c = self.rules.clearance
+        r = self._r_uav
+        uu, ub_need, far = 2 * r + c, r + c, 2 * (self._ugv_reach + c)
+        reach, top = self._ugv_reach, 2 * self._ugv_half[2]
+        gal, gbl, ual, ubl = ga.tolist(), gb.tolist(), ua.tolist(), ub.tolist()
+
+        def least(p0: list[float], p1: list[float], q0: list[float], q1: list[float], dims: int) -> float:
+            # least |(p - q)(t)| over t in [0, 1], both moving linearly
+            d0 = [p0[i] - q0[i] for i in range(dims)]
+            dd = [(p1[i] - q1[i]) - d0[i] for i in range(dims)]
+            den = sum(x * x for x in dd)
+            tt = min(max(-sum(d0[i] * dd[i] for i in range(dims)) / den, 0.0), 1.0) if den > 0 else 0.0
+            return math.sqrt(sum((d0[i] + tt * dd[i]) ** 2 for i in range(dims)))
+
+        for i, j in zip(self._pair_i.tolist(), self._pair_j.tolist()):
+            if least(ual[i], ubl[i], ual[j], ubl[j], 3) <= uu + eps:
+                return False
+            if least(gal[i], gbl[i], gal[j], gbl[j], 2) <= far + eps:
+                return False
+            for a, b in ((i, j), (j, i)):
+                rho = max(least(ual[a], ubl[a], gal[b], gbl[b], 2) - reach, 0.0)
+                zlo, zhi = min(ual[a][2], ubl[a][2]), max(ual[a][2], ubl[a][2])
+                dz = max(zlo - top, -zhi, 0.0)
+                if math.sqrt(rho * rho + dz * dz) <= ub_need + eps:
+                    return False
+        return True
+
     def _robots_conflict(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.bool_]:
         """``(K,)`` True where rules 1-3 (UGVs, UAV vs UGV, UAVs) fail between some pair of teams; every
         pair at once (the same element-wise arithmetic as one pair at a time)."""
@@ -481,20 +544,22 @@ class MultiTeamChecker:
             bad[near] |= rects_overlap(gi[near], gj[near], m.ugv.length, m.ugv.width, c / 2)
         return bad.reshape(k, npair).any(axis=1)
 
-    def _inter_tethers_valid(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> bool:
+    def _inter_tethers_valid(self, ugv: NDArray[np.float64], uav: NDArray[np.float64],
+                             cur: list["_TetherCurves"] | None = None) -> bool:
         """True when rules 4-6 (tether vs UGV body, UAV vs tether, tether vs tether) hold between every
         pair of teams at every state of ``(K, N, 3)``, ``(K, N, 3)`` (rules 1-3 known to hold): the answer
         of ``not inter_reasons(ugv, uav, early_exit=True, robots=False).any()``.
 
         The level-0 bounds of every rule and pair are computed in one pass (the same element-wise
         arithmetic as :meth:`inter_reasons`); the finer levels run, with the same batches of states, only
-        for the rules and pairs whose level-0 bound leaves a doubt, and stop at the first failure."""
+        for the rules and pairs whose level-0 bound leaves a doubt, and stop at the first failure.
+        ``cur``: the teams' tethers at these states (:meth:`_all_curves`), when already known."""
         k = ugv.shape[0]
         if self.n < 2:
             return True
         c = self.rules.clearance
         need_ut = self._r_uav + c
-        cur = self._all_curves(ugv, uav)
+        cur = self._all_curves(ugv, uav) if cur is None else cur
         every = np.arange(k)
         # tests in the order inter_reasons visits them: per pair (i, j), tether i - UGV j, UAV i - tether j,
         # tether j - UGV i, UAV j - tether i, tether i - tether j
