@@ -188,6 +188,8 @@ class MultiTeamChecker:
         # ... and over which the UGV centre's disk of the grown footprint's reach, and the UAV sphere, are clear
         self._qr_reach2 = np.where(self.team._ugv_mask, (self.team._ugv_reach + QUICK_MARGIN) ** 2, -1.0)
         self._qr_uav_clear2 = (self.team._r_uav + QUICK_MARGIN) ** 2
+        # the plan distance from a UGV centre to the boxes its body can touch, on a grid (see _plan_field)
+        self._field = _plan_field(bx, self.team._ugv_mask, self.team.bounds_min, self.team.bounds_max)
 
     # --- joint states ------------------------------------------------------------------------
     def team_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
@@ -438,26 +440,65 @@ class MultiTeamChecker:
         footprint (at its centre and at both ends of its long axis) overlaps a box the UGV body can touch
         (plan view; the footprint test finds that overlap), or a UAV centre lies within ``radius +
         clearance`` of a box. Otherwise ``(N,)`` True for the teams whose grown footprint (within the
-        disk of its reach about the UGV centre) and UAV sphere certainly keep clear of every box."""
+        disk of its reach about the UGV centre) and UAV sphere certainly keep clear of every box.
+
+        The UGV tests look the plan distance up on the grid of :func:`_plan_field` first (a lookup is
+        within the grid's half diagonal of the distance), and compute it box by box only for the UGVs
+        that grid leaves in doubt."""
         n = self.n
         cx, cy, cz, bc, bs, hx, hy, hz = self._qr_boxes
         if cx.size == 0:
             return np.ones(n, dtype=bool)
-        c, sn = np.cos(g[:, 2]), np.sin(g[:, 2])
-        ax, ay = (c, sn) if self._disk_axis == 2 else (-sn, c)
-        px = np.concatenate([g[:, 0] + o * ax for o in self._disk_offsets] + [u[:, 0]])[:, None] - cx
-        py = np.concatenate([g[:, 1] + o * ay for o in self._disk_offsets] + [u[:, 1]])[:, None] - cy
+        field, x0, y0, inv, nx, ny, slack = self._field
+        r_in, reach = self._disk_r - QUICK_MARGIN, self.team._ugv_reach + QUICK_MARGIN
+        clear_ugv = [False] * n
+        doubt = []
+        for t, (x, y, yaw) in enumerate(g.tolist()):
+            c, sn = math.cos(yaw), math.sin(yaw)
+            ax, ay = (c, sn) if self._disk_axis == 2 else (-sn, c)
+            known = False
+            for o in self._disk_offsets:
+                fx, fy = (x + o * ax - x0) * inv, (y + o * ay - y0) * inv
+                if not (0.0 <= fx <= nx - 1 and 0.0 <= fy <= ny - 1):
+                    break
+                d = field[int(fx + 0.5) * ny + int(fy + 0.5)]
+                if d + slack < r_in:
+                    return None
+                if o == 0.0 and d - slack > reach:
+                    clear_ugv[t] = known = True
+                    break
+            else:
+                known = False
+            if not known:
+                doubt.append(t)
+        # the UGVs in doubt (their disks) and every UAV, box by box
+        dl = [g[t] for t in doubt]
+        if dl:
+            gd = np.array(dl)
+            c, sn = np.cos(gd[:, 2]), np.sin(gd[:, 2])
+            ax, ay = (c, sn) if self._disk_axis == 2 else (-sn, c)
+            xs = [gd[:, 0] + o * ax for o in self._disk_offsets]
+            ys = [gd[:, 1] + o * ay for o in self._disk_offsets]
+        else:
+            xs, ys = [], []
+        px = np.concatenate(xs + [u[:, 0]])[:, None] - cx
+        py = np.concatenate(ys + [u[:, 1]])[:, None] - cy
         qx = np.maximum(np.abs(bc * px + bs * py) - hx, 0.0)
         qy = np.maximum(np.abs(bc * py - bs * px) - hy, 0.0)
-        d2 = qx * qx + qy * qy                                   # (disks + UAVs, boxes): disk rows first
-        nd = n * len(self._disk_offsets)
-        if bool((d2[:nd] < self._qr_disk2).any()):
+        d2 = qx * qx + qy * qy                                   # (disks in doubt + UAVs, boxes): disks first
+        nd = len(dl) * len(self._disk_offsets)
+        if nd and bool((d2[:nd] < self._qr_disk2).any()):
             return None
         qz = np.maximum(np.abs(u[:, 2][:, None] - cz) - hz, 0.0)
         d2u = d2[nd:] + qz * qz
         if bool((d2u < self._qr_uav2).any()):
             return None
-        return (d2[:n] > self._qr_reach2).all(axis=1) & (d2u > self._qr_uav_clear2).all(axis=1)
+        clear = (d2u > self._qr_uav_clear2).all(axis=1)
+        if dl:
+            centre = (d2[:len(dl)] > self._qr_reach2).all(axis=1)   # the first offset is the centre
+            for k, t in enumerate(doubt):
+                clear_ugv[t] = bool(centre[k])
+        return clear & np.array(clear_ugv)
 
     def _robots_conflict_one(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
         """Rules 1-3 at one joint state ``(N, 3)``, ``(N, 3)``: the answer of ``_robots_conflict(g[None],
@@ -759,6 +800,42 @@ def _arc_view(ab, k: int, m1: int):
 #: a state without the team's own test, or clear of it before it skips that test (far above rounding, so
 #: both always agree).
 QUICK_MARGIN = 1e-6
+#: Spacing [m] of the grid of :func:`_plan_field`.
+PLAN_FIELD_STEP = 0.02
+_PLAN_FIELDS: dict[bytes, tuple] = {}
+
+
+def _plan_field(boxes, mask: NDArray[np.bool_], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> tuple:
+    """The plan distance [m] from the points of a grid (spacing :data:`PLAN_FIELD_STEP`, over the world's
+    plan bounds and 1 m around) to the nearest box of ``boxes`` where ``mask`` (0 inside), as a flat list
+    in x-major order, with the grid's origin, inverse spacing, size and the largest distance of a point
+    from its nearest grid point (the slack of a lookup: the distance is 1-Lipschitz) plus
+    :data:`QUICK_MARGIN`. Kept per world (boxes, mask and bounds)."""
+    key = b"".join(np.ascontiguousarray(a).tobytes() for a in (boxes.centers, boxes.half, boxes.cos_yaw, boxes.sin_yaw,
+                                                                mask, lo[:2], hi[:2]))
+    got = _PLAN_FIELDS.get(key)
+    if got is not None:
+        return got
+    step = PLAN_FIELD_STEP
+    x0, y0 = float(lo[0]) - 1.0, float(lo[1]) - 1.0
+    nx = int(math.ceil((float(hi[0]) + 1.0 - x0) / step)) + 1
+    ny = int(math.ceil((float(hi[1]) + 1.0 - y0) / step)) + 1
+    px = (x0 + step * np.arange(nx))[:, None]
+    py = (y0 + step * np.arange(ny))[None, :]
+    d2 = np.full((nx, ny), np.inf)
+    for j in np.flatnonzero(mask):
+        dx, dy = px - boxes.centers[j, 0], py - boxes.centers[j, 1]
+        c, s = boxes.cos_yaw[j], boxes.sin_yaw[j]
+        qx = np.maximum(np.abs(c * dx + s * dy) - boxes.half[j, 0], 0.0)
+        qy = np.maximum(np.abs(c * dy - s * dx) - boxes.half[j, 1], 0.0)
+        np.minimum(d2, qx * qx + qy * qy, out=d2)
+    got = (np.sqrt(d2).ravel().tolist(), x0, y0, 1.0 / step, nx, ny, step * math.sqrt(0.5) * (1 + 1e-9) + QUICK_MARGIN)
+    if len(_PLAN_FIELDS) >= 16:
+        _PLAN_FIELDS.clear()
+    _PLAN_FIELDS[key] = got
+    return got
+
+
 #: Most verdicts a cache of :class:`MultiTeamChecker` keeps (then it starts afresh).
 CACHE_SIZE = 50_000
 #: A team's own verdict at one state (:meth:`MultiTeamChecker._own_state`).
