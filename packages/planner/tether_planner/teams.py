@@ -73,6 +73,8 @@ RANGE_FRACTION = 0.2
 #: before the joint planner.
 AUTO_INDEPENDENT_SHARE = 0.25
 AUTO_SEQUENTIAL_SHARE = 0.5
+#: Share of the budget each team order of ``"sequential"`` gets in its first round (doubled every round).
+SEQUENTIAL_FIRST_SLICE = 0.125
 #: Time for the joint path's shortcuts, per team [s].
 SIMPLIFY_TIME_PER_TEAM = 0.1
 
@@ -611,35 +613,47 @@ def _order_blocked(truth: MultiTeamChecker, order: list[int], g0, u0, goals, u1)
 
 def _sequential(truth: MultiTeamChecker, g0, u0, goals, u1, planner: str, budget: float, simplify: bool, stop,
                 base: TeamsPlanResult) -> TeamsPlanResult:
+    """One team after the other (see the module docstring). The team orders (rotations) whose starts and
+    goals fit the parked teams are tried in rounds, each order planned afresh, each team of it within a
+    slice of the budget that doubles every round (:data:`SEQUENTIAL_FIRST_SLICE` of it in the first), so
+    an order whose first team cannot get through the parked ones does not use up the budget of the
+    others."""
     n = truth.n
     deadline = time.monotonic() + float(budget)
     t_start = time.perf_counter()
     why = "no team order found within the budget"
+    orders = []
     for shift in range(n):
         order = [(k + shift) % n for k in range(n)]
         blocked = _order_blocked(truth, order, g0, u0, goals, u1)
         if blocked is not None:
             why = f"{base.teams[blocked]} cannot start or end with the others parked (order {[base.teams[i] for i in order]})"
             continue
-        g, u = g0.copy(), u0.copy()
-        joint_g, joint_u = [g.copy()], [u.copy()]
-        for k in order:
-            view = _OneTeamView(truth, k, g, u)
-            got = _plan_one_team(view, g0[k], u0[k], goals[k], u1[k], planner, deadline, simplify, stop)
-            if got is None:
-                why = f"{base.teams[k]} found no path with the others parked (order {[base.teams[i] for i in order]})"
+        orders.append(order)
+    slice_ = SEQUENTIAL_FIRST_SLICE * float(budget) if len(orders) > 1 else float(budget)
+    while orders and time.monotonic() < deadline and not (stop is not None and stop()):
+        for order in orders:
+            g, u = g0.copy(), u0.copy()
+            joint_g, joint_u = [g.copy()], [u.copy()]
+            for k in order:
+                view = _OneTeamView(truth, k, g, u)
+                team_deadline = min(deadline, time.monotonic() + slice_)
+                got = _plan_one_team(view, g0[k], u0[k], goals[k], u1[k], planner, team_deadline, simplify, stop)
+                if got is None:
+                    why = f"{base.teams[k]} found no path with the others parked (order {[base.teams[i] for i in order]})"
+                    break
+                for gk, uk in zip(got[0][1:], got[1][1:]):
+                    g[k], u[k] = gk, uk
+                    joint_g.append(g.copy())
+                    joint_u.append(u.copy())
+            else:
+                t = time.perf_counter() - t_start
+                return _solved(base, truth, np.array(joint_g), np.array(joint_u), t,
+                               f"solved one team after the other ({', '.join(base.teams[i] for i in order)}) by "
+                               f"{planner} in {t:.3f} s")
+            if time.monotonic() >= deadline or (stop is not None and stop()):
                 break
-            for gk, uk in zip(got[0][1:], got[1][1:]):
-                g[k], u[k] = gk, uk
-                joint_g.append(g.copy())
-                joint_u.append(u.copy())
-        else:
-            t = time.perf_counter() - t_start
-            return _solved(base, truth, np.array(joint_g), np.array(joint_u), t,
-                           f"solved one team after the other ({', '.join(base.teams[i] for i in order)}) by "
-                           f"{planner} in {t:.3f} s")
-        if time.monotonic() >= deadline or (stop is not None and stop()):
-            break
+        slice_ *= 2.0
     base.status = "interrupted" if stop is not None and stop() else "no_solution"
     base.reason = why
     return base
