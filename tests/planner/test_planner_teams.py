@@ -195,21 +195,19 @@ def test_sequential_moves_one_team_at_a_time() -> None:
     assert auto.status == "solved" and recheck_teams(w, *auto.arrays()).ok
 
 
-def test_auto_keeps_independent_plans_only_when_they_pass_the_joint_rules() -> None:
-    """``auto`` first plans each team alone: two teams far apart in separate rooms need no joint
-    search (the answer says so, and the teams move at the same time), and the answer passes the
-    dense re-check and the joint motion validator on every joint motion."""
-    from tether_planner.team_rules import MultiTeamChecker
-
+def test_auto_is_the_joint_search() -> None:
+    """``auto`` runs the joint search (the measured best; the independent and sequential attempts it
+    used to try first only took budget from it): two teams far apart in separate rooms move at the
+    same time, and the answer passes the dense re-check and the joint motion validator on every
+    joint motion."""
     w = load_world("cluttered")
     far = [TeamSpec("team1", (-3.0, -1.0, 0.0), (-3.0, -1.0, 1.45), (-2.0, -1.0, 1.5)),
            TeamSpec("team2", (3.0, 0.0, 3.14), (3.0, 0.0, 1.45), (2.5, 0.5, 1.5))]
     auto = plan_teams(w, far, time_budget=5.0, mode="auto")
-    assert auto.status == "solved" and "alone" in auto.reason, auto.reason
+    assert auto.status == "solved" and "joint" in auto.reason, auto.reason
     g, u = auto.arrays()
     moving = (np.abs(np.diff(g, axis=0)).sum(-1) + np.abs(np.diff(u, axis=0)).sum(-1)) > 0
     assert (moving.sum(axis=1) == 2).any()          # both teams move at once somewhere
     assert recheck_teams(w, g, u).ok
-    # every answer of the independent step passes the joint motion validator on every joint motion
     truth = MultiTeamChecker(w, 2, tether_aware=True)
     assert all(truth.motion_valid(g[i], u[i], g[i + 1], u[i + 1]) for i in range(len(g) - 1))

@@ -22,11 +22,10 @@ Modes (:data:`TEAM_MODES`):
     is spent. Valid by construction, but the teams never move at the same time, and a team that must get
     out of the way first and come back later is beyond it (the joint mode handles that).
 ``"auto"``
-    First each team planned alone (as ``"one-at-a-time"``), kept only when the merged timed joint path
-    passes the joint motion validator (tether-aware, every inter-team rule) on every joint motion; then
-    ``"sequential"`` for the team orders whose starts and goals are compatible with the others parked
-    (none: skipped at once); then ``"joint"`` for the rest of the budget. Cheap answers first: teams
-    whose paths do not meet need no joint search.
+    The joint search for the whole budget (the same as ``"joint"``). Measured on random 2- and 3-team
+    queries, neither of the cheaper answers tried first before (each team planned alone and the merged
+    paths checked, or one team after the other) solved a query the joint search did not solve as fast
+    or faster; each only took budget from it (see the planner README, "Several teams").
 ``"baseline"`` (tether-unaware)
     The same joint space, but no tether rule at all (neither a team's own nor between teams): UGVs and
     UAVs only.
@@ -69,10 +68,6 @@ UGV_SPEED, UAV_SPEED, UGV_TURN_RATE = 0.5, 1.0, 1.0
 MAX_TEAMS = 6
 #: Range of range-limited planners as a fraction of the joint space's extent over the number of teams.
 RANGE_FRACTION = 0.2
-#: Share of the budget the ``"auto"`` mode gives the independent plans, then the sequential attempts,
-#: before the joint planner.
-AUTO_INDEPENDENT_SHARE = 0.25
-AUTO_SEQUENTIAL_SHARE = 0.5
 #: Share of the budget each team order of ``"sequential"`` gets in its first round (doubled every round).
 SEQUENTIAL_FIRST_SLICE = 0.125
 #: Time for the joint path's shortcuts, per team [s].
@@ -342,27 +337,8 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         return base
     if mode == "one-at-a-time":
         return _one_at_a_time(world, team_specs, goals, model, planner, time_budget, seed, stop, base, truth)
-    seq_spent = 0.0
-    t_auto = time.monotonic()
-    if mode == "auto":
-        ind = _independent_checked(world, team_specs, goals, model, planner, AUTO_INDEPENDENT_SHARE * time_budget,
-                                   seed, stop, base, truth)
-        if ind is not None:
-            return ind
-        base.status, base.reason = "error", ""
-    if mode in ("sequential", "auto"):
-        seq_budget = time_budget if mode == "sequential" else AUTO_SEQUENTIAL_SHARE * time_budget
-        t_seq = time.monotonic()
-        seq = _sequential(truth, g0, u0, goals, u1, planner, seq_budget, simplify, stop, base)
-        if mode == "auto" and seq.ok:
-            seq.solve_time += t_seq - t_auto   # the independent attempt's time counts
-        if mode == "sequential" or seq.ok or seq.status == "interrupted":
-            return seq
-        seq_spent = time.monotonic() - t_auto
-        time_budget = time_budget - seq_spent
-        if time_budget <= 0.01:
-            return seq
-        base.status, base.reason = "error", ""
+    if mode == "sequential":
+        return _sequential(truth, g0, u0, goals, u1, planner, time_budget, simplify, stop, base)
     checker = truth if mode in ("joint", "auto") else MultiTeamChecker(world, n, model, tether_aware=False, rules=rules)
     bundle = _JointBundle(checker)
     try:
@@ -386,8 +362,6 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
                 base.reason = f"no joint solution within the {time_budget:g} s budget ({planner}, {mode})"
             return base
         base.solve_time = float(ss.getLastPlanComputationTime() or wall)
-        if mode == "auto":
-            base.solve_time += seq_spent   # the independent and sequential attempts' time counts
         g, u = bundle.path_arrays(ss.getSolutionPath())
         if simplify:
             g, u = shortcut_path(checker, g, u, time.monotonic() + SIMPLIFY_TIME_PER_TEAM * n)
@@ -395,7 +369,7 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         bundle.release()
     base.paths = [make_waypoints(truth.team, g[:, i], u[:, i]) for i in range(n)]
     base.status = "solved"
-    base.reason = f"solved by {planner} ({mode if mode != 'auto' else 'joint, after sequential failed'}) in {base.solve_time:.3f} s"
+    base.reason = f"solved by {planner} ({mode if mode != 'auto' else 'auto: joint'}) in {base.solve_time:.3f} s"
     return base
 
 
@@ -435,12 +409,6 @@ def _scale_range(planner, space, n: int) -> None:
     motions stay as short (and as cheap to check) as in single-team planning."""
     if n > 1 and hasattr(planner, "setRange"):
         planner.setRange(RANGE_FRACTION * space.getMaximumExtent() / n)
-
-
-def _joint_path_valid(checker: MultiTeamChecker, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
-    if len(g) == 0 or not checker.state_valid(g[0], u[0]):
-        return False
-    return all(checker.motion_valid(g[i], u[i], g[i + 1], u[i + 1]) for i in range(len(g) - 1))
 
 
 def segment_durations(ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -517,32 +485,6 @@ def _one_at_a_time(world, specs, goals, model, planner, budget, seed, stop, base
     G, U = merge_timed_paths(paths)
     return _solved(base, truth, G, U, total,
                    f"each team solved alone by {planner} in {total:.3f} s (not checked against each other)")
-
-
-def _independent_checked(world, specs, goals, model, planner, budget, seed, stop, base: TeamsPlanResult,
-                         truth: MultiTeamChecker) -> TeamsPlanResult | None:
-    """``"auto"``'s first attempt: every team planned alone within ``budget`` [s] (shared out
-    among the teams left), the paths timed and merged as ``"one-at-a-time"`` does, and kept only
-    when the joint path is valid by the joint rules (``truth``) at every joint motion. None when
-    a team finds no path or the teams' paths meet."""
-    t0 = time.perf_counter()
-    deadline = time.monotonic() + float(budget)
-    paths = []
-    n = len(specs)
-    for k, s in enumerate(specs):
-        left = deadline - time.monotonic()
-        if left <= 0.01 or (stop is not None and stop()):
-            return None
-        r = _plan_alone(world, s, goals[k], model, planner, left / (n - k), seed, stop)
-        if not r.ok:
-            return None
-        paths.append(_path_arrays(r))
-    G, U = merge_timed_paths(paths)
-    if not _joint_path_valid(truth, G, U):
-        return None
-    t = time.perf_counter() - t0
-    return _solved(base, truth, G, U, t, f"each team solved alone by {planner} and their timed paths checked "
-                                         f"against each other (auto) in {t:.3f} s")
 
 
 class _OneTeamView:
