@@ -30,6 +30,7 @@ the polylines compared segment against segment (exact distance of 3-D segments).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -168,6 +169,19 @@ class MultiTeamChecker:
         pairs = [(i, j) for i in range(self.n) for j in range(i + 1, self.n)]
         self._pair_i = np.array([p[0] for p in pairs], dtype=np.int64)
         self._pair_j = np.array([p[1] for p in pairs], dtype=np.int64)
+        # the tether rules between teams in the order inter_reasons visits them: per pair (i, j), tether i -
+        # UGV j, UAV i - tether j, tether j - UGV i, UAV j - tether i, tether i - tether j; as rows of the
+        # table of curves of _inter_tethers_valid (tether t: row t, UGV t: N + t, UAV t: 2 N + t)
+        self._tests = []
+        for i, j in pairs:
+            self._tests += [("tg", i, j), ("ut", i, j), ("tg", j, i), ("ut", j, i), ("tt", i, j)]
+        c = self.rules.clearance
+        n = self.n
+        rows = {"tg": lambda a, b: (a, n + b), "ut": lambda a, b: (b, 2 * n + a), "tt": lambda a, b: (a, b)}
+        self._tests_tables = (np.array([rows[k](a, b)[0] for k, a, b in self._tests], dtype=np.int64),
+                              np.array([rows[k](a, b)[1] for k, a, b in self._tests], dtype=np.int64),
+                              np.array([self._ugv_reach if k == "tg" else 0.0 for k, _, _ in self._tests]),
+                              np.array([(self._r_uav + c if k == "ut" else c) + BOUND_MARGIN for k, _, _ in self._tests]))
         # verdicts already computed (the checker's world, model and rules never change): joint states,
         # and one team's own rules at one state (a team standing still is checked again and again)
         self._joint_cache: dict[bytes, bool] = {}
@@ -404,19 +418,25 @@ class MultiTeamChecker:
         steps = [team._steps(ga[i], ua[i], gb[i], ub[i], res) for i in range(self.n)]
         if min(steps) < 0:
             return False
+        n = max(steps)
+        done: dict[tuple[int, int], tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+
+        def states(i: int, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+            # team i's motion at fractions 1/k .. k/k (its own checks: k = its steps; the joint grid: k = n)
+            if (i, k) not in done:
+                done[i, k] = interpolate_states(ga[i], ua[i], gb[i], ub[i], np.arange(1, k + 1, dtype=float) / k)
+            return done[i, k]
+
         g = u = None
-        if self.n > 1:
-            n = max(steps)
-            t = np.arange(1, n + 1, dtype=float) / n
-            g, u = self.interpolate(ga, ua, gb, ub, t)
-            if not self._robots_sweep_clear(ga, ua, gb, ub) and self._robots_conflict(g, u).any():
+        if self.n > 1 and not self._robots_sweep_clear(ga, ua, gb, ub):
+            g, u = self._joint_grid(states, n)
+            if self._robots_conflict(g, u).any():
                 return False
         own = []
+        gal, gbl, ual, ubl = ga.tolist(), gb.tolist(), ua.tolist(), ub.tolist()
         for i in range(self.n):
-            k = steps[i]
-            t = np.arange(1, k + 1, dtype=float) / k
-            gi, ui = interpolate_states(ga[i], ua[i], gb[i], ub[i], t)
-            if k == 1 and np.array_equal(gi[0], ga[i]) and np.array_equal(ga[i], gb[i]) and np.array_equal(ua[i], ub[i]):
+            gi, ui = states(i, steps[i])
+            if steps[i] == 1 and gal[i] == gbl[i] and ual[i] == ubl[i] and gi[0].tolist() == gal[i]:
                 # standing still: its one checked state is its state (the end state, already valid)
                 continue
             if not team._cheap_motion_valid(ga[i], ua[i], gb[i], ub[i], gi, ui):
@@ -429,6 +449,8 @@ class MultiTeamChecker:
                 return False
         if self.n < 2:
             return True
+        if g is None:
+            g, u = self._joint_grid(states, n)
         return self._inter_tethers_valid(g, u)
 
     def _quick_screen(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.bool_] | None:
@@ -530,6 +552,13 @@ class MultiTeamChecker:
                 doubt |= math.sqrt(rho * rho + dz * dz) <= ub + eps
         return doubt and bool(self._robots_conflict(g[None], u[None])[0])
 
+    def _joint_grid(self, states: Callable[[int, int], tuple[NDArray[np.float64], NDArray[np.float64]]], n: int
+                    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(n, N, 3)`` UGV poses and UAV positions at the joint motion's common fractions ``k / n`` (as
+        :meth:`interpolate`), from ``states(team, n)``."""
+        parts = [states(i, n) for i in range(self.n)]
+        return np.stack([p[0] for p in parts], 1), np.stack([p[1] for p in parts], 1)
+
     def _robots_sweep_clear(self, ga: NDArray[np.float64], ua: NDArray[np.float64], gb: NDArray[np.float64],
                             ub: NDArray[np.float64]) -> bool:
         """True when rules 1-3 certainly hold between every pair of teams all along the joint straight
@@ -602,35 +631,22 @@ class MultiTeamChecker:
         need_ut = self._r_uav + c
         cur = self._all_curves(ugv, uav) if cur is None else cur
         every = np.arange(k)
-        # tests in the order inter_reasons visits them: per pair (i, j), tether i - UGV j, UAV i - tether j,
-        # tether j - UGV i, UAV j - tether i, tether i - tether j
-        tests = []
-        for i, j in zip(self._pair_i.tolist(), self._pair_j.tolist()):
-            tests += [("tg", i, j), ("ut", i, j), ("tg", j, i), ("ut", j, i), ("tt", i, j)]
-        a0, a1, b0, b1, dz, need = [], [], [], [], [], []
-        for kind, a, b in tests:
-            if kind == "tg":      # tether a against the body of UGV b (a point in plan)
-                ca = cur[a]
-                p = ugv[:, b, :2]
-                a0.append(ca.reel[:, :2]), a1.append(ca.uav[:, :2]), b0.append(p), b1.append(p)
-                dz.append(np.maximum(ca.z_lo - 2 * self._ugv_half[2], 0.0))
-                need.append(c + BOUND_MARGIN)
-            elif kind == "ut":    # tether b against the centre of UAV a
-                cb = cur[b]
-                p = uav[:, a]
-                a0.append(cb.reel[:, :2]), a1.append(cb.uav[:, :2]), b0.append(p[:, :2]), b1.append(p[:, :2])
-                dz.append(np.maximum(np.maximum(cb.z_lo - p[:, 2], p[:, 2] - cb.z_hi), 0.0))
-                need.append(need_ut + BOUND_MARGIN)
-            else:                 # tether a against tether b
-                ca, cb = cur[a], cur[b]
-                a0.append(ca.reel[:, :2]), a1.append(ca.uav[:, :2]), b0.append(cb.reel[:, :2]), b1.append(cb.uav[:, :2])
-                dz.append(np.maximum(np.maximum(ca.z_lo - cb.z_hi, cb.z_lo - ca.z_hi), 0.0))
-                need.append(c + BOUND_MARGIN)
-        dxy = segment_distance_2d(np.concatenate(a0), np.concatenate(a1), np.concatenate(b0),
-                                  np.concatenate(b1)).reshape(len(tests), k)
-        is_tg = np.array([kind == "tg" for kind, _, _ in tests])
-        dxy = np.where(is_tg[:, None], np.maximum(dxy - self._ugv_reach, 0.0), dxy)
-        doubt = np.hypot(dxy, np.stack(dz)) < np.array(need)[:, None]              # (T, K)
+        n = self.n
+        # the curves of every test as rows of one table: the tethers, the UGVs (plan points, between the
+        # floor and the body's top; -inf below, so the gap is the tether's height over the top) and the
+        # UAV centres (points)
+        g_t, u_t = ugv.transpose(1, 0, 2), uav.transpose(1, 0, 2)                      # (N, K, 3)
+        reel = np.stack([cv.reel for cv in cur])
+        p0 = np.concatenate([reel[..., :2], g_t[..., :2], u_t[..., :2]])                 # (3N, K, 2)
+        p1 = np.concatenate([u_t[..., :2], g_t[..., :2], u_t[..., :2]])
+        lo = np.concatenate([np.stack([cv.z_lo for cv in cur]), np.full((n, k), -np.inf), u_t[..., 2]])
+        hi = np.concatenate([np.stack([cv.z_hi for cv in cur]), np.full((n, k), 2 * self._ugv_half[2]), u_t[..., 2]])
+        ta, ob, reach, need = self._tests_tables
+        dxy = segment_distance_2d(p0[ta], p1[ta], p0[ob], p1[ob])                        # (T, K)
+        dxy = np.maximum(dxy - reach[:, None], 0.0)
+        dz = np.maximum(np.maximum(lo[ta] - hi[ob], lo[ob] - hi[ta]), 0.0)
+        doubt = np.hypot(dxy, dz) < need[:, None]
+        tests = self._tests
         for ti in np.flatnonzero(doubt.any(axis=1)).tolist():
             kind, a, b = tests[ti]
             rows = np.flatnonzero(doubt[ti])
