@@ -304,14 +304,14 @@ class MultiTeamChecker:
     def _state_valid(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
         if not (np.isfinite(g).all() and np.isfinite(u).all()):
             return False
-        clear = self._quick_screen(g, u)
-        if clear is None:
+        screen = self._quick_screen(g, u)
+        if screen is None:
             return False
         if self.n > 1 and self._robots_conflict_one(g, u):
             return False
         keys = [g[t].tobytes() + u[t].tobytes() for t in range(self.n)]
         for t in range(self.n):
-            if self._own_state(g[t], u[t], keys[t], tether=False, clear=clear[t]) == _OWN_BAD:
+            if self._own_state(g[t], u[t], keys[t], tether=False, screen=screen, team=t) == _OWN_BAD:
                 return False
         if not self.tether_aware:
             return True
@@ -348,29 +348,44 @@ class MultiTeamChecker:
         return ok
 
     def _own_state(self, g: NDArray[np.float64], u: NDArray[np.float64], key: bytes, tether: bool,
-                   clear: bool = False) -> int:
+                   screen: "_Screen | None" = None, team: int = 0) -> int:
         """One team's own rules at one state ``(3,)``, ``(3,)`` (the answer of :meth:`TeamChecker.state_valid`
         in two parts: robots, then with ``tether`` its tether), remembered per state: :data:`_OWN_BAD`
         (robots fail), :data:`_OWN_ROBOTS` (robots pass, tether not checked), :data:`_OWN_TETHER` (robots
-        pass, tether fails), :data:`_OWN_OK`. ``clear``: the UGV footprint and the UAV sphere are known
-        to keep clear of every box (:meth:`_quick_screen`)."""
+        pass, tether fails), :data:`_OWN_OK`. ``screen``: the state's :meth:`_quick_screen` (``team``
+        its row).
+
+        When the screen clears the team's UAV and the comparisons :meth:`_robots_surely_valid` makes
+        pass, the robots' verdict is the footprint test (``BoxSet.footprints_clear``, as
+        :meth:`TeamChecker._cheap_motion_valid` calls it) against the boxes within the grown footprint's
+        reach (none when the screen clears the UGV too); else it is that method's."""
         code = self._own_cache.get(key)
-        team = self.team
+        tc = self.team
         if code is None:
-            ok = (clear and self._robots_surely_valid(g, u)) or team._cheap_motion_valid(g, u, g, u, g[None], u[None])
+            ok = None
+            if screen is not None and screen.uav_clear[team] and self._robots_surely_valid(g, u):
+                near = screen.close.get(team)
+                if screen.clear[team] or (near is not None and not near.any()):
+                    ok = True
+                elif near is not None:
+                    ug = self.model.ugv
+                    ok = bool(tc.boxes.subset_cached(near).footprints_clear(g[None], ug.length, ug.width, ug.height,
+                                                                              ug.clearance)[0])
+            if ok is None:
+                ok = tc._cheap_motion_valid(g, u, g, u, g[None], u[None])
             code = _OWN_ROBOTS if ok else _OWN_BAD
             _remember(self._own_cache, key, code)
         if tether and code == _OWN_ROBOTS:
-            code = _OWN_TETHER if team._tether_codes(g[None], u[None], early_exit=True).any() else _OWN_OK
+            code = _OWN_TETHER if tc._tether_codes(g[None], u[None], early_exit=True).any() else _OWN_OK
             _remember(self._own_cache, key, code)
         return code
 
     def _robots_surely_valid(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
-        """True when a team's own robot rules hold at the state ``(3,)``, ``(3,)`` whose UGV and UAV keep
-        clear of every box (known): the tests :meth:`TeamChecker._cheap_motion_valid` starts with (the
-        same comparisons, for a motion from the state to itself), the world bounds with the grown
-        footprint's reach and the UAV's radius, and the UAV far above or beside its own UGV's body, pass
-        (then it returns True without any per-state test). False says nothing."""
+        """True when the tests :meth:`TeamChecker._cheap_motion_valid` starts with pass at the state
+        ``(3,)``, ``(3,)`` without any per-state test (the same comparisons, for a motion from the state
+        to itself): the world bounds with the grown footprint's reach and the UAV's radius, and the UAV
+        far above or beside its own UGV's body. Then only the boxes are left to decide. False says
+        nothing."""
         team = self.team
         eps = BOUND_MARGIN
         lo, hi = team.bounds_min, team.bounds_max
@@ -453,7 +468,7 @@ class MultiTeamChecker:
             g, u = self._joint_grid(states, n)
         return self._inter_tethers_valid(g, u)
 
-    def _quick_screen(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.bool_] | None:
+    def _quick_screen(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> "_Screen | None":
         """Conservative screen of the robots of every team against the boxes at the state ``(N, 3)``,
         ``(N, 3)``, each test with :data:`QUICK_MARGIN` to spare.
 
@@ -461,8 +476,9 @@ class MultiTeamChecker:
         is False too): a disk of radius ``min(length, width) / 2 + clearance`` inside the grown UGV
         footprint (at its centre and at both ends of its long axis) overlaps a box the UGV body can touch
         (plan view; the footprint test finds that overlap), or a UAV centre lies within ``radius +
-        clearance`` of a box. Otherwise ``(N,)`` True for the teams whose grown footprint (within the
-        disk of its reach about the UGV centre) and UAV sphere certainly keep clear of every box.
+        clearance`` of a box. Otherwise a :class:`_Screen`: per team whether its grown footprint (within
+        the disk of its reach about the UGV centre) and its UAV sphere certainly keep clear of every box,
+        whether its UAV does, and for the UGVs measured box by box the boxes within that reach.
 
         The UGV tests look the plan distance up on the grid of :func:`_plan_field` first (a lookup is
         within the grid's half diagonal of the distance), and compute it box by box only for the UGVs
@@ -470,7 +486,7 @@ class MultiTeamChecker:
         n = self.n
         cx, cy, cz, bc, bs, hx, hy, hz = self._qr_boxes
         if cx.size == 0:
-            return np.ones(n, dtype=bool)
+            return _Screen(np.ones(n, dtype=bool), np.ones(n, dtype=bool), {})
         field, x0, y0, inv, nx, ny, slack = self._field
         r_in, reach = self._disk_r - QUICK_MARGIN, self.team._ugv_reach + QUICK_MARGIN
         clear_ugv = [False] * n
@@ -516,11 +532,13 @@ class MultiTeamChecker:
         if bool((d2u < self._qr_uav2).any()):
             return None
         clear = (d2u > self._qr_uav_clear2).all(axis=1)
+        close: dict[int, NDArray[np.bool_]] = {}
         if dl:
-            centre = (d2[:len(dl)] > self._qr_reach2).all(axis=1)   # the first offset is the centre
+            near = ~(d2[:len(dl)] > self._qr_reach2)                 # the first offset is the centre
             for k, t in enumerate(doubt):
-                clear_ugv[t] = bool(centre[k])
-        return clear & np.array(clear_ugv)
+                clear_ugv[t] = not near[k].any()
+                close[t] = near[k]
+        return _Screen(clear & np.array(clear_ugv), clear, close)
 
     def _robots_conflict_one(self, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
         """Rules 1-3 at one joint state ``(N, 3)``, ``(N, 3)``: the answer of ``_robots_conflict(g[None],
@@ -753,6 +771,17 @@ class MultiTeamChecker:
         d = segment_distance_3d(sa[:, :-1, None, :], sa[:, 1:, None, :], sb[:, None, :-1, :], sb[:, None, 1:, :])
         out[doubt[rows[r[(d < need).any(axis=(1, 2))]]]] = True
         return out
+
+
+@dataclass(frozen=True)
+class _Screen:
+    """Outcome of :meth:`MultiTeamChecker._quick_screen` for a state that it does not reject: per team,
+    ``clear`` (UGV and UAV clear of every box), ``uav_clear``; ``close``: for the UGVs measured box by
+    box, which boxes come within the grown footprint's reach of the UGV centre."""
+
+    clear: NDArray[np.bool_]
+    uav_clear: NDArray[np.bool_]
+    close: dict[int, NDArray[np.bool_]]
 
 
 class _TetherCurves:
