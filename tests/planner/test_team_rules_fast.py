@@ -1,5 +1,9 @@
-"""The joint checker's fast paths (quick rejections, scalar robot rules, one-pass level-0 bounds, remembered
-verdicts) give the same verdicts as the plain implementation they replaced, kept here as the reference."""
+"""The joint checker's fast paths (quick screens against the boxes, scalar robot rules and sweeps, one-pass
+level-0 bounds, remembered verdicts) give the same verdicts as the plain implementation they replaced.
+
+The reference below is that implementation as it was (one pair of teams and one rule at a time, every
+team's own rules by ``TeamChecker``); it reuses only the pieces the fast paths left unchanged (the
+tether curves and their sampling, ``TeamChecker``)."""
 
 from __future__ import annotations
 
@@ -16,6 +20,7 @@ from tether_planner.team_rules import (InterTeamRules, MultiTeamChecker, _arc_vi
                                        _point_curves, rects_overlap, segment_distance_2d,
                                        segment_distance_3d)
 from tether_planner.world import load_world
+from planner_worlds import room
 
 
 # --- the reference: the joint checker as it was before the fast paths (one pair, one rule at a time) ---------
@@ -205,8 +210,9 @@ def _ref_motion_valid(mc: MultiTeamChecker, ga, ua, gb, ub) -> bool:
 
 # --- random joint states and motions that reach every rule ------------------------------------------------
 def _team_states(rng: np.random.Generator, mc: MultiTeamChecker, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """``k`` team states, most with a collision-free UGV (drawn until the footprint is clear), the UAV
-    within tether reach above it; a few anywhere (so the quick rejections are exercised)."""
+    """``k`` team states: UGV poses anywhere in the world, the UAV around and above it; 85 % of them
+    among the draws whose robots pass their own rules, the rest among those that fail them (so the
+    quick rejections are exercised)."""
     lo, hi = np.asarray(mc.world.bounds_min), np.asarray(mc.world.bounds_max)
     g = np.c_[rng.uniform(lo[0], hi[0], 4 * k), rng.uniform(lo[1], hi[1], 4 * k), rng.uniform(-np.pi, np.pi, 4 * k)]
     u = g.copy()
@@ -256,15 +262,16 @@ def _motions(rng: np.random.Generator, mc: MultiTeamChecker, k: int, valid: tupl
 CASES = [("cluttered", 2, TeamModel(), InterTeamRules()),
          ("cluttered", 3, TeamModel(), InterTeamRules(clearance=0.2)),
          (3, 2, TeamModel(tether=TetherOptions(model="straight")), InterTeamRules()),
-         (5, 2, TeamModel(tether=TetherOptions(slack=0.25)), InterTeamRules(clearance=0.0))]
+         (5, 2, TeamModel(tether=TetherOptions(slack=0.25)), InterTeamRules(clearance=0.0)),
+         ("empty", 2, TeamModel(), InterTeamRules())]
 
 
-@pytest.mark.parametrize("world, teams, model, rules", CASES, ids=["cluttered-2", "cluttered-3", "straight", "slack"])
+@pytest.mark.parametrize("world, teams, model, rules", CASES, ids=["cluttered-2", "cluttered-3", "straight", "slack", "empty"])
 @pytest.mark.parametrize("tether_aware", [True, False], ids=["aware", "baseline"])
 def test_joint_verdicts_match_the_reference(world, teams, model, rules, tether_aware) -> None:
     """State and motion verdicts of :class:`MultiTeamChecker` equal the reference's on random joint states
     and motions (each asked twice, so the remembered verdicts are compared too)."""
-    w = load_world(world) if isinstance(world, str) else random_world(world)
+    w = room(name="empty") if world == "empty" else load_world(world) if isinstance(world, str) else random_world(world)
     mc = MultiTeamChecker(w, teams, model, tether_aware=tether_aware, rules=rules)
     ref = MultiTeamChecker(w, teams, model, tether_aware=tether_aware, rules=rules)
     rng = np.random.default_rng(11)
@@ -281,7 +288,6 @@ def test_joint_verdicts_match_the_reference(world, teams, model, rules, tether_a
         got = np.array([mc.motion_valid(ga[i], ua[i], gb[i], ub[i]) for i in range(k)])
         assert np.array_equal(got, want_m), np.flatnonzero(got != want_m)
     assert 15 <= want_m.sum() < 0.9 * k, want_m.mean()
-    print(f"{want.mean():.2f} of the states, {want_m.mean():.2f} of the motions valid")
     # the tether rules between teams decide some of the states
     if tether_aware:
         assert sum(_ref_stage(ref, g[i], u[i]) == "inter" for i in range(k)) >= 3
