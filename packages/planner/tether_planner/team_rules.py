@@ -25,11 +25,21 @@ of the chords and the gap of the height ranges bound the distance from below;
 (:func:`~tether_planner.tether_shape.arc_bounds`); only sub-arc pairs that level cannot clear go on;
 (2) those sub-arcs are sampled every ``TetherOptions.resolution`` (same shape code as the planner) and
 the polylines compared segment against segment (exact distance of 3-D segments).
+
+:meth:`MultiTeamChecker.state_valid` and :meth:`MultiTeamChecker.motion_valid` (the planner's checks) give
+the verdicts of the plain rules with shortcuts that cannot change them (each conservative with a margin far
+above rounding, or the same element-wise arithmetic): a quick screen of the robots against the boxes (a
+grid of the plan distance, then box by box), the robot rules between teams in scalar arithmetic or by the
+least distances of linear sweeps, a team's tether accepted when its first enclosure level clears it, the
+level-0 bounds of all tether rules between teams in one pass (the finer levels on the same batches, so
+every tether keeps its sampled points), and verdicts remembered per joint state and per team state.
+``tests/planner/test_team_rules_fast.py`` compares them with the plain implementation.
 """
 
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -203,7 +213,8 @@ class MultiTeamChecker:
         self._qr_reach2 = np.where(self.team._ugv_mask, (self.team._ugv_reach + QUICK_MARGIN) ** 2, -1.0)
         self._qr_uav_clear2 = (self.team._r_uav + QUICK_MARGIN) ** 2
         # the plan distance from a UGV centre to the boxes its body can touch, on a grid (see _plan_field)
-        self._field = _plan_field(bx, self.team._ugv_mask, self.team.bounds_min, self.team.bounds_max)
+        self._field = _plan_field(bx, self.team._ugv_mask, self.team.bounds_min, self.team.bounds_max,
+                                  self.team._ugv_reach + 1.0)
 
     # --- joint states ------------------------------------------------------------------------
     def team_reasons(self, ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.int_]:
@@ -845,22 +856,52 @@ def _arc_view(ab, k: int, m1: int):
 #: a state without the team's own test, or clear of it before it skips that test (far above rounding, so
 #: both always agree).
 QUICK_MARGIN = 1e-6
-#: Spacing [m] of the grid of :func:`_plan_field`.
+#: Spacing [m] of the grid of :func:`_plan_field`, and the most points it has (coarser in larger worlds).
 PLAN_FIELD_STEP = 0.02
+PLAN_FIELD_MAX_POINTS = 400_000
 _PLAN_FIELDS: dict[bytes, tuple] = {}
 
 
-def _plan_field(boxes, mask: NDArray[np.bool_], lo: NDArray[np.float64], hi: NDArray[np.float64]) -> tuple:
-    """The plan distance [m] from the points of a grid (spacing :data:`PLAN_FIELD_STEP`, over the world's
-    plan bounds and 1 m around) to the nearest box of ``boxes`` where ``mask`` (0 inside), as a flat list
-    in x-major order, with the grid's origin, inverse spacing, size and the largest distance of a point
-    from its nearest grid point (the slack of a lookup: the distance is 1-Lipschitz) plus
-    :data:`QUICK_MARGIN`. Kept per world (boxes, mask and bounds)."""
+def _plan_field(boxes, mask: NDArray[np.bool_], lo: NDArray[np.float64], hi: NDArray[np.float64], cap: float) -> tuple:
+    """The plan distance [m] from the points of a grid over the world's plan bounds and 1 m around to the
+    nearest box of ``boxes`` where ``mask`` (0 inside), capped at ``cap`` [m] (only whether a distance
+    is small matters: each box fills only the grid points within ``cap`` of it), as a flat array in
+    x-major order, with the grid's origin, inverse spacing, size and the slack of a lookup (the largest
+    distance of a point from its nearest grid point, the distance being 1-Lipschitz, plus
+    :data:`QUICK_MARGIN`). The spacing is :data:`PLAN_FIELD_STEP`, coarser in worlds so large that the
+    grid would exceed :data:`PLAN_FIELD_MAX_POINTS`. Kept per world (boxes, mask, bounds and cap)."""
     key = b"".join(np.ascontiguousarray(a).tobytes() for a in (boxes.centers, boxes.half, boxes.cos_yaw, boxes.sin_yaw,
-                                                                mask, lo[:2], hi[:2]))
+                                                                mask, lo[:2], hi[:2], np.array([cap])))
     got = _PLAN_FIELDS.get(key)
     if got is not None:
         return got
+    x0, y0 = float(lo[0]) - 1.0, float(lo[1]) - 1.0
+    wx, wy = float(hi[0]) + 1.0 - x0, float(hi[1]) + 1.0 - y0
+    step = max(PLAN_FIELD_STEP, math.sqrt(wx * wy / PLAN_FIELD_MAX_POINTS))
+    nx, ny = int(math.ceil(wx / step)) + 1, int(math.ceil(wy / step)) + 1
+    d2 = np.full((nx, ny), cap * cap)
+    ext_x = np.abs(boxes.cos_yaw) * boxes.half[:, 0] + np.abs(boxes.sin_yaw) * boxes.half[:, 1]
+    ext_y = np.abs(boxes.sin_yaw) * boxes.half[:, 0] + np.abs(boxes.cos_yaw) * boxes.half[:, 1]
+    for j in np.flatnonzero(mask):
+        cx, cy = boxes.centers[j, 0], boxes.centers[j, 1]
+        i0, i1 = (max(0, int(math.floor((cx - ext_x[j] - cap - x0) / step))),
+                  min(nx, int(math.ceil((cx + ext_x[j] + cap - x0) / step)) + 1))
+        k0, k1 = (max(0, int(math.floor((cy - ext_y[j] - cap - y0) / step))),
+                  min(ny, int(math.ceil((cy + ext_y[j] + cap - y0) / step)) + 1))
+        if i0 >= i1 or k0 >= k1:
+            continue
+        dx = (x0 + step * np.arange(i0, i1))[:, None] - cx
+        dy = (y0 + step * np.arange(k0, k1))[None, :] - cy
+        c, s = boxes.cos_yaw[j], boxes.sin_yaw[j]
+        qx = np.maximum(np.abs(c * dx + s * dy) - boxes.half[j, 0], 0.0)
+        qy = np.maximum(np.abs(c * dy - s * dx) - boxes.half[j, 1], 0.0)
+        np.minimum(d2[i0:i1, k0:k1], qx * qx + qy * qy, out=d2[i0:i1, k0:k1])
+    field = array("d", np.sqrt(d2).ravel().tobytes())
+    got = (field, x0, y0, 1.0 / step, nx, ny, step * math.sqrt(0.5) * (1 + 1e-9) + QUICK_MARGIN)
+    if len(_PLAN_FIELDS) >= 16:
+        _PLAN_FIELDS.clear()
+    _PLAN_FIELDS[key] = got
+    return got
     step = PLAN_FIELD_STEP
     x0, y0 = float(lo[0]) - 1.0, float(lo[1]) - 1.0
     nx = int(math.ceil((float(hi[0]) + 1.0 - x0) / step)) + 1
