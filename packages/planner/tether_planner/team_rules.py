@@ -348,7 +348,8 @@ class MultiTeamChecker:
         uav = np.concatenate([c.uav for c in curves])
         z_lo = np.concatenate([c.z_lo for c in curves])
         z_hi = np.concatenate([c.z_hi for c in curves])
-        L = self.team.tether_lengths(reel, uav)
+        L = (self.team.tether_lengths(reel, uav) if curves[0].length is None
+             else np.concatenate([c.length for c in curves]))          # the rule's lengths, as the curves have them
         ok = ~(L > t.max_length) & np.isfinite(z_lo)
         if self.world.ground:
             ok &= z_lo >= t.ground_margin + BOUND_MARGIN + QUICK_MARGIN
