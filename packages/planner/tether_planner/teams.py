@@ -22,11 +22,10 @@ Modes (:data:`TEAM_MODES`):
     is spent. Valid by construction, but the teams never move at the same time, and a team that must get
     out of the way first and come back later is beyond it (the joint mode handles that).
 ``"auto"``
-    First each team planned alone (as ``"one-at-a-time"``), kept only when the merged timed joint path
-    passes the joint motion validator (tether-aware, every inter-team rule) on every joint motion; then
-    ``"sequential"`` for the team orders whose starts and goals are compatible with the others parked
-    (none: skipped at once); then ``"joint"`` for the rest of the budget. Cheap answers first: teams
-    whose paths do not meet need no joint search.
+    The joint search for the whole budget (the same as ``"joint"``). Measured on random 2- and 3-team
+    queries, neither of the cheaper answers tried first before (each team planned alone and the merged
+    paths checked, or one team after the other) solved a query the joint search did not solve as fast
+    or faster; each only took budget from it (see the planner README, "Several teams").
 ``"baseline"`` (tether-unaware)
     The same joint space, but no tether rule at all (neither a team's own nor between teams): UGVs and
     UAVs only.
@@ -69,10 +68,8 @@ UGV_SPEED, UAV_SPEED, UGV_TURN_RATE = 0.5, 1.0, 1.0
 MAX_TEAMS = 6
 #: Range of range-limited planners as a fraction of the joint space's extent over the number of teams.
 RANGE_FRACTION = 0.2
-#: Share of the budget the ``"auto"`` mode gives the independent plans, then the sequential attempts,
-#: before the joint planner.
-AUTO_INDEPENDENT_SHARE = 0.25
-AUTO_SEQUENTIAL_SHARE = 0.5
+#: Share of the budget each team order of ``"sequential"`` gets in its first round (doubled every round).
+SEQUENTIAL_FIRST_SLICE = 0.125
 #: Time for the joint path's shortcuts, per team [s].
 SIMPLIFY_TIME_PER_TEAM = 0.1
 
@@ -340,27 +337,8 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         return base
     if mode == "one-at-a-time":
         return _one_at_a_time(world, team_specs, goals, model, planner, time_budget, seed, stop, base, truth)
-    seq_spent = 0.0
-    t_auto = time.monotonic()
-    if mode == "auto":
-        ind = _independent_checked(world, team_specs, goals, model, planner, AUTO_INDEPENDENT_SHARE * time_budget,
-                                   seed, stop, base, truth)
-        if ind is not None:
-            return ind
-        base.status, base.reason = "error", ""
-    if mode in ("sequential", "auto"):
-        seq_budget = time_budget if mode == "sequential" else AUTO_SEQUENTIAL_SHARE * time_budget
-        t_seq = time.monotonic()
-        seq = _sequential(truth, g0, u0, goals, u1, planner, seq_budget, simplify, stop, base)
-        if mode == "auto" and seq.ok:
-            seq.solve_time += t_seq - t_auto   # the independent attempt's time counts
-        if mode == "sequential" or seq.ok or seq.status == "interrupted":
-            return seq
-        seq_spent = time.monotonic() - t_auto
-        time_budget = time_budget - seq_spent
-        if time_budget <= 0.01:
-            return seq
-        base.status, base.reason = "error", ""
+    if mode == "sequential":
+        return _sequential(truth, g0, u0, goals, u1, planner, time_budget, simplify, stop, base)
     checker = truth if mode in ("joint", "auto") else MultiTeamChecker(world, n, model, tether_aware=False, rules=rules)
     bundle = _JointBundle(checker)
     try:
@@ -384,8 +362,6 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
                 base.reason = f"no joint solution within the {time_budget:g} s budget ({planner}, {mode})"
             return base
         base.solve_time = float(ss.getLastPlanComputationTime() or wall)
-        if mode == "auto":
-            base.solve_time += seq_spent   # the independent and sequential attempts' time counts
         g, u = bundle.path_arrays(ss.getSolutionPath())
         if simplify:
             g, u = shortcut_path(checker, g, u, time.monotonic() + SIMPLIFY_TIME_PER_TEAM * n)
@@ -393,7 +369,7 @@ def plan_teams(world: World, team_specs: list[TeamSpec], model: TeamModel | None
         bundle.release()
     base.paths = [make_waypoints(truth.team, g[:, i], u[:, i]) for i in range(n)]
     base.status = "solved"
-    base.reason = f"solved by {planner} ({mode if mode != 'auto' else 'joint, after sequential failed'}) in {base.solve_time:.3f} s"
+    base.reason = f"solved by {planner} ({mode if mode != 'auto' else 'auto: joint'}) in {base.solve_time:.3f} s"
     return base
 
 
@@ -433,12 +409,6 @@ def _scale_range(planner, space, n: int) -> None:
     motions stay as short (and as cheap to check) as in single-team planning."""
     if n > 1 and hasattr(planner, "setRange"):
         planner.setRange(RANGE_FRACTION * space.getMaximumExtent() / n)
-
-
-def _joint_path_valid(checker: MultiTeamChecker, g: NDArray[np.float64], u: NDArray[np.float64]) -> bool:
-    if len(g) == 0 or not checker.state_valid(g[0], u[0]):
-        return False
-    return all(checker.motion_valid(g[i], u[i], g[i + 1], u[i + 1]) for i in range(len(g) - 1))
 
 
 def segment_durations(ugv: NDArray[np.float64], uav: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -517,32 +487,6 @@ def _one_at_a_time(world, specs, goals, model, planner, budget, seed, stop, base
                    f"each team solved alone by {planner} in {total:.3f} s (not checked against each other)")
 
 
-def _independent_checked(world, specs, goals, model, planner, budget, seed, stop, base: TeamsPlanResult,
-                         truth: MultiTeamChecker) -> TeamsPlanResult | None:
-    """``"auto"``'s first attempt: every team planned alone within ``budget`` [s] (shared out
-    among the teams left), the paths timed and merged as ``"one-at-a-time"`` does, and kept only
-    when the joint path is valid by the joint rules (``truth``) at every joint motion. None when
-    a team finds no path or the teams' paths meet."""
-    t0 = time.perf_counter()
-    deadline = time.monotonic() + float(budget)
-    paths = []
-    n = len(specs)
-    for k, s in enumerate(specs):
-        left = deadline - time.monotonic()
-        if left <= 0.01 or (stop is not None and stop()):
-            return None
-        r = _plan_alone(world, s, goals[k], model, planner, left / (n - k), seed, stop)
-        if not r.ok:
-            return None
-        paths.append(_path_arrays(r))
-    G, U = merge_timed_paths(paths)
-    if not _joint_path_valid(truth, G, U):
-        return None
-    t = time.perf_counter() - t0
-    return _solved(base, truth, G, U, t, f"each team solved alone by {planner} and their timed paths checked "
-                                         f"against each other (auto) in {t:.3f} s")
-
-
 class _OneTeamView:
     """One team of a joint problem with the other teams parked: the duck-typed checker
     :func:`~tether_planner.ompl_setup.build_setup` takes (``world``, ``model``, ``state_valid``,
@@ -611,35 +555,47 @@ def _order_blocked(truth: MultiTeamChecker, order: list[int], g0, u0, goals, u1)
 
 def _sequential(truth: MultiTeamChecker, g0, u0, goals, u1, planner: str, budget: float, simplify: bool, stop,
                 base: TeamsPlanResult) -> TeamsPlanResult:
+    """One team after the other (see the module docstring). The team orders (rotations) whose starts and
+    goals fit the parked teams are tried in rounds, each order planned afresh, each team of it within a
+    slice of the budget that doubles every round (:data:`SEQUENTIAL_FIRST_SLICE` of it in the first), so
+    an order whose first team cannot get through the parked ones does not use up the budget of the
+    others."""
     n = truth.n
     deadline = time.monotonic() + float(budget)
     t_start = time.perf_counter()
     why = "no team order found within the budget"
+    orders = []
     for shift in range(n):
         order = [(k + shift) % n for k in range(n)]
         blocked = _order_blocked(truth, order, g0, u0, goals, u1)
         if blocked is not None:
             why = f"{base.teams[blocked]} cannot start or end with the others parked (order {[base.teams[i] for i in order]})"
             continue
-        g, u = g0.copy(), u0.copy()
-        joint_g, joint_u = [g.copy()], [u.copy()]
-        for k in order:
-            view = _OneTeamView(truth, k, g, u)
-            got = _plan_one_team(view, g0[k], u0[k], goals[k], u1[k], planner, deadline, simplify, stop)
-            if got is None:
-                why = f"{base.teams[k]} found no path with the others parked (order {[base.teams[i] for i in order]})"
+        orders.append(order)
+    slice_ = SEQUENTIAL_FIRST_SLICE * float(budget) if len(orders) > 1 else float(budget)
+    while orders and time.monotonic() < deadline and not (stop is not None and stop()):
+        for order in orders:
+            g, u = g0.copy(), u0.copy()
+            joint_g, joint_u = [g.copy()], [u.copy()]
+            for k in order:
+                view = _OneTeamView(truth, k, g, u)
+                team_deadline = min(deadline, time.monotonic() + slice_)
+                got = _plan_one_team(view, g0[k], u0[k], goals[k], u1[k], planner, team_deadline, simplify, stop)
+                if got is None:
+                    why = f"{base.teams[k]} found no path with the others parked (order {[base.teams[i] for i in order]})"
+                    break
+                for gk, uk in zip(got[0][1:], got[1][1:]):
+                    g[k], u[k] = gk, uk
+                    joint_g.append(g.copy())
+                    joint_u.append(u.copy())
+            else:
+                t = time.perf_counter() - t_start
+                return _solved(base, truth, np.array(joint_g), np.array(joint_u), t,
+                               f"solved one team after the other ({', '.join(base.teams[i] for i in order)}) by "
+                               f"{planner} in {t:.3f} s")
+            if time.monotonic() >= deadline or (stop is not None and stop()):
                 break
-            for gk, uk in zip(got[0][1:], got[1][1:]):
-                g[k], u[k] = gk, uk
-                joint_g.append(g.copy())
-                joint_u.append(u.copy())
-        else:
-            t = time.perf_counter() - t_start
-            return _solved(base, truth, np.array(joint_g), np.array(joint_u), t,
-                           f"solved one team after the other ({', '.join(base.teams[i] for i in order)}) by "
-                           f"{planner} in {t:.3f} s")
-        if time.monotonic() >= deadline or (stop is not None and stop()):
-            break
+        slice_ *= 2.0
     base.status = "interrupted" if stop is not None and stop() else "no_solution"
     base.reason = why
     return base
