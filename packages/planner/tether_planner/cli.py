@@ -170,7 +170,7 @@ def add_commands(subparsers) -> None:
                    help="plan several teams together from a YAML file (teams: [{name, ugv_start, uav_goal, "
                         "uav_start?, ugv_goal?}], world?); see the planner README")
     p.add_argument("--team-mode", choices=("joint", "auto", "sequential", "baseline", "one-at-a-time"), default="joint",
-                   help="with --teams: joint (one compound space; default, the best measured), auto (sequential, then joint), "
+                   help="with --teams: joint (one compound space; default, the best measured), auto (the measured best: the joint search for the whole budget), "
                         "sequential (one team after the other), baseline (tether-unaware joint), one-at-a-time "
                         "(each team alone, not checked against the others)")
     p.add_argument("--team-clearance", type=_finite, default=0.10,

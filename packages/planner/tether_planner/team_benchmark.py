@@ -5,7 +5,7 @@ Random ``N``-team problems in a world (default the cluttered one), planned in th
 - ``"tether-aware"``: the joint planner (:func:`tether_planner.teams.plan_teams`, ``mode="joint"``), run
   by ``ompl.tools.Benchmark`` on the joint ``SimpleSetup``;
 - ``"sequential"``: one team after the other, the others parked (``plan_teams(mode="sequential")``);
-- ``"auto"``: sequential for half the budget, then joint (``plan_teams(mode="auto")``);
+- ``"auto"``: the joint search for the whole budget, the best measured (``plan_teams(mode="auto")``);
 - ``"baseline"``: the same joint space without any tether rule (tether-unaware), also by OMPL's Benchmark;
 - ``"one-at-a-time"``: every team planned alone (tether-aware, ignoring the other teams) and started
   together (run here, written into the same logs).
