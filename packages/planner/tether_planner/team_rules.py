@@ -903,24 +903,6 @@ def _plan_field(boxes, mask: NDArray[np.bool_], lo: NDArray[np.float64], hi: NDA
         _PLAN_FIELDS.clear()
     _PLAN_FIELDS[key] = got
     return got
-    step = PLAN_FIELD_STEP
-    x0, y0 = float(lo[0]) - 1.0, float(lo[1]) - 1.0
-    nx = int(math.ceil((float(hi[0]) + 1.0 - x0) / step)) + 1
-    ny = int(math.ceil((float(hi[1]) + 1.0 - y0) / step)) + 1
-    px = (x0 + step * np.arange(nx))[:, None]
-    py = (y0 + step * np.arange(ny))[None, :]
-    d2 = np.full((nx, ny), np.inf)
-    for j in np.flatnonzero(mask):
-        dx, dy = px - boxes.centers[j, 0], py - boxes.centers[j, 1]
-        c, s = boxes.cos_yaw[j], boxes.sin_yaw[j]
-        qx = np.maximum(np.abs(c * dx + s * dy) - boxes.half[j, 0], 0.0)
-        qy = np.maximum(np.abs(c * dy - s * dx) - boxes.half[j, 1], 0.0)
-        np.minimum(d2, qx * qx + qy * qy, out=d2)
-    got = (np.sqrt(d2).ravel().tolist(), x0, y0, 1.0 / step, nx, ny, step * math.sqrt(0.5) * (1 + 1e-9) + QUICK_MARGIN)
-    if len(_PLAN_FIELDS) >= 16:
-        _PLAN_FIELDS.clear()
-    _PLAN_FIELDS[key] = got
-    return got
 
 
 #: Most verdicts a cache of :class:`MultiTeamChecker` keeps (then it starts afresh).
