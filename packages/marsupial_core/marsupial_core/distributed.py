@@ -22,6 +22,7 @@ is not retried (the tasks are seeded, it would raise again): it comes back as a
 from __future__ import annotations
 
 import logging
+import math
 import time
 import traceback as tb_module
 from collections.abc import Callable, Sequence
@@ -198,8 +199,12 @@ class TaskRunner:
 
     def map(self, fn: Callable[..., Any], items: Sequence[Any], keys: Sequence[str] | None = None,
             describe: Callable[[Any], Any] | None = None, progress: ProgressFn | None = None,
-            extra_args: tuple = ()) -> BatchResult:
+            extra_args: tuple = (), costs: Sequence[float] | None = None) -> BatchResult:
         """Run ``fn(item, *extra_args)`` for every item; never raises for one task.
+
+        On a cluster, tasks with ``costs`` start the most expensive first (longest processing time
+        first): a long task submitted last would leave the other workers idle at the end. The
+        costs only order the work; results, keys and their order do not depend on them.
 
         Args:
             fn: a module-level function (it is pickled to the workers).
@@ -208,6 +213,8 @@ class TaskRunner:
             describe: ``item -> inputs`` shown with a failure (default: the item itself).
             progress: ``(done, total, key)`` after each task comes back, in completion order.
             extra_args: the same further arguments for every task (small: sent with each task).
+            costs: expected relative run time of each task (any unit; larger runs first on a
+                cluster; ignored serially). Non-finite or missing values count as 0.
         """
         keys = list(keys) if keys is not None else [f"{self.name}-{i}" for i in range(len(items))]
         if len(set(keys)) != len(keys):
@@ -232,8 +239,12 @@ class TaskRunner:
             client = self.client
             # the shared arguments ride along with each task (small configs): a task rerun on a
             # replacement worker then needs nothing from the one that died
-            futures = [client.submit(fn, item, *extra_args, key=key, pure=False, retries=0)
-                       for item, key in zip(items, keys)]
+            order = submission_order(costs, len(items))
+            futures = [None] * len(items)
+            for rank, i in enumerate(order):
+                # submitted in this order and prioritised by it: a free worker starts the next one
+                futures[i] = client.submit(fn, items[i], *extra_args, key=keys[i], pure=False, retries=0,
+                                           priority=len(items) - rank)
             index = {f.key: i for i, f in enumerate(futures)}
             done = 0
             for fut in as_completed(futures):
@@ -258,11 +269,31 @@ class TaskRunner:
                            failures=failures)
 
 
+def submission_order(costs: Sequence[float] | None, n: int) -> list[int]:
+    """Task indices, most expensive first (ties and no costs: the given order).
+
+    Args:
+        costs: expected relative run time per task, or None; non-finite values count as 0.
+        n: number of tasks.
+
+    Raises:
+        ValueError: ``costs`` has a length other than ``n``.
+    """
+    if costs is None:
+        return list(range(n))
+    values = [float(c) for c in costs]
+    if len(values) != n:
+        raise ValueError(f"costs: expected {n} values (one per task), got {len(values)}")
+    values = [c if math.isfinite(c) else 0.0 for c in values]
+    return sorted(range(n), key=lambda i: (-values[i], i))
+
+
 def run_tasks(fn: Callable[..., Any], items: Sequence[Any], *, workers: int | None = None,
               scheduler: str | None = None, keys: Sequence[str] | None = None,
               describe: Callable[[Any], Any] | None = None, progress: ProgressFn | None = None,
               name: str = "marsupial", extra_args: tuple = (),
-              worker_env: dict[str, str] | None = None) -> BatchResult:
+              worker_env: dict[str, str] | None = None, costs: Sequence[float] | None = None) -> BatchResult:
     """One-shot :meth:`TaskRunner.map` (opens and closes the cluster around it)."""
     with TaskRunner(workers=workers, scheduler=scheduler, name=name, worker_env=worker_env) as runner:
-        return runner.map(fn, items, keys=keys, describe=describe, progress=progress, extra_args=extra_args)
+        return runner.map(fn, items, keys=keys, describe=describe, progress=progress, extra_args=extra_args,
+                          costs=costs)

@@ -157,6 +157,106 @@ def fly_flight(spec: FlightSpec, config: ExperimentConfig, make_sim: SimFactory,
     return [r.to_dict() for r in recs]
 
 
+#: sim and control per control step [s], the localizer apart; a scheduling hint only (a straight
+#: flight's wall time over its control steps on the 2-core CI machine: 3.7 s over about 4,600 steps)
+SIM_STEP_COST_S = 0.8e-3
+#: noisy synthetic readings per target on which :func:`flight_cost_hints` times a localizer
+COST_PROBE_READINGS = 4
+
+
+def flight_cost_hints(specs: list[FlightSpec], config: ExperimentConfig, estimate_fn: EstimateFn,
+                      targets_reel: np.ndarray, *, localizer_params: Any = None, localizer_noise: Any = None,
+                      floor_z: float | None = None) -> list[float]:
+    """Expected run time of each flight, in seconds per control step times targets, so that a
+    cluster starts the longest first (:meth:`marsupial_core.distributed.TaskRunner.map`'s ``costs``).
+    It orders the work only; no result depends on it.
+
+    Every flight runs about the same number of control steps per target; what differs between the
+    methods is the localizer called at each step (the catenary's tension posterior at low tension
+    is the expensive one). Its time per call is measured here, on noisy synthetic readings at the
+    flight's targets: horizontal tension the reel's (``ugv`` setup, sweep) or, the reel driven to
+    the model's arc (``ground_station``), the one that leaves the tether level at the reel. ``truth`` flights cost the sim and control only (``SIM_STEP_COST_S``).
+    """
+    per_call: dict[tuple, float] = {}
+    hints = []
+    for spec in specs:
+        points = config.points if not spec.sweep else (config.sweep_points if config.sweep_points is not None
+                                                        else config.points)
+        idx = np.asarray(select_points(targets_reel, points), int)
+        pts = targets_reel[idx]
+        if spec.sweep or config.reel_mode == "tension":
+            h = np.full(len(pts), spec.tension_n)
+        else:   # the reel driven to the model's arc: the tether leaves the reel level (Sec. IV-C)
+            h = level_at_reel_tension(pts, _weight_per_length(localizer_params))
+        key = (spec.method, tuple(np.round(h, 6)), tuple(idx))
+        if key not in per_call:
+            per_call[key] = 0.0 if spec.method == TRUTH else _localizer_seconds_per_call(
+                spec.method, estimate_fn, pts, h, localizer_params, localizer_noise, floor_z)
+        hints.append(len(idx) * (SIM_STEP_COST_S + per_call[key]))
+    return hints
+
+
+def _weight_per_length(params: Any) -> float:
+    from tether_localizer.params import LocalizerParams
+
+    return float((params or LocalizerParams()).weight_per_length)
+
+
+def level_at_reel_tension(targets_reel: np.ndarray, weight_per_length: float) -> np.ndarray:
+    """Horizontal tension [N] of the catenary through each target (reel frame [m]) whose vertex is
+    at the reel, ``Z = a (cosh(X / a) - 1)``, ``H = a w`` (``w`` the tether's weight per length
+    [N/m]); NaN for targets at or below the reel or above it."""
+    out = []
+    for p in np.asarray(targets_reel, float).reshape(-1, 3):
+        span, rise = math.hypot(p[0], p[1]), float(p[2])
+        if rise <= 1e-9 or span < 1e-9:
+            out.append(math.nan)
+            continue
+        lo, hi = span / 700.0, span * 1e6
+        for _ in range(200):
+            mid = math.sqrt(lo * hi)
+            if mid * (math.cosh(span / mid) - 1.0) > rise:
+                lo = mid
+            else:
+                hi = mid
+        out.append(math.sqrt(lo * hi) * weight_per_length)
+    return np.asarray(out)
+
+
+def _localizer_seconds_per_call(method: str, estimate_fn: EstimateFn, targets: np.ndarray, h_tension: np.ndarray,
+                                params: Any, noise: Any, floor_z: float | None) -> float:
+    """Mean wall time [s] of one ``estimate_fn`` call (one reading, as in the loop) on noisy
+    readings of a UAV at ``targets`` (reel frame [m]) with horizontal tensions ``h_tension`` [N]
+    (one per target)."""
+    from tether_localizer.params import LocalizerParams, SensorNoise
+    from tether_localizer.synthetic import add_noise, readings_from_geometry
+
+    pts = np.repeat(np.asarray(targets, float).reshape(-1, 3), COST_PROBE_READINGS, axis=0)
+    h = np.repeat(np.asarray(h_tension, float).reshape(-1), COST_PROBE_READINGS)
+    span = np.hypot(pts[:, 0], pts[:, 1])
+    ok = (span > 1e-6) & np.isfinite(span) & np.isfinite(h) & (h > 0)
+    if not ok.any():
+        return 0.0
+    pts, span, h = pts[ok], span[ok], h[ok]
+    exact = readings_from_geometry(span, pts[:, 2], np.arctan2(pts[:, 1], pts[:, 0]), h,
+                                   params or LocalizerParams(), floor_z=floor_z)
+    r = add_noise(exact, noise or SensorNoise(), np.random.default_rng(0))
+    calls = [(float(r.length[i]), float(r.elevation[i]), float(r.azimuth[i]), r.quat[i], float(r.tension[i]))
+             for i in range(len(r.length))]
+
+    def call(c):
+        try:
+            estimate_fn(method, c[0], c[1], c[2], c[3], tension=c[4], params=params, noise=noise, floor_z=floor_z)
+        except Exception:  # a hint: a reading the localizer refuses costs what it cost
+            pass
+
+    call(calls[0])                      # first call: imports and caches
+    t0 = time.perf_counter()
+    for c in calls:
+        call(c)
+    return (time.perf_counter() - t0) / len(calls)
+
+
 #: ``fly_all(specs) -> [records of each spec]``: runs the flights (serially, or on a cluster)
 FlightsRunner = Callable[[list[FlightSpec]], list[list[dict]]]
 

@@ -28,7 +28,8 @@ import numpy as np
 from marsupial_core import transforms as tf
 import yaml
 
-from marsupial.paper_experiment.experiment import ExperimentConfig, run_experiment
+from marsupial.paper_experiment.experiment import (ExperimentConfig, flight_cost_hints, level_at_reel_tension,
+                                                   run_experiment)
 from marsupial.paper_experiment.grid import grid_targets, obstacles_in_the_way, park_pose_for_grid, select_points
 from marsupial.paper_experiment.runner import Reading
 
@@ -113,21 +114,7 @@ def paper_exact_tensions(targets_reel: np.ndarray, rho: float, g: float) -> np.n
     """Horizontal tension [N] (= the reel tension, the reel being the vertex) that makes the
     published model exact for each target: the vertex-at-reel catenary through the target,
     ``Z = a (cosh(X / a) - 1)``, ``H = a rho g``. NaN for targets at or below the reel."""
-    out = []
-    for p in np.asarray(targets_reel, float):
-        span, rise = math.hypot(p[0], p[1]), float(p[2])
-        if rise <= 1e-9 or span < 1e-9:
-            out.append(math.nan)
-            continue
-        lo, hi = span / 700.0, span * 1e6
-        for _ in range(200):
-            mid = math.sqrt(lo * hi)
-            if mid * (math.cosh(span / mid) - 1.0) > rise:
-                lo = mid
-            else:
-                hi = mid
-        out.append(math.sqrt(lo * hi) * rho * g)
-    return np.asarray(out)
+    return level_at_reel_tension(targets_reel, rho * g)
 
 
 def prepare_setup(config: ExperimentConfig, world: str, folder: Path) -> tuple[Callable, np.ndarray, dict, object]:
@@ -282,13 +269,17 @@ def run_paper_grid(config: ExperimentConfig, progress: Callable[[str], None] | N
                     if progress is not None:
                         progress(f"[{done}/{total}] {key} done")
 
+                # the longest flights first (the catenary's at low tension takes about 2.5x a
+                # straight one): submitted in serial order, one worker sat idle at the end
+                costs = flight_cost_hints(specs, config, estimate, targets, localizer_params=params,
+                                          localizer_noise=noise, floor_z=setup["floor_z_m"])
                 with TaskRunner(workers=workers, scheduler=scheduler, name="paper-grid") as runner:
                     if progress is not None:
                         progress(f"{len(specs)} flights on {runner.where}")
                     batch = runner.map(fly_flight_task, specs, keys=[f"{i:02d}-{s.key}" for i, s in enumerate(specs)],
                                        describe=lambda s: {"method": s.method, "tension_n": s.tension_n,
                                                            "sweep": s.sweep, "seed": config.seed, "world": world},
-                                       progress=report, extra_args=(config, world))
+                                       progress=report, extra_args=(config, world), costs=costs)
                 return [o.value if o.ok else _failed_flight(spec, config, targets, f"task failed: {o.failure.error}")
                         for spec, o in zip(specs, batch.outcomes)]
 
