@@ -88,12 +88,18 @@ ProgressFn = Callable[[int, int, str], None]
 #: ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL=1s``
 #: (and the others, README "Distributed runs"). The system monitor (psutil every 500 ms) and the memory
 #: monitor (every 100 ms) polled less often: with them, planner tasks took 1.3-1.7x the CPU time here.
-GIL_FRIENDLY_CONFIG: dict[str, Any] = {
+EMBEDDED_CLUSTER_CONFIG: dict[str, Any] = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.gil.enabled": False,
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.worker.memory.monitor-interval": "1s",
+    # the scheduler gives a one-thread worker one task at a time (Dask's default, 1.1, gives it two)
+    # and keeps the rest queued: the next task goes to the first worker that frees up, so none waits
+    # behind a long one while another worker sits idle (``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION``
+    # in a ``dask scheduler``'s environment). Queued means a batch of more than twice the cluster's
+    # threads in one task group: ``map`` submits each batch so.
+    "distributed.scheduler.worker-saturation": 1.0,
 }
 
 
@@ -157,7 +163,7 @@ class TaskRunner:
 
                 # the workers inherit this process's environment, plus ``worker_env`` (the nannies'
                 # ``env``), and the Dask configuration in force here (the nannies pass it on)
-                with dask.config.set(GIL_FRIENDLY_CONFIG):
+                with dask.config.set(EMBEDDED_CLUSTER_CONFIG):
                     self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                                 dashboard_address=None, silence_logs=logging.CRITICAL,
                                                 env=self.worker_env)
@@ -240,27 +246,32 @@ class TaskRunner:
             # the shared arguments ride along with each task (small configs): a task rerun on a
             # replacement worker then needs nothing from the one that died
             order = submission_order(costs, len(items))
-            futures = [None] * len(items)
-            for rank, i in enumerate(order):
-                # submitted in this order and prioritised by it: a free worker starts the next one
-                futures[i] = client.submit(fn, items[i], *extra_args, key=keys[i], pure=False, retries=0,
-                                           priority=len(items) - rank)
+            # one graph (``client.map`` ranks its tasks in the order given: the costliest first) of
+            # one task group (tuple keys ``(name, key)``): the scheduler then queues the tasks and
+            # hands the next one to whichever worker frees up, rather than spreading them over the
+            # workers up front by count, which left one worker idle while the other had a queue
+            n = len(items)
+            mapped = client.map(fn, [items[i] for i in order], *([a] * n for a in extra_args),
+                                key=[(self.name, keys[i]) for i in order], pure=False, retries=0)
+            futures = [None] * n
+            for f, i in zip(mapped, order):
+                futures[i] = f
             index = {f.key: i for i, f in enumerate(futures)}
             done = 0
             for fut in as_completed(futures):
                 i = index[fut.key]
                 if fut.status == "finished":
-                    outcomes[i] = TaskOutcome(fut.key, value=fut.result())
+                    outcomes[i] = TaskOutcome(keys[i], value=fut.result())
                 else:
                     exc = fut.exception()
                     tb = fut.traceback()
-                    outcomes[i] = TaskOutcome(fut.key, failure=TaskFailure(
-                        fut.key, describe(items[i]), f"{type(exc).__name__}: {exc}",
+                    outcomes[i] = TaskOutcome(keys[i], failure=TaskFailure(
+                        keys[i], describe(items[i]), f"{type(exc).__name__}: {exc}",
                         "".join(tb_module.format_tb(tb)) if tb is not None else ""))
                 fut.release()
                 done += 1
                 if progress is not None:
-                    progress(done, total, fut.key)
+                    progress(done, total, keys[i])
         final = [o for o in outcomes if o is not None]
         failures = [o.failure for o in final if o.failure is not None]
         for f in failures:
