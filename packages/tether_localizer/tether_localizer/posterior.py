@@ -21,7 +21,16 @@ likelihood is evaluated on a grid in ``log H`` (a coarse grid over the whole phy
 estimate is the shape at the maximum-likelihood ``H`` (refined by Gauss-Newton, so noise-free
 readings are reproduced exactly); the covariance is the second moment of the shape about that
 estimate under the posterior (prior flat in ``H``), plus the direct first-order effect of the
-length and elevation noise at fixed ``H``. A reel tension that no ``H`` reconciles with the lean
+length and elevation noise at fixed ``H`` and its cross term with the shift of the
+maximum-likelihood ``H`` that the same elevation (length) error causes (:func:`_ml_partials`).
+Where the posterior is weak (its sigma of ``log H`` above ``weak_rel``, flagged
+``weak_tension``) the second moment is widened across the shape curve to hold its bend over the
+tempered posterior (``TEMPER``). Where it is narrow (reported ``ok``), the covariance must also
+hold its tails: the shape at each end of the ``COVER_SIGMAS`` likelihood interval of ``H`` must
+lie within ``COVER_SIGMAS`` of the estimate (:func:`_cover_tails`). A shape that steepens or bends
+toward one end (toward slack it moves faster with ``H``) leaves that end outside the ellipse of a
+second moment dominated by the bulk, and a truth out in the tail (a 3-4 sigma reel tension or
+lean) would otherwise be reported ``ok`` 5-7 sigma off. A reel tension that no ``H`` reconciles with the lean
 (joint chi-square above ``CONSISTENT_CHI2``) is left out, flagged ``bad_tension``.
 """
 
@@ -33,7 +42,7 @@ from typing import NamedTuple
 import numpy as np
 
 from tether_localizer.shape import (dip_vec, free_xz_vec, grounded_xz_vec,
-                                    reel_tension_model_vec)
+                                    reel_tension_model_vec, tether_xz_vec)
 
 #: grid range in ``k = L / a`` [-]: from nearly straight to two hanging strands
 K_GRID_MIN = 1e-10
@@ -46,9 +55,13 @@ ZOOM_LOGLIK = 10.0
 #: the reel tension is left out when the best joint chi-square exceeds the lean-only one by more
 #: than this [-] (a 4-sigma disagreement)
 CONSISTENT_CHI2 = 16.0
-#: the covariance across the shape curve holds its bend over the posterior tempered by this
-#: (likelihood ** (1 / TEMPER)) [-]
+#: a weak posterior's covariance across the shape curve holds its bend over the posterior
+#: tempered by this (likelihood ** (1 / TEMPER)) [-]
 TEMPER = 3.0
+#: a narrow posterior's covariance holds the shape at both ends of the likelihood interval of H
+#: of this many sigmas within as many sigmas of the estimate (0 = off; the same 4 sigmas over
+#: which ``catenary.NL_SIGMAS`` checks first order) [-]
+COVER_SIGMAS = 4.0
 #: the prior on H is flat up to about PRIOR_SCALE times the UAV's weight, exp(-H / (s G)) [-]
 PRIOR_SCALE = 1.0
 #: the local grid (common case): N_LOCAL points over H +- LOCAL_SPAN sigma, kept when both
@@ -119,6 +132,40 @@ def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT,
     vTe = vT + dT_dt * dT_dt * vt + dT_dL * dT_dL * vl + fr * fr / 3.0
     reel_ll = np.where(T_on, -0.5 * (T - Tp) ** 2 / vTe, 0.0)
     return lean_ll, reel_ll, grounded
+
+
+def _ml_partials(u, L, c, s, t, lean_on, T_on, h, rg, G, vb, vt, vl, vT, mu):
+    """How the maximum-likelihood ``log H`` moves with the measured elevation and length:
+    ``(du/dtheta [1/rad], du/dL [1/m])`` at ``u`` (M,), to first order (implicit function of
+    the weighted least-squares condition on the lean and reel residuals, each with the variance
+    its likelihood uses).
+
+    The elevation enters the lean's prediction ``atan2(G + H tan theta, H)`` and the free reel
+    tension, the length only the free reel tension; a tether on the floor pulls ``H + rho g h``
+    at the reel, independent of both."""
+    H = np.exp(u)
+    grounded, _, r2, vbe = _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt)
+    db_du = -G * H / r2
+    db_dt = H * H / (c * c * r2)
+    _, dTdH = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
+    v = H * t - rg * L
+    tf = np.sqrt(H * H + v * v)
+    dT_du = H * dTdH
+    dT_dt = np.where(grounded, 0.0, v * H / (c * c * tf))
+    dT_dL = np.where(grounded, 0.0, -v * rg / tf)
+    hh = np.where(grounded, h, 0.0)
+    d = np.where(grounded, L - H / rg * t - np.sqrt(hh * hh + 2.0 * H / rg * hh), 0.0)
+    fr = mu * rg * np.maximum(d, 0.0)
+    vTe = vT + dT_dt * dT_dt * vt + dT_dL * dT_dL * vl + fr * fr / 3.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        wb = np.where(lean_on, 1.0 / vbe, 0.0)
+        wT = np.where(T_on, 1.0 / vTe, 0.0)
+        den = wb * db_du * db_du + wT * dT_du * dT_du
+        ok = den > 0.0
+        dens = np.where(ok, den, 1.0)
+        du_dt = np.where(ok, -(wb * db_du * db_dt + wT * dT_du * dT_dt) / dens, 0.0)
+        du_dl = np.where(ok, -(wT * dT_du * dT_dL) / dens, 0.0)
+    return np.nan_to_num(du_dt), np.nan_to_num(du_dl)
 
 
 def _solve_vec(ll_parts, gn_step, L, rg, T_on, m, seeds=None):
@@ -252,7 +299,9 @@ def h_posterior_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float
     if both.any():
         le_b, re_b, _ = ll_parts(ub[:, None], Tf)
         dropped = both & (-2.0 * (le_b[:, 0] + re_b[:, 0]) > CONSISTENT_CHI2)
-    joint = _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped, True)
+    gu = _ml_partials(ub, L, c, s, t, lean_ok, Tf, h, rg, G, vb, vt, vl, vT, mu)
+    joint = _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped, True,
+                       gu)
     if not dropped.any():
         return joint
     i = np.flatnonzero(dropped)
@@ -292,13 +341,14 @@ def h_local_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float, vt
     best = ll.max(axis=1)
     contained = ((ll[:, 0] < best - LOCAL_EDGE_LOGLIK) & (ll[:, -1] < best - LOCAL_EDGE_LOGLIK)
                  & ~gr.any(axis=1))
+    gu = _ml_partials(uc, L, c, s, t, lean_ok, Tf, h, rg, G, vb, vt, vl, vT, mu)
     post = _summarize(u, ll, gr, uc, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel,
-                      np.zeros(m, dtype=bool), False)
+                      np.zeros(m, dtype=bool), False, gu)
     return post, contained
 
 
 def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped,
-               mean_at_edge: bool) -> HPosterior:
+               mean_at_edge: bool, gu=None) -> HPosterior:
     """Estimate and covariance from the log-likelihood ``ll`` on the grid ``u`` (M, K) in log H
     (grounded mask ``gr``) and the chosen ``log H`` ``ub`` (M,): the shape at ``ub`` (or, with
     ``mean_at_edge``, the posterior mean where ``ub`` is the slack end of ``[lo, hi]``), the
@@ -316,11 +366,15 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
     # direct partials at fixed H: free (d/dL: c/q, w/q; d/dtheta: -z/q, L g/q), grounded (1, 0;
     # x_t, z_t)
     xl, zl, xt, zt = c / q, w / q, -zb / q, L * g / q
+    # and along the shape curve, per unit log H: a dX/da, a dZ/da
+    xu, zu = xb - L * c / q, zb - L * w / q
     if grb.any():
         i = np.flatnonzero(grb)
-        gx, gz, _, _, gxt, gzt, _ = grounded_xz_vec(L[i], c[i], s[i], L[i] / kb[i], h[i])
-        xb, zb, xl, zl, xt, zt = (v.copy() for v in (xb, zb, xl, zl, xt, zt))
+        ag = L[i] / kb[i]
+        gx, gz, gxa, gza, gxt, gzt, _ = grounded_xz_vec(L[i], c[i], s[i], ag, h[i])
+        xb, zb, xl, zl, xt, zt, xu, zu = (v.copy() for v in (xb, zb, xl, zl, xt, zt, xu, zu))
         xb[i], zb[i], xl[i], zl[i], xt[i], zt[i] = gx, gz, 1.0, 0.0, gxt, gzt
+        xu[i], zu[i] = ag * gxa, ag * gza
     # posterior weights: likelihood x prior x the cell width in log H (dH = H du); the prior is
     # flat in H up to about the UAV's weight and falls off beyond (exp(-H / G)): a UAV cannot
     # hold a horizontal pull of many times its weight, and the taut plateau of the lean's
@@ -339,12 +393,32 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
         hb = np.where(edge, (wgt * H).sum(axis=1), hb)
     dx = xs - xb[:, None]
     dz = zs - zb[:, None]
-    mxx, mxz, mzz = _bent_moments_vec(ll, log_prior, dx, dz)
+    um = (wgt * u).sum(axis=1)
+    su = np.sqrt(np.maximum((wgt * (u - um[:, None]) ** 2).sum(axis=1), 0.0))
+    narrow = su <= weak_rel
+    # a weak posterior keeps the bend of its curve by the tempered second moment; a narrow one
+    # its plain second moment, widened below to hold the ends of its likelihood interval
+    mxx, mxz, mzz = _bent_moments_vec(ll, log_prior, dx, dz, np.where(narrow, 1.0, TEMPER))
     axx = mxx + xl * xl * vl + xt * xt * vt
     axz = mxz + xl * zl * vl + xt * zt * vt
     azz = mzz + zl * zl * vl + zt * zt * vt
-    um = (wgt * u).sum(axis=1)
-    su = np.sqrt(np.maximum((wgt * (u - um[:, None]) ** 2).sum(axis=1), 0.0))
+    if gu is not None:
+        # the same elevation (length) error moves the shape at fixed H and, through the lean's
+        # and the reel's predictions, the maximum-likelihood H: the cross term of the two, as
+        # first order has it (kept only where the sum stays positive definite)
+        ut, ul = gu
+        cxx = 2.0 * xu * (xt * ut * vt + xl * ul * vl)
+        cxz = (xu * zt + zu * xt) * ut * vt + (xu * zl + zu * xl) * ul * vl
+        czz = 2.0 * zu * (zt * ut * vt + zl * ul * vl)
+        nx, nxz, nz = axx + cxx, axz + cxz, azz + czz
+        pd = (nx > 0.0) & (nz > 0.0) & (nx * nz - nxz * nxz > 0.0)
+        axx, axz, azz = (np.where(pd, a1, a0) for a1, a0 in ((nx, axx), (nxz, axz), (nz, azz)))
+    if COVER_SIGMAS > 0.0 and narrow.any():
+        i = np.flatnonzero(narrow)
+        r = _cover_tails(u[i], ll[i], ub[i], L[i], c[i], s[i], h[i], rg, xb[i], zb[i], axx[i],
+                         axz[i], azz[i])
+        axx, axz, azz = axx.copy(), axz.copy(), azz.copy()
+        axx[i], axz[i], azz[i] = r
     return HPosterior(hb, xb, zb, axx, axz, azz, grb, dropped, su > weak_rel)
 
 
@@ -368,17 +442,83 @@ def _mixture(joint: HPosterior, a: HPosterior, b: HPosterior, rows: np.ndarray) 
     return HPosterior(**out)
 
 
+def _tail_points(u, ll, ub, level):
+    """Where the log-likelihood ``ll`` on the sorted grid ``u`` (M, K) first falls below the
+    level ``level`` (M,) going down and going up from ``ub`` (M,) (linear interpolation between
+    the grid points). Returns ``(u_lo, has_lo, u_hi, has_hi)``; ``has_*`` is False where the
+    likelihood stays above the level to the grid's end on that side (a plateau)."""
+    kk = u.shape[1]
+    idx = np.arange(kk)[None, :]
+    below = ll < level[:, None]
+    rows = np.arange(u.shape[0])
+    # low side: the last grid point below the level under ub
+    jl = np.where(below & (u < ub[:, None]), idx, -1).max(axis=1)
+    has_lo = jl >= 0
+    j0 = np.maximum(jl, 0)
+    j1 = np.minimum(j0 + 1, kk - 1)
+    # high side: the first grid point below the level above ub
+    jh = np.where(below & (u > ub[:, None]), idx, kk).min(axis=1)
+    has_hi = jh < kk
+    k1 = np.minimum(jh, kk - 1)
+    k0 = np.maximum(k1 - 1, 0)
+
+    def cross(a, b):
+        la, lb = ll[rows, a], ll[rows, b]
+        ua, ub_ = u[rows, a], u[rows, b]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            f = np.clip((level - la) / (lb - la), 0.0, 1.0)
+        f = np.where(np.isfinite(f), f, 0.0)
+        return ua + f * (ub_ - ua)
+    return cross(j0, j1), has_lo, cross(k1, k0), has_hi
+
+
+def _cover_tails(u, ll, ub, L, c, s, h, rg, xb, zb, axx, axz, azz):
+    """Widen the (X, Z) covariance [m^2] so that the shape at each end of the ``COVER_SIGMAS``
+    likelihood interval of H (where ``ll`` falls ``COVER_SIGMAS^2 / 2`` below its best) lies
+    within ``COVER_SIGMAS`` of the estimate ``(xb, zb)`` [m].
+
+    For a shape linear in H and a Gaussian likelihood those ends lie exactly on the
+    ``COVER_SIGMAS`` ellipse of the posterior's second moment and nothing changes. Where the
+    shape bends or steepens toward one end (toward slack, the shape moves faster with H), the
+    second moment about the estimate, dominated by the bulk, leaves that end outside: a truth
+    out in H's tail (a 3-4 sigma sensor draw) would sit 5-10 sigma off. Each offending end ``d``
+    (Mahalanobis ``m = d^T A^-1 d > K^2``) adds the smallest rank-one term along itself that
+    brings it onto the ellipse, ``(1 / K^2 - 1 / m) d d^T`` (Sherman-Morrison). A side with no
+    end (the likelihood levels off, a plateau the prior bounds) adds nothing."""
+    kk2 = COVER_SIGMAS * COVER_SIGMAS
+    level = ll.max(axis=1) - 0.5 * kk2
+    u_lo, has_lo, u_hi, has_hi = _tail_points(u, ll, ub, level)
+    for ue, has in ((u_lo, has_lo), (u_hi, has_hi)):
+        if not has.any():
+            continue
+        i = np.flatnonzero(has)
+        xe, ze, _ = tether_xz_vec(L[i], c[i], s[i], L[i] * rg / np.exp(ue[i]), h[i])
+        dx = xe - xb[i]
+        dz = ze - zb[i]
+        a, b, d = axx[i], axz[i], azz[i]
+        det = a * d - b * b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            m = (d * dx * dx - 2.0 * b * dx * dz + a * dz * dz) / det
+            add = np.where((det > 0.0) & np.isfinite(m) & (m > kk2), 1.0 / kk2 - 1.0 / m, 0.0)
+        axx, axz, azz = axx.copy(), axz.copy(), azz.copy()
+        axx[i] = a + add * dx * dx
+        axz[i] = b + add * dx * dz
+        azz[i] = d + add * dz * dz
+    return axx, axz, azz
+
+
 def _cells(u):
     """Trapezoid cell widths of the sorted grid points ``u`` (M, K) [-]."""
     pad = np.concatenate([u[:, :1], u, u[:, -1:]], axis=1)
     return 0.5 * (pad[:, 2:] - pad[:, :-2])
 
 
-def _bent_moments_vec(ll, log_prior, dx, dz):
+def _bent_moments_vec(ll, log_prior, dx, dz, temper):
     """Second moment (M, 2, 2 as xx, xz, zz) [m^2] of the shape offsets ``dx, dz`` (M, K) about
     the estimate under the posterior (log weights ``ll + log_prior``, ``log_prior`` the log prior
     mass of each grid cell), widened across its minor axis to hold the bend of the shape curve
-    over the tempered posterior (``ll / TEMPER + log_prior``, noise sigmas sqrt(TEMPER) larger).
+    over the tempered posterior (``ll / temper + log_prior``, noise sigmas sqrt(temper) larger;
+    ``temper`` [-] a scalar or (M,), 1 = no widening).
 
     The position is a curve in H; a Gaussian summary of a curved posterior is thin across the
     curve, and a truth out in H's tail (a 3-sigma lean) lies off the curve's chord. Along the
@@ -386,7 +526,7 @@ def _bent_moments_vec(ll, log_prior, dx, dz):
     lw = ll + log_prior
     wgt = np.exp(lw - lw.max(axis=1, keepdims=True))
     wgt /= wgt.sum(axis=1, keepdims=True)
-    lt = ll / TEMPER + log_prior
+    lt = ll / np.asarray(temper, dtype=float).reshape(-1, 1) + log_prior
     wt = np.exp(lt - lt.max(axis=1, keepdims=True))
     wt /= wt.sum(axis=1, keepdims=True)
     mxx, mxz, mzz = ((wgt * dx * dx).sum(axis=1), (wgt * dx * dz).sum(axis=1),
