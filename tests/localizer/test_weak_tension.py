@@ -142,3 +142,14 @@ def test_width_across_the_azimuth_holds_an_uncertain_span():
     var = np.einsum("ni,nij,nj->n", across, e.covariance, across)
     ratio = (err * err / var)[post]
     assert ratio.mean() < 2.0 and ratio.max() < 100.0, (ratio.mean(), ratio.max())
+
+
+def test_ok_readings_hold_the_tails_of_h():
+    """A reading reported ``ok`` from a narrow posterior holds the 4-sigma ends of its likelihood
+    interval of H: sim noise, reel tension on, 0.06-0.2 N, where a 4-sigma reel tension used to
+    be reported ok at NEES 46 (6.8 sigma)."""
+    from tether_localizer.consistency import SIM_NOISE, nees_by_band
+
+    for row in nees_by_band(SIM_NOISE, True, bands=((0.06, 0.1), (0.1, 0.2))):
+        assert row["nees_ok_max"] <= 25.0
+        assert 2.0 <= row["nees"] <= 4.5
