@@ -115,13 +115,12 @@ def _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt):
     return grounded, np.arctan2(gy, H), r2, vb + db_dt * db_dt * vt
 
 
-def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT, mu):
-    """Log-likelihood parts (chi-square halves, negated) of ``H`` (broadcast (M, K)): returns
-    ``(lean_ll, reel_ll, grounded, d)`` with 0 where a measurement is off."""
-    grounded, bpred, _, vbe = _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt)
-    lean_ll = np.where(lean_on, -0.5 * (beta - bpred) ** 2 / vbe, 0.0)
-    # reel
-    Tp, _ = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
+def _reel_model_vec(H, L, c, s, t, h, rg, grounded, vt, vl, vT, mu):
+    """What the reel's tension says for ``H`` [N]: the predicted reel tension ``Tp`` [N], its
+    partials ``dT/dH`` [-], ``dT/dtheta`` [N/rad] and ``dT/dL`` [N/m] (zero on the floor,
+    where the reel pulls ``H + rho g h``), and the tension's variance widened by the elevation
+    and length noise and, on the floor, by friction over the lying length [N^2]."""
+    Tp, dTdH = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
     v = H * t - rg * L
     tf = np.sqrt(H * H + v * v)
     dT_dt = np.where(grounded, 0.0, v * H / (c * c * tf))
@@ -130,6 +129,15 @@ def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT,
     d = np.where(grounded, L - H / rg * t - np.sqrt(hh * hh + 2.0 * H / rg * hh), 0.0)
     fr = mu * rg * np.maximum(d, 0.0)
     vTe = vT + dT_dt * dT_dt * vt + dT_dL * dT_dL * vl + fr * fr / 3.0
+    return Tp, dTdH, dT_dt, dT_dL, vTe
+
+
+def _loglik_vec(H, L, c, s, t, beta, lean_on, T, T_on, h, rg, G, vb, vt, vl, vT, mu):
+    """Log-likelihood parts (chi-square halves, negated) of ``H`` (broadcast (M, K)): returns
+    ``(lean_ll, reel_ll, grounded)`` with 0 where a measurement is off."""
+    grounded, bpred, _, vbe = _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt)
+    lean_ll = np.where(lean_on, -0.5 * (beta - bpred) ** 2 / vbe, 0.0)
+    Tp, _, _, _, vTe = _reel_model_vec(H, L, c, s, t, h, rg, grounded, vt, vl, vT, mu)
     reel_ll = np.where(T_on, -0.5 * (T - Tp) ** 2 / vTe, 0.0)
     return lean_ll, reel_ll, grounded
 
@@ -147,16 +155,8 @@ def _ml_partials(u, L, c, s, t, lean_on, T_on, h, rg, G, vb, vt, vl, vT, mu):
     grounded, _, r2, vbe = _lean_model_vec(H, L, c, s, t, h, rg, G, vb, vt)
     db_du = -G * H / r2
     db_dt = H * H / (c * c * r2)
-    _, dTdH = reel_tension_model_vec(H, L, c, s, rg, h, grounded)
-    v = H * t - rg * L
-    tf = np.sqrt(H * H + v * v)
+    _, dTdH, dT_dt, dT_dL, vTe = _reel_model_vec(H, L, c, s, t, h, rg, grounded, vt, vl, vT, mu)
     dT_du = H * dTdH
-    dT_dt = np.where(grounded, 0.0, v * H / (c * c * tf))
-    dT_dL = np.where(grounded, 0.0, -v * rg / tf)
-    hh = np.where(grounded, h, 0.0)
-    d = np.where(grounded, L - H / rg * t - np.sqrt(hh * hh + 2.0 * H / rg * hh), 0.0)
-    fr = mu * rg * np.maximum(d, 0.0)
-    vTe = vT + dT_dt * dT_dt * vt + dT_dL * dT_dL * vl + fr * fr / 3.0
     with np.errstate(invalid="ignore", divide="ignore"):
         wb = np.where(lean_on, 1.0 / vbe, 0.0)
         wT = np.where(T_on, 1.0 / vTe, 0.0)
