@@ -220,7 +220,7 @@ class TaskRunner:
             progress: ``(done, total, key)`` after each task comes back, in completion order.
             extra_args: the same further arguments for every task (small: sent with each task).
             costs: expected relative run time of each task (any unit; larger runs first on a
-                cluster; ignored serially). Non-finite or missing values count as 0.
+                cluster; ignored serially). Non-finite values count as 0.
         """
         keys = list(keys) if keys is not None else [f"{self.name}-{i}" for i in range(len(items))]
         if len(set(keys)) != len(keys):
