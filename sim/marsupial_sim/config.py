@@ -337,6 +337,11 @@ class SimConfig:
         teams: several teams in the one world (see :class:`TeamConfig`); None (default): one
             team, unnamed, built from the fields above exactly as a single-team sim.
         gui: the PyBullet window's camera and panes (see :class:`GuiConfig`).
+        camera_rendering: keep PyBullet's TinyRenderer in the physics client, for code of yours
+            that calls ``getCameraImage`` on it (a headless camera). Off by default: the sim
+            renders nothing there (the window is a separate viewer client), and the renderer
+            meshes every collider a body is created with, which halved the sim's speed while the
+            reel moves (:func:`marsupial_sim.client.drop_renderer`).
     """
 
     world: str = "studio"
@@ -355,6 +360,7 @@ class SimConfig:
     ground_station: GroundStationConfig = field(default_factory=GroundStationConfig)
     teams: list[TeamConfig] | None = None
     gui: GuiConfig = field(default_factory=GuiConfig)
+    camera_rendering: bool = False
 
     @property
     def substeps(self) -> int:
@@ -381,6 +387,7 @@ class SimConfig:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the field for settings the sim cannot run with."""
+        validate.boolean(self.camera_rendering, "SimConfig.camera_rendering", error=ValueError)
         if self.teams is not None:
             self._validate_teams()
             return

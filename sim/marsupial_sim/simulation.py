@@ -31,6 +31,7 @@ import math
 
 import numpy as np
 
+from marsupial_sim.client import drop_renderer
 from marsupial_sim.config import SimConfig
 from marsupial_sim.readings import GroundTruth, SensorFrame
 from marsupial_sim.team import Team, model_path
@@ -91,6 +92,8 @@ class MarsupialSim:
         p = self._p
         self._step_simulation = direct_call(p, "stepSimulation")
         p.resetSimulation()
+        if not cfg.camera_rendering:
+            drop_renderer(p)
         p.setGravity(0.0, 0.0, -cfg.gravity_m_s2)
         p.setPhysicsEngineParameter(fixedTimeStep=self._dt_phys, numSubSteps=0,
                                     numSolverIterations=cfg.solver_iterations, deterministicOverlappingPairs=1,
