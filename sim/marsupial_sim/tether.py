@@ -445,12 +445,27 @@ class TetherChain:
                          torque_body: np.ndarray, force_world: np.ndarray) -> None:
         """Apply rotor forces (body frame, (k, 3) [N]) at body-frame points ((k, 3) [m] from the
         centre of mass), a body torque [N m] and a world-frame force at the centre of mass [N].
-        Forces last one physics step (PyBullet clears them after each step)."""
-        force, body, link = self._apply_force, self.body, self.uav_link
-        com, orn = self.uav_pose()
-        rot = quat_to_matrix(orn)
+        Forces last one physics step (PyBullet clears them after each step).
+
+        Applied as their resultant: one force at the centre of mass and one torque (each rotor's
+        ``r x f`` added to ``torque_body``), which is what PyBullet makes of forces at points on
+        one link; two calls instead of six."""
+        body, link = self.body, self.uav_link
+        com, orn = self._get_link_state(body, link)[:2]
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = quat_to_matrix(orn).tolist()
+        fx = fy = fz = 0.0
+        mx, my, mz = (float(v) for v in torque_body)
+        for (ax, ay, az), (px, py, pz) in zip(np.asarray(forces_body, float).tolist(),
+                                              np.asarray(positions_body, float).tolist()):
+            fx += ax
+            fy += ay
+            fz += az
+            mx += py * az - pz * ay
+            my += pz * ax - px * az
+            mz += px * ay - py * ax
+        wx, wy, wz = (float(v) for v in force_world)
         world = self._pb.WORLD_FRAME
-        for f, r in zip(forces_body, positions_body):
-            force(body, link, (rot @ f).tolist(), (com + rot @ r).tolist(), world)
-        self._apply_torque(body, link, (rot @ torque_body).tolist(), world)
-        force(body, link, list(force_world), com.tolist(), world)
+        self._apply_force(body, link, [r00 * fx + r01 * fy + r02 * fz + wx, r10 * fx + r11 * fy + r12 * fz + wy,
+                                       r20 * fx + r21 * fy + r22 * fz + wz], list(com), world)
+        self._apply_torque(body, link, [r00 * mx + r01 * my + r02 * mz, r10 * mx + r11 * my + r12 * mz,
+                                        r20 * mx + r21 * my + r22 * mz], world)
