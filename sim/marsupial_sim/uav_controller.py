@@ -84,17 +84,10 @@ def rotor_positions_body(arm_length_m: float) -> np.ndarray:
 ROTOR_SPIN = np.array([1.0, -1.0, 1.0, -1.0])
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product of two 3-vectors: the same arithmetic as ``np.cross``, without its
-    general-shape overhead (the controller runs once per team per control period)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
 @lru_cache(maxsize=16)
-def _mixer_cached(arm_length_m: float, yaw_moment_coeff_m: float) -> np.ndarray:
-    mix = mixer_matrix(arm_length_m, yaw_moment_coeff_m)
-    mix.setflags(write=False)
-    return mix
+def _mixer_inverse_cached(arm_length_m: float, yaw_moment_coeff_m: float) -> tuple[tuple[float, ...], ...]:
+    """Rows of the mixer's inverse: rotor thrusts from ``[T, tau_x, tau_y, tau_z]``."""
+    return tuple(tuple(row) for row in np.linalg.inv(mixer_matrix(arm_length_m, yaw_moment_coeff_m)).tolist())
 
 
 def mixer_matrix(arm_length_m: float, yaw_moment_coeff_m: float) -> np.ndarray:
@@ -127,57 +120,88 @@ def compute_rotor_thrusts(state: UavState, target_position: np.ndarray, target_v
         rotor thrusts [N] (4,), each in ``[0, max_rotor_thrust_n]``, and the new memory.
         A non-finite state or set point returns equal thrusts that carry the weight, with the
         memory unchanged (a safe fallback, not a controller output).
+
+    The arithmetic is in plain floats, one axis at a time (it runs once per team per control
+    period; numpy's per-call overhead on 3-vectors was most of its 140 us). The same formulas
+    as the module docstring's; ``tests/sim/test_uav_controller.py`` keeps the numpy version and
+    compares them.
     """
     m, g = params.mass_kg, params.gravity_m_s2
-    inputs = (state.position, state.velocity, state.quaternion, state.angular_velocity_body,
-              target_position, target_velocity)
-    if not all(np.all(np.isfinite(v)) for v in inputs) or not math.isfinite(target_yaw):
+    pos, vel, w = _vec3(state.position), _vec3(state.velocity), _vec3(state.angular_velocity_body)
+    qx, qy, qz, qw = (float(v) for v in state.quaternion)
+    tp, tv = _vec3(target_position), _vec3(target_velocity)
+    if not (all(math.isfinite(v) for v in (*pos, *vel, *w, qx, qy, qz, qw, *tp, *tv))
+            and math.isfinite(target_yaw)):
         hover = np.full(4, min(m * g / 4.0, params.max_rotor_thrust_n))
         return hover, memory
-    kp, kd, ki = (np.asarray(v, dtype=float) for v in (gains.pos_kp, gains.pos_kd, gains.pos_ki))
-    err = np.asarray(target_position, float) - state.position
-    clip = gains.integral_error_clip_m
-    integral = memory.integral + np.where(np.abs(err) < clip, err, 0.0) * dt   # conditional integration
-    # anti-windup: clamp the integral's contribution
-    lim = gains.integral_limit_m_s2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        bound = np.where(ki > 0, lim / np.maximum(ki, 1e-12), 0.0)
-    integral = np.clip(integral, -bound, bound)
-    approach = np.where(kd > 0, kp / np.maximum(kd, 1e-12), 0.0) * err
-    speed = float(np.linalg.norm(approach))
+    kp, kd, ki = _gain3(gains.pos_kp), _gain3(gains.pos_kd), _gain3(gains.pos_ki)
+    clip, lim, dt = gains.integral_error_clip_m, gains.integral_limit_m_s2, float(dt)
+    integral, approach = [], []
+    for i, prev in enumerate(_vec3(memory.integral)):
+        e = tp[i] - pos[i]
+        acc_i = prev + (e if abs(e) < clip else 0.0) * dt          # conditional integration
+        bound = lim / max(ki[i], 1e-12) if ki[i] > 0 else 0.0         # anti-windup clamp
+        integral.append(min(max(acc_i, -bound), bound))
+        approach.append((kp[i] / max(kd[i], 1e-12) if kd[i] > 0 else 0.0) * e)
+    speed = math.sqrt(approach[0] ** 2 + approach[1] ** 2 + approach[2] ** 2)
     if speed > gains.max_speed_m_s:
-        approach *= gains.max_speed_m_s / speed
-    v_cmd = np.asarray(target_velocity, float) + approach
-    acc = kd * (v_cmd - state.velocity) + ki * integral
-    horiz = acc[:2]
-    hn = float(np.linalg.norm(horiz))
+        f = gains.max_speed_m_s / speed
+        approach = [a * f for a in approach]
+    ax, ay, az = (kd[i] * (tv[i] + approach[i] - vel[i]) + ki[i] * integral[i] for i in range(3))
+    hn = math.sqrt(ax * ax + ay * ay)
     if hn > gains.max_accel_m_s2:
-        acc[:2] = horiz * (gains.max_accel_m_s2 / hn)
-    acc[2] = max(acc[2] + g, 0.2 * g)
-    # tilt limit
-    tilt_max = math.tan(gains.max_tilt_rad)
-    hn = float(np.linalg.norm(acc[:2]))
-    if hn > tilt_max * acc[2]:
-        acc[:2] *= tilt_max * acc[2] / hn
-    force = m * acc
-    rot = quat_to_matrix(state.quaternion)
-    z_body = rot[:, 2]
-    collective = float(force @ z_body)
-    z_des = force / np.linalg.norm(force)
-    x_c = np.array([math.cos(target_yaw), math.sin(target_yaw), 0.0])
-    y_des = _cross(z_des, x_c)
-    y_des /= np.linalg.norm(y_des)
-    x_des = _cross(y_des, z_des)
-    rot_des = np.column_stack([x_des, y_des, z_des])
-    e_mat = 0.5 * (rot_des.T @ rot - rot.T @ rot_des)
-    e_rot = np.array([e_mat[2, 1], e_mat[0, 2], e_mat[1, 0]])
-    w = np.asarray(state.angular_velocity_body, float)
-    inertia = np.asarray(params.inertia_diag, float)
-    k_att = np.array([gains.att_kp, gains.att_kp, gains.yaw_kp])
-    k_rate = np.array([gains.att_kd, gains.att_kd, gains.yaw_kd])
-    torque = inertia * (-k_att * e_rot - k_rate * w) + _cross(w, inertia * w)
-    mix = _mixer_cached(float(params.arm_length_m), float(params.yaw_moment_coeff_m))
-    wrench = np.array([max(collective, 0.0), *torque])
-    thrusts = np.linalg.solve(mix, wrench)
-    thrusts = np.clip(thrusts, 0.0, params.max_rotor_thrust_n)
-    return thrusts, ControllerMemory(integral=integral)
+        f = gains.max_accel_m_s2 / hn
+        ax, ay = ax * f, ay * f
+    az = max(az + g, 0.2 * g)
+    tilt_max = math.tan(gains.max_tilt_rad)                           # tilt limit
+    hn = math.sqrt(ax * ax + ay * ay)
+    if hn > tilt_max * az:
+        f = tilt_max * az / hn
+        ax, ay = ax * f, ay * f
+    fx, fy, fz = m * ax, m * ay, m * az
+    # R's columns r0, r1, r2 (body axes in map); the desired axes d0, d1, d2
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = quat_to_matrix((qx, qy, qz, qw)).tolist()
+    collective = fx * r02 + fy * r12 + fz * r22
+    fn = math.sqrt(fx * fx + fy * fy + fz * fz)
+    d2 = (fx / fn, fy / fn, fz / fn)
+    xc = (math.cos(target_yaw), math.sin(target_yaw), 0.0)
+    d1 = _cross3(d2, xc)
+    n1 = math.sqrt(d1[0] ** 2 + d1[1] ** 2 + d1[2] ** 2)
+    d1 = (d1[0] / n1, d1[1] / n1, d1[2] / n1)
+    d0 = _cross3(d1, d2)
+    r0, r1, r2 = (r00, r10, r20), (r01, r11, r21), (r02, r12, r22)
+    # e_R = 1/2 vee(Rd^T R - R^T Rd): (Rd^T R)_ij = d_i . r_j
+    e = (0.5 * (_dot3(d2, r1) - _dot3(r2, d1)), 0.5 * (_dot3(d0, r2) - _dot3(r0, d2)),
+         0.5 * (_dot3(d1, r0) - _dot3(r1, d0)))
+    inertia = _vec3(params.inertia_diag)
+    k_att = (gains.att_kp, gains.att_kp, gains.yaw_kp)
+    k_rate = (gains.att_kd, gains.att_kd, gains.yaw_kd)
+    jw = (inertia[0] * w[0], inertia[1] * w[1], inertia[2] * w[2])
+    gyro = _cross3(w, jw)
+    torque = [inertia[i] * (-k_att[i] * e[i] - k_rate[i] * w[i]) + gyro[i] for i in range(3)]
+    inv = _mixer_inverse_cached(float(params.arm_length_m), float(params.yaw_moment_coeff_m))
+    wrench = (max(collective, 0.0), *torque)
+    top = params.max_rotor_thrust_n
+    thrusts = [min(max(row[0] * wrench[0] + row[1] * wrench[1] + row[2] * wrench[2] + row[3] * wrench[3], 0.0),
+                   top) for row in inv]
+    return np.array(thrusts), ControllerMemory(integral=np.array(integral))
+
+
+def _vec3(v) -> tuple[float, float, float]:
+    a, b, c = (float(x) for x in v)
+    return a, b, c
+
+
+def _gain3(v) -> tuple[float, float, float]:
+    """A per-axis gain: a 3-sequence, or one number for every axis."""
+    if isinstance(v, (int, float)):
+        return float(v), float(v), float(v)
+    return _vec3(v)
+
+
+def _dot3(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross3(a, b) -> tuple[float, float, float]:
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
