@@ -24,9 +24,8 @@ def test_submission_order_is_longest_first_and_stable() -> None:
 
 
 def _started_at(item: int) -> tuple[int, float]:
-    t = time.monotonic()
-    time.sleep(0.05)
-    return item, t
+    """The item and when its task started [s, this process's monotonic clock]."""
+    return item, time.monotonic()
 
 
 @pytest.mark.slow
