@@ -132,6 +132,13 @@ class FlightSpec:
         """Unique name of the flight (Dask key)."""
         return f"flight-{'sweep' if self.sweep else 'main'}-{self.method}-{self.tension_n:g}N"
 
+    def points(self, config: "ExperimentConfig") -> int | None:
+        """How many grid targets this flight flies (None = all): ``config.points`` on the main
+        grid, ``config.sweep_points`` (default: the same) in the sweep."""
+        if not self.sweep or config.sweep_points is None:
+            return config.points
+        return config.sweep_points
+
 
 def flight_specs(config: ExperimentConfig) -> list[FlightSpec]:
     """The experiment's flights in serial order: each method on the main grid, then the sweep."""
@@ -144,9 +151,7 @@ def fly_flight(spec: FlightSpec, config: ExperimentConfig, make_sim: SimFactory,
                floor_z: float | None = None, progress: Callable[[str], None] | None = None) -> list[dict]:
     """Fly one :class:`FlightSpec` on a fresh simulator (seeded by ``config.seed``); its trial records
     as dicts. The same flight gives the same records in any process and order."""
-    points = config.points if not spec.sweep else (config.sweep_points if config.sweep_points is not None
-                                                    else config.points)
-    idx = select_points(targets_reel, points)
+    idx = select_points(targets_reel, spec.points(config))
     offline_methods = tuple(config.methods) + ((CATENARY_LEAN,) if "catenary" in config.methods else ())
     recs = fly_grid(make_sim, spec.method, targets_reel, idx, estimate_fn, tension=spec.tension_n,
                     seed=config.seed, corrector=config.corrector, settings=config.trial,
@@ -180,9 +185,7 @@ def flight_cost_hints(specs: list[FlightSpec], config: ExperimentConfig, estimat
     per_call: dict[tuple, float] = {}
     hints = []
     for spec in specs:
-        points = config.points if not spec.sweep else (config.sweep_points if config.sweep_points is not None
-                                                        else config.points)
-        idx = np.asarray(select_points(targets_reel, points), int)
+        idx = np.asarray(select_points(targets_reel, spec.points(config)), int)
         pts = targets_reel[idx]
         if spec.sweep or config.reel_mode == "tension":
             h = np.full(len(pts), spec.tension_n)

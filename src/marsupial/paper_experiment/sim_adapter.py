@@ -240,8 +240,7 @@ def _failed_flight(spec, config: ExperimentConfig, targets: np.ndarray, reason: 
     keep their rows, the failure is visible)."""
     from marsupial.paper_experiment.runner import TrialRecord
 
-    points = config.points if not spec.sweep else (config.sweep_points if config.sweep_points is not None
-                                                    else config.points)
+    points = spec.points(config)
     return [TrialRecord(spec.method, spec.tension_n, int(i), [float(v) for v in targets[int(i)]], [math.nan] * 3,
                         failed=True, reason=reason).to_dict() for i in select_points(targets, points)]
 
