@@ -153,3 +153,56 @@ def test_ok_readings_hold_the_tails_of_h():
     for row in nees_by_band(SIM_NOISE, True, bands=((0.06, 0.1), (0.1, 0.2))):
         assert row["nees_ok_max"] <= 25.0
         assert 2.0 <= row["nees"] <= 4.5
+
+
+def test_ok_readings_hold_a_lean_and_an_elevation_error_together():
+    """Sim noise, no reel tension, 0.2-0.5 N: a +2.7 sigma lean and a -2.6 sigma elevation error
+    push H the same way; the ring over the elevation error and H jointly holds it (it was
+    reported ok at NEES 26.8 with the ends of H's interval alone)."""
+    from tether_localizer.consistency import SIM_NOISE, nees_by_band
+
+    (row,) = nees_by_band(SIM_NOISE, False, bands=((0.2, 0.5),))
+    assert row["nees_ok_max"] <= 25.0, row
+    assert 2.0 <= row["nees"] <= 4.5, row
+
+
+@pytest.mark.parametrize("floor_z", [None, -0.45])
+def test_lean_only_slack_bands_are_consistent(floor_z):
+    """Default noise, no reel tension: at 0.03-0.06 N the lean says almost nothing about H and
+    the prior decides. Flat in H it left slack truths in the posterior's thin tail (mean NEES
+    5.04 / 5.09) and made 0.1-0.2 N too wide (1.85); the room prior puts both in 2-4.5."""
+    from tether_localizer.consistency import nees_by_band
+
+    rows = nees_by_band(SensorNoise(), False, bands=((0.03, 0.06), (0.1, 0.2)), floor_z=floor_z)
+    for row in rows:
+        assert 2.0 <= row["nees"] <= 4.5, row
+
+
+@pytest.mark.parametrize("floor", [False, True])
+def test_prior_is_the_density_of_readings_of_each_position(floor):
+    """The prior of each H is |d(X, Z)/d(L, theta)| at fixed H (the UAV anywhere in the room),
+    times exp(-H / G), per cell of log H: checked against central differences of the shape."""
+    from tether_localizer.posterior import PRIOR_SCALE, _cells, _log_prior
+    from tether_localizer.shape import tether_xz_vec
+
+    rg, G = 0.0061 * 9.81, 6.0
+    H = np.array([0.02, 0.05, 0.1, 0.3, 1.0, 3.0])
+    n = H.size
+    L, th = np.full(n, 2.4), np.full(n, 0.9)
+    h = np.full(n, 0.3 if floor else np.inf)
+
+    def xz(dl, dt):
+        return tether_xz_vec(L + dl, np.cos(th + dt), np.sin(th + dt), (L + dl) * rg / H, h)
+
+    e = 1e-6
+    xlp, zlp, _ = xz(e, 0.0)
+    xlm, zlm, _ = xz(-e, 0.0)
+    xtp, ztp, _ = xz(0.0, e)
+    xtm, ztm, _ = xz(0.0, -e)
+    jac = np.abs((xlp - xlm) * (ztp - ztm) - (xtp - xtm) * (zlp - zlm)) / (4.0 * e * e)
+    gr = xz(0.0, 0.0)[2]
+    assert gr.any() == floor
+    u = np.log(H)[None, :]
+    want = np.log(_cells(u)[0]) + np.log(jac) - H / (PRIOR_SCALE * G)
+    got = _log_prior(u, L[:1], np.cos(th[:1]), np.sin(th[:1]), gr[None, :], rg, G)[0]
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)

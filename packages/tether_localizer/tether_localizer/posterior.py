@@ -17,21 +17,28 @@ elevation (and length) noise on the prediction. Where the first-order estimate i
 (``sigma_H / H`` above ``SensorNoise.weak_tension_rel``) or the tether touches the floor, the
 likelihood is evaluated on a grid in ``log H`` (a coarse grid over the whole physical range,
 ``k = L / a`` from ``K_GRID_MIN`` to ``K_GRID_MAX``, then two zooms onto the region within
-``ZOOM_LOGLIK`` of the best point; bimodal reel-tension roots stay inside the window). The
-estimate is the shape at the maximum-likelihood ``H`` (refined by Gauss-Newton, so noise-free
-readings are reproduced exactly); the covariance is the second moment of the shape about that
-estimate under the posterior (prior flat in ``H``), plus the direct first-order effect of the
-length and elevation noise at fixed ``H`` and its cross term with the shift of the
-maximum-likelihood ``H`` that the same elevation (length) error causes (:func:`_ml_partials`).
-Where the posterior is weak (its sigma of ``log H`` above ``weak_rel``, flagged
-``weak_tension``) the second moment is widened across the shape curve to hold its bend over the
-tempered posterior (``TEMPER``). Where it is narrow (reported ``ok``), the covariance must also
-hold its tails: the shape at each end of the ``COVER_SIGMAS`` likelihood interval of ``H`` must
-lie within ``COVER_SIGMAS`` of the estimate (:func:`_cover_tails`). A shape that steepens or bends
-toward one end (toward slack it moves faster with ``H``) leaves that end outside the ellipse of a
-second moment dominated by the bulk, and a truth out in the tail (a 3-4 sigma reel tension or
-lean) would otherwise be reported ``ok`` 5-7 sigma off. A reel tension that no ``H`` reconciles with the lean
-(joint chi-square above ``CONSISTENT_CHI2``) is left out, flagged ``bad_tension``.
+``ZOOM_LOGLIK`` of the best point; bimodal reel-tension roots stay inside the window).
+
+The estimate is the shape at the maximum-likelihood ``H`` (refined by Gauss-Newton, so
+noise-free readings are reproduced exactly). The covariance is the second moment of the shape
+about it under the posterior, plus the direct first-order effect of the length and elevation
+noise at fixed ``H`` and its cross term with the shift of the maximum-likelihood ``H`` that the
+same elevation (length) error causes (:func:`_ml_partials`). The prior (:func:`_log_prior`): the
+UAV anywhere in the room with equal probability, ``H`` scale-free (log-uniform) up to about the
+UAV's weight; given the measured length and elevation that weights each ``H`` by the density of
+readings its position gives, ``|d(X, Z)/d(L, theta)|``. (A prior flat in ``H`` piles its weight
+on the taut side: readings whose truth was slack sat far outside their covariance, and those
+of a taut truth got one too wide.) Where the posterior is weak (its sigma of ``log H`` above
+``weak_rel``) the reading is flagged ``weak_tension``. Where it is narrow (reported ``ok``) the
+covariance must also hold its tails (:func:`_cover_tails`): the shape at each end of the
+``COVER_SIGMAS`` likelihood interval of ``H``, and at ``RING_POINTS`` points around the
+``COVER_SIGMAS`` ellipse of the elevation error and ``H`` jointly, must lie within
+``COVER_SIGMAS`` of the estimate. A shape that steepens or bends toward one end (toward slack it
+moves faster with ``H``) leaves that end outside the ellipse of a second moment dominated by the
+bulk, and a truth out in the tail (a 3-4 sigma reel tension or lean, or a lean and an elevation
+error that push ``H`` the same way) would otherwise be reported ``ok`` 5-7 sigma off. A reel
+tension that no ``H`` reconciles with the lean (joint chi-square above ``CONSISTENT_CHI2``) is
+left out, flagged ``bad_tension``.
 """
 
 from __future__ import annotations
@@ -55,14 +62,15 @@ ZOOM_LOGLIK = 10.0
 #: the reel tension is left out when the best joint chi-square exceeds the lean-only one by more
 #: than this [-] (a 4-sigma disagreement)
 CONSISTENT_CHI2 = 16.0
-#: a weak posterior's covariance across the shape curve holds its bend over the posterior
-#: tempered by this (likelihood ** (1 / TEMPER)) [-]
-TEMPER = 3.0
-#: a narrow posterior's covariance holds the shape at both ends of the likelihood interval of H
-#: of this many sigmas within as many sigmas of the estimate (0 = off; the same 4 sigmas over
-#: which ``catenary.NL_SIGMAS`` checks first order) [-]
+#: the covariance holds the shape at both ends of the likelihood interval of H of this many
+#: sigmas within as many sigmas of the estimate (0 = off; the same 4 sigmas over which
+#: ``catenary.NL_SIGMAS`` checks first order) [-]
 COVER_SIGMAS = 4.0
-#: the prior on H is flat up to about PRIOR_SCALE times the UAV's weight, exp(-H / (s G)) [-]
+#: ... and the shape at this many points, evenly spaced in angle, around the COVER_SIGMAS
+#: ellipse of the elevation error and H jointly [-]
+RING_POINTS = 8
+#: the prior on H is log-uniform up to about PRIOR_SCALE times the UAV's weight,
+#: exp(-H / (s G)) [-]
 PRIOR_SCALE = 1.0
 #: the local grid (common case): N_LOCAL points over H +- LOCAL_SPAN sigma, kept when both
 #: ends are LOCAL_EDGE_LOGLIK below the best point [-]
@@ -348,11 +356,14 @@ def h_local_vec(L, c, s, beta, lean_ok, T, h, rg: float, G: float, vb: float, vt
 
 
 def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropped,
-               mean_at_edge: bool, gu=None) -> HPosterior:
+               mean_at_edge: bool, gu) -> HPosterior:
     """Estimate and covariance from the log-likelihood ``ll`` on the grid ``u`` (M, K) in log H
     (grounded mask ``gr``) and the chosen ``log H`` ``ub`` (M,): the shape at ``ub`` (or, with
-    ``mean_at_edge``, the posterior mean where ``ub`` is the slack end of ``[lo, hi]``), the
-    posterior's bent second moment about it and the length/elevation terms at fixed H."""
+    ``mean_at_edge``, the posterior mean where ``ub`` is the slack end of ``[lo, hi]``); the
+    posterior's second moment about it (prior :func:`_log_prior`), the length/elevation terms at
+    fixed H and their cross term with the shift of the maximum-likelihood H (``gu``:
+    ``(du/dtheta, du/dL)``, :func:`_ml_partials`); a narrow posterior's also widened to hold its
+    tails (:func:`_cover_tails`)."""
     # shapes on the window and at the estimate
     H = np.exp(u)
     Lk = np.broadcast_to(L[:, None], u.shape)
@@ -375,15 +386,13 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
         xb, zb, xl, zl, xt, zt, xu, zu = (v.copy() for v in (xb, zb, xl, zl, xt, zt, xu, zu))
         xb[i], zb[i], xl[i], zl[i], xt[i], zt[i] = gx, gz, 1.0, 0.0, gxt, gzt
         xu[i], zu[i] = ag * gxa, ag * gza
-    # posterior weights: likelihood x prior x the cell width in log H (dH = H du); the prior is
-    # flat in H up to about the UAV's weight and falls off beyond (exp(-H / G)): a UAV cannot
-    # hold a horizontal pull of many times its weight, and the taut plateau of the lean's
-    # likelihood (beta -> theta as H -> inf) must not carry weight out to infinity
-    with np.errstate(divide="ignore"):
-        log_prior = np.log(_cells(u)) + u - H / (PRIOR_SCALE * max(G, 1e-300))
-    lw = ll + log_prior
+    # posterior weights: likelihood x prior (the UAV anywhere in the room, H scale-free)
+    lw = ll + _log_prior(u, L, c, s, gr, rg, G)
     wgt = np.exp(lw - lw.max(axis=1, keepdims=True))
     wgt /= wgt.sum(axis=1, keepdims=True)
+    um = (wgt * u).sum(axis=1)
+    su = np.sqrt(np.maximum((wgt * (u - um[:, None]) ** 2).sum(axis=1), 0.0))
+    narrow = su <= weak_rel
     # a maximum on the slack edge of the range is no peak but a plateau running out of it (both
     # figures only bound H from above): there the posterior mean is the estimate
     edge = (ub <= lo + 0.01 * (hi - lo)) & mean_at_edge
@@ -393,35 +402,52 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
         hb = np.where(edge, (wgt * H).sum(axis=1), hb)
     dx = xs - xb[:, None]
     dz = zs - zb[:, None]
-    um = (wgt * u).sum(axis=1)
-    su = np.sqrt(np.maximum((wgt * (u - um[:, None]) ** 2).sum(axis=1), 0.0))
-    narrow = su <= weak_rel
-    # a weak posterior keeps the bend of its curve by the tempered second moment; a narrow one
-    # its plain second moment, widened below to hold the ends of its likelihood interval
-    mxx, mxz, mzz = _bent_moments_vec(ll, log_prior, dx, dz, np.where(narrow, 1.0, TEMPER))
-    axx = mxx + xl * xl * vl + xt * xt * vt
-    axz = mxz + xl * zl * vl + xt * zt * vt
-    azz = mzz + zl * zl * vl + zt * zt * vt
-    if gu is not None:
-        # the same elevation (length) error moves the shape at fixed H and, through the lean's
-        # and the reel's predictions, the maximum-likelihood H: the cross term of the two, as
-        # first order has it (kept only where the sum stays positive definite)
-        ut, ul = gu
-        cxx = 2.0 * xu * (xt * ut * vt + xl * ul * vl)
-        cxz = (xu * zt + zu * xt) * ut * vt + (xu * zl + zu * xl) * ul * vl
-        czz = 2.0 * zu * (zt * ut * vt + zl * ul * vl)
-        nx, nxz, nz = axx + cxx, axz + cxz, azz + czz
-        pd = (nx > 0.0) & (nz > 0.0) & (nx * nz - nxz * nxz > 0.0)
-        axx, axz, azz = (np.where(pd, a1, a0) for a1, a0 in ((nx, axx), (nxz, axz), (nz, azz)))
+    axx = (wgt * dx * dx).sum(axis=1) + xl * xl * vl + xt * xt * vt
+    axz = (wgt * dx * dz).sum(axis=1) + xl * zl * vl + xt * zt * vt
+    azz = (wgt * dz * dz).sum(axis=1) + zl * zl * vl + zt * zt * vt
+    # the same elevation (length) error moves the shape at fixed H and, through the lean's and
+    # the reel's predictions, the maximum-likelihood H: the cross term of the two, as first
+    # order has it (kept only where the sum stays positive definite)
+    ut, ul = gu
+    cxx = 2.0 * xu * (xt * ut * vt + xl * ul * vl)
+    cxz = (xu * zt + zu * xt) * ut * vt + (xu * zl + zu * xl) * ul * vl
+    czz = 2.0 * zu * (zt * ut * vt + zl * ul * vl)
+    nx, nxz, nz = axx + cxx, axz + cxz, azz + czz
+    pd = (nx > 0.0) & (nz > 0.0) & (nx * nz - nxz * nxz > 0.0)
+    axx, axz, azz = (np.where(pd, a1, a0) for a1, a0 in ((nx, axx), (nxz, axz), (nz, azz)))
     if COVER_SIGMAS > 0.0 and narrow.any():
         i = np.flatnonzero(narrow)
-        r = _cover_tails(u[i], ll[i], ub[i], L[i], c[i], s[i], h[i], rg, xb[i], zb[i], axx[i],
-                         axz[i], azz[i])
         axx, axz, azz = axx.copy(), axz.copy(), azz.copy()
-        axx[i], axz[i], azz[i] = r
+        axx[i], axz[i], azz[i] = _cover_tails(u[i], ll[i], ub[i], L[i], c[i], s[i], h[i], rg,
+                                              xb[i], zb[i], axx[i], axz[i], azz[i], ut[i], vt)
     return HPosterior(hb, xb, zb, axx, axz, azz, grb, dropped, su > weak_rel)
 
 
+def _log_prior(u, L, c, s, gr, rg: float, G: float):
+    """Log prior mass [-] of the grid cells ``u`` (M, K) in log H for readings of length ``L``
+    [m] and elevation (``c``, ``s``) (M,), ``gr`` (M, K) the cells whose shape lies on the floor.
+
+    Before the lean and the reel tension speak, the UAV is as likely anywhere in the room
+    (uniform in its span and rise) and the horizontal tension has no scale (log-uniform) up to
+    about the UAV's weight (``exp(-H / (PRIOR_SCALE G))``: a hovering UAV cannot hold a
+    horizontal pull of many times its weight, and the taut plateau of the lean's likelihood,
+    ``beta -> theta`` as ``H -> inf``, must carry no weight out to infinity). Given the measured
+    length and elevation, the shape at each H is one position, so the prior of that H is the
+    density of readings that position gives: the Jacobian ``|d(X, Z)/d(L, theta)|`` [m] at fixed
+    H, ``|c L g + z w| / q^2`` for a free tether, ``dZ/dtheta = a sin(theta) / cos(theta)^2``
+    when it lies on the floor (where ``dX/dL = 1``, ``dZ/dL = 0``). A prior flat in H piles
+    its weight on the taut side instead: readings whose truth was slack sat far outside their
+    covariance, while those of taut truths got too wide a one."""
+    H = np.exp(u)
+    Lk = np.broadcast_to(L[:, None], u.shape)
+    ck = np.broadcast_to(c[:, None], u.shape)
+    sk = np.broadcast_to(s[:, None], u.shape)
+    _, z, w, q, g = free_xz_vec(Lk, ck, sk, Lk * rg / H)
+    jac = np.abs(ck * Lk * g + z * w) / (q * q)
+    if gr.any():
+        jac = np.where(gr, H / rg * sk / (ck * ck), jac)
+    with np.errstate(divide="ignore"):
+        return np.log(_cells(u)) + np.log(jac) - H / (PRIOR_SCALE * max(G, 1e-300))
 
 
 def _mixture(joint: HPosterior, a: HPosterior, b: HPosterior, rows: np.ndarray) -> HPosterior:
@@ -472,76 +498,75 @@ def _tail_points(u, ll, ub, level):
     return cross(j0, j1), has_lo, cross(k1, k0), has_hi
 
 
-def _cover_tails(u, ll, ub, L, c, s, h, rg, xb, zb, axx, axz, azz):
-    """Widen the (X, Z) covariance [m^2] so that the shape at each end of the ``COVER_SIGMAS``
-    likelihood interval of H (where ``ll`` falls ``COVER_SIGMAS^2 / 2`` below its best) lies
-    within ``COVER_SIGMAS`` of the estimate ``(xb, zb)`` [m].
+def _cover_tails(u, ll, ub, L, c, s, h, rg, xb, zb, axx, axz, azz, ut, vt: float):
+    """Widen the (X, Z) covariance [m^2] so that the shapes at the posterior's
+    ``COVER_SIGMAS`` tails lie within ``COVER_SIGMAS`` of the estimate ``(xb, zb)`` [m].
 
-    For a shape linear in H and a Gaussian likelihood those ends lie exactly on the
-    ``COVER_SIGMAS`` ellipse of the posterior's second moment and nothing changes. Where the
-    shape bends or steepens toward one end (toward slack, the shape moves faster with H), the
-    second moment about the estimate, dominated by the bulk, leaves that end outside: a truth
-    out in H's tail (a 3-4 sigma sensor draw) would sit 5-10 sigma off. Each offending end ``d``
-    (Mahalanobis ``m = d^T A^-1 d > K^2``) adds the smallest rank-one term along itself that
-    brings it onto the ellipse, ``(1 / K^2 - 1 / m) d d^T`` (Sherman-Morrison). A side with no
-    end (the likelihood levels off, a plateau the prior bounds) adds nothing."""
-    kk2 = COVER_SIGMAS * COVER_SIGMAS
-    level = ll.max(axis=1) - 0.5 * kk2
+    The tails: the shape at each end of the ``COVER_SIGMAS`` likelihood interval of H (where
+    ``ll`` falls ``COVER_SIGMAS^2 / 2`` below its best), and ``RING_POINTS`` shapes around the
+    ``COVER_SIGMAS`` ellipse of the elevation error ``d`` and log H jointly: at the angle
+    ``phi``, the elevation ``theta + K sigma_theta cos(phi)``, which moves the
+    maximum-likelihood log H by ``ut d`` (``ut`` = du/dtheta [1/rad], ``vt`` the elevation's
+    variance [rad^2]), and log H a further ``sin(phi)`` of what is left of the interval's
+    half-width ``w`` once that shift is taken out, ``sqrt(w^2 - K^2 ut^2 vt)``.
+
+    For a shape linear in H and the elevation and a Gaussian likelihood these points lie on the
+    ``COVER_SIGMAS`` ellipse of the posterior's second moment plus the elevation terms, and
+    nothing changes. Where the shape bends or steepens toward one end (toward slack, the shape
+    moves faster with H), the second moment about the estimate, dominated by the bulk, leaves
+    that end outside: a truth out in H's tail (a 3-4 sigma sensor draw, or a lean and an
+    elevation error that push H the same way) would sit 5-10 sigma off. Each offending point
+    ``d`` (Mahalanobis ``m = d^T A^-1 d > K^2``) adds the smallest rank-one term along itself
+    that brings it onto the ellipse, ``(1 / K^2 - 1 / m) d d^T`` (Sherman-Morrison). A side with
+    no end (the likelihood levels off, a plateau the prior bounds) adds nothing."""
+    kk = COVER_SIGMAS
+    level = ll.max(axis=1) - 0.5 * kk * kk
     u_lo, has_lo, u_hi, has_hi = _tail_points(u, ll, ub, level)
-    for ue, has in ((u_lo, has_lo), (u_hi, has_hi)):
-        if not has.any():
+    th = np.arctan2(s, c)
+    points = [(u_lo, th, has_lo), (u_hi, th, has_hi)]
+    if RING_POINTS > 0 and vt > 0.0:
+        every = np.ones(u.shape[0], dtype=bool)
+        shift = kk * math.sqrt(vt)
+        for phi in 2.0 * math.pi * np.arange(RING_POINTS) / RING_POINTS:
+            d = shift * math.cos(phi)
+            sn = math.sin(phi)
+            if abs(sn) < 1e-9:
+                half, has = np.zeros_like(ub), every
+            elif sn > 0.0:
+                half, has = u_hi - ub, has_hi
+            else:
+                half, has = ub - u_lo, has_lo
+            rest = np.sqrt(np.maximum(half * half - (kk * ut) ** 2 * vt, 0.0))
+            points.append((ub + ut * d + math.copysign(abs(sn), sn) * rest, th + d, has))
+    for ue, the, has in points:
+        i = np.flatnonzero(has & np.isfinite(ue))
+        if i.size == 0:
             continue
-        i = np.flatnonzero(has)
-        xe, ze, _ = tether_xz_vec(L[i], c[i], s[i], L[i] * rg / np.exp(ue[i]), h[i])
-        dx = xe - xb[i]
-        dz = ze - zb[i]
-        a, b, d = axx[i], axz[i], azz[i]
-        det = a * d - b * b
-        with np.errstate(invalid="ignore", divide="ignore"):
-            m = (d * dx * dx - 2.0 * b * dx * dz + a * dz * dz) / det
-            add = np.where((det > 0.0) & np.isfinite(m) & (m > kk2), 1.0 / kk2 - 1.0 / m, 0.0)
+        xe, ze, _ = tether_xz_vec(L[i], np.cos(the[i]), np.sin(the[i]),
+                                  L[i] * rg / np.exp(ue[i]), h[i])
         axx, axz, azz = axx.copy(), axz.copy(), azz.copy()
-        axx[i] = a + add * dx * dx
-        axz[i] = b + add * dx * dz
-        azz[i] = d + add * dz * dz
+        axx[i], axz[i], azz[i] = _widen_onto(xe - xb[i], ze - zb[i], axx[i], axz[i], azz[i],
+                                             kk * kk)
     return axx, axz, azz
+
+
+def _widen_onto(dx, dz, a, b, d, k2: float):
+    """The 2x2 covariance ``(a, b, d)`` = (xx, xz, zz) [m^2] plus the smallest rank-one term
+    along the offset ``(dx, dz)`` [m] that puts it at Mahalanobis distance ``sqrt(k2)`` at most
+    (unchanged where it already is, or where the offset is not finite)."""
+    det = a * d - b * b
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        m = (d * dx * dx - 2.0 * b * dx * dz + a * dz * dz) / det
+        add = np.where((det > 0.0) & np.isfinite(m) & (m > k2), 1.0 / k2 - 1.0 / m, 0.0)
+    dx = np.where(add > 0.0, dx, 0.0)
+    dz = np.where(add > 0.0, dz, 0.0)
+    return a + add * dx * dx, b + add * dx * dz, d + add * dz * dz
 
 
 def _cells(u):
     """Trapezoid cell widths of the sorted grid points ``u`` (M, K) [-]."""
     pad = np.concatenate([u[:, :1], u, u[:, -1:]], axis=1)
     return 0.5 * (pad[:, 2:] - pad[:, :-2])
-
-
-def _bent_moments_vec(ll, log_prior, dx, dz, temper):
-    """Second moment (M, 2, 2 as xx, xz, zz) [m^2] of the shape offsets ``dx, dz`` (M, K) about
-    the estimate under the posterior (log weights ``ll + log_prior``, ``log_prior`` the log prior
-    mass of each grid cell), widened across its minor axis to hold the bend of the shape curve
-    over the tempered posterior (``ll / temper + log_prior``, noise sigmas sqrt(temper) larger;
-    ``temper`` [-] a scalar or (M,), 1 = no widening).
-
-    The position is a curve in H; a Gaussian summary of a curved posterior is thin across the
-    curve, and a truth out in H's tail (a 3-sigma lean) lies off the curve's chord. Along the
-    major axis the posterior's own spread stays, so typical readings keep their NEES."""
-    lw = ll + log_prior
-    wgt = np.exp(lw - lw.max(axis=1, keepdims=True))
-    wgt /= wgt.sum(axis=1, keepdims=True)
-    lt = ll / np.asarray(temper, dtype=float).reshape(-1, 1) + log_prior
-    wt = np.exp(lt - lt.max(axis=1, keepdims=True))
-    wt /= wt.sum(axis=1, keepdims=True)
-    mxx, mxz, mzz = ((wgt * dx * dx).sum(axis=1), (wgt * dx * dz).sum(axis=1),
-                     (wgt * dz * dz).sum(axis=1))
-    txx, txz, tzz = ((wt * dx * dx).sum(axis=1), (wt * dx * dz).sum(axis=1),
-                     (wt * dz * dz).sum(axis=1))
-    # minor axis of M: eigenvector of the smaller eigenvalue
-    half = 0.5 * (mxx - mzz)
-    rad = np.sqrt(half * half + mxz * mxz)
-    lam_min = 0.5 * (mxx + mzz) - rad
-    ang = 0.5 * np.arctan2(2.0 * mxz, mxx - mzz) + 0.5 * np.pi  # minor-axis angle
-    ex, ez = np.cos(ang), np.sin(ang)
-    t_minor = ex * ex * txx + 2.0 * ex * ez * txz + ez * ez * tzz
-    add = np.maximum(t_minor - lam_min, 0.0)
-    return mxx + add * ex * ex, mxz + add * ex * ez, mzz + add * ez * ez
 
 
 def _shape_vec(L, c, s, k, h, grounded):
