@@ -182,7 +182,7 @@ def test_lean_only_slack_bands_are_consistent(floor_z):
 def test_prior_is_the_density_of_readings_of_each_position(floor):
     """The prior of each H is |d(X, Z)/d(L, theta)| at fixed H (the UAV anywhere in the room),
     times exp(-H / G), per cell of log H: checked against central differences of the shape."""
-    from tether_localizer.posterior import PRIOR_SCALE, _cells, _log_prior
+    from tether_localizer.posterior import PRIOR_SCALE, _cells, _log_prior, _shapes_vec
     from tether_localizer.shape import tether_xz_vec
 
     rg, G = 0.0061 * 9.81, 6.0
@@ -202,7 +202,10 @@ def test_prior_is_the_density_of_readings_of_each_position(floor):
     jac = np.abs((xlp - xlm) * (ztp - ztm) - (xtp - xtm) * (zlp - zlm)) / (4.0 * e * e)
     gr = xz(0.0, 0.0)[2]
     assert gr.any() == floor
+    x, z, got = _shapes_vec(L, np.cos(th), np.sin(th), L * rg / H, h, gr)
+    np.testing.assert_allclose(got, jac, rtol=1e-5)
+    np.testing.assert_array_equal(np.stack([x, z]), np.stack(xz(0.0, 0.0)[:2]))
     u = np.log(H)[None, :]
-    want = np.log(_cells(u)[0]) + np.log(jac) - H / (PRIOR_SCALE * G)
-    got = _log_prior(u, L[:1], np.cos(th[:1]), np.sin(th[:1]), gr[None, :], rg, G)[0]
-    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(_log_prior(u, got[None, :], G)[0],
+                               np.log(_cells(u)[0]) + np.log(jac) - H / (PRIOR_SCALE * G),
+                               rtol=1e-5, atol=1e-6)

@@ -367,9 +367,9 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
     # shapes on the window and at the estimate
     H = np.exp(u)
     Lk = np.broadcast_to(L[:, None], u.shape)
-    xs, zs = _shape_vec(Lk, np.broadcast_to(c[:, None], u.shape),
-                        np.broadcast_to(s[:, None], u.shape), Lk * rg / H,
-                        np.broadcast_to(h[:, None], u.shape), gr)
+    xs, zs, jac = _shapes_vec(Lk, np.broadcast_to(c[:, None], u.shape),
+                              np.broadcast_to(s[:, None], u.shape), Lk * rg / H,
+                              np.broadcast_to(h[:, None], u.shape), gr)
     hb = np.exp(ub)
     kb = L * rg / hb
     xb, zb, w, q, g = free_xz_vec(L, c, s, kb)
@@ -387,7 +387,7 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
         xb[i], zb[i], xl[i], zl[i], xt[i], zt[i] = gx, gz, 1.0, 0.0, gxt, gzt
         xu[i], zu[i] = ag * gxa, ag * gza
     # posterior weights: likelihood x prior (the UAV anywhere in the room, H scale-free)
-    lw = ll + _log_prior(u, L, c, s, gr, rg, G)
+    lw = ll + _log_prior(u, jac, G)
     wgt = np.exp(lw - lw.max(axis=1, keepdims=True))
     wgt /= wgt.sum(axis=1, keepdims=True)
     um = (wgt * u).sum(axis=1)
@@ -423,9 +423,10 @@ def _summarize(u, ll, gr, ub, lo, hi, L, c, s, h, rg, G, vl, vt, weak_rel, dropp
     return HPosterior(hb, xb, zb, axx, axz, azz, grb, dropped, su > weak_rel)
 
 
-def _log_prior(u, L, c, s, gr, rg: float, G: float):
-    """Log prior mass [-] of the grid cells ``u`` (M, K) in log H for readings of length ``L``
-    [m] and elevation (``c``, ``s``) (M,), ``gr`` (M, K) the cells whose shape lies on the floor.
+def _log_prior(u, jac, G: float):
+    """Log prior mass [-] of the grid cells ``u`` (M, K) in log H, given the Jacobian ``jac``
+    (M, K) [m/rad] of each cell's position in the measured length and elevation
+    (:func:`_shapes_vec`) and the UAV's weight ``G`` [N].
 
     Before the lean and the reel tension speak, the UAV is as likely anywhere in the room
     (uniform in its span and rise) and the horizontal tension has no scale (log-uniform) up to
@@ -433,21 +434,11 @@ def _log_prior(u, L, c, s, gr, rg: float, G: float):
     horizontal pull of many times its weight, and the taut plateau of the lean's likelihood,
     ``beta -> theta`` as ``H -> inf``, must carry no weight out to infinity). Given the measured
     length and elevation, the shape at each H is one position, so the prior of that H is the
-    density of readings that position gives: the Jacobian ``|d(X, Z)/d(L, theta)|`` [m] at fixed
-    H, ``|c L g + z w| / q^2`` for a free tether, ``dZ/dtheta = a sin(theta) / cos(theta)^2``
-    when it lies on the floor (where ``dX/dL = 1``, ``dZ/dL = 0``). A prior flat in H piles
-    its weight on the taut side instead: readings whose truth was slack sat far outside their
-    covariance, while those of taut truths got too wide a one."""
-    H = np.exp(u)
-    Lk = np.broadcast_to(L[:, None], u.shape)
-    ck = np.broadcast_to(c[:, None], u.shape)
-    sk = np.broadcast_to(s[:, None], u.shape)
-    _, z, w, q, g = free_xz_vec(Lk, ck, sk, Lk * rg / H)
-    jac = np.abs(ck * Lk * g + z * w) / (q * q)
-    if gr.any():
-        jac = np.where(gr, H / rg * sk / (ck * ck), jac)
+    density of readings that position gives: ``|d(X, Z)/d(L, theta)|`` at fixed H. A prior flat
+    in H piles its weight on the taut side instead: readings whose truth was slack sat far
+    outside their covariance, while those of taut truths got too wide a one."""
     with np.errstate(divide="ignore"):
-        return np.log(_cells(u)) + np.log(jac) - H / (PRIOR_SCALE * max(G, 1e-300))
+        return np.log(_cells(u)) + np.log(jac) - np.exp(u) / (PRIOR_SCALE * max(G, 1e-300))
 
 
 def _mixture(joint: HPosterior, a: HPosterior, b: HPosterior, rows: np.ndarray) -> HPosterior:
@@ -569,15 +560,20 @@ def _cells(u):
     return 0.5 * (pad[:, 2:] - pad[:, :-2])
 
 
-def _shape_vec(L, c, s, k, h, grounded):
-    """(X, Z) of the free or touchdown shape on a (M, K) grid (``grounded`` known)."""
-    x, z = free_xz_vec(L, c, s, k)[:2]
+def _shapes_vec(L, c, s, k, h, grounded):
+    """Span and rise [m] of the free or touchdown shape on a (M, K) grid (``grounded`` known),
+    and the Jacobian ``|d(X, Z)/d(L, theta)|`` [m/rad] of each at fixed H: ``|c L g + z w| / q^2``
+    for a free tether (``d/dL = (c/q, w/q)``, ``d/dtheta = (-z/q, L g/q)``), ``dZ/dtheta =
+    a sin(theta) / cos(theta)^2`` for one lying on the floor (``dX/dL = 1``, ``dZ/dL = 0``)."""
+    x, z, w, q, g = free_xz_vec(L, c, s, k)
+    jac = np.abs(c * L * g + z * w) / (q * q)
     if grounded.any():
-        x = x.copy()
-        z = z.copy()
-        x[grounded], z[grounded] = grounded_xz_vec(L[grounded], c[grounded], s[grounded],
-                                                   L[grounded] / k[grounded], h[grounded])[:2]
-    return x, z
+        x, z, jac = x.copy(), z.copy(), jac.copy()
+        ag = L[grounded] / k[grounded]
+        cg, sg = c[grounded], s[grounded]
+        x[grounded], z[grounded] = grounded_xz_vec(L[grounded], cg, sg, ag, h[grounded])[:2]
+        jac[grounded] = ag * sg / (cg * cg)
+    return x, z, jac
 
 
 def _gn_step_vec(u, L, c, s, t, beta, lean_ok, T, T_on, h, rg, G, vb, vt, vl, vT, mu):
