@@ -528,7 +528,7 @@ def _cover_tails(u, ll, ub, L, c, s, h, rg, xb, zb, axx, axz, azz, ut, vt: float
             else:
                 half, has = ub - u_lo, has_lo
             rest = np.sqrt(np.maximum(half * half - (kk * ut) ** 2 * vt, 0.0))
-            points.append((ub + ut * d + math.copysign(abs(sn), sn) * rest, th + d, has))
+            points.append((ub + ut * d + sn * rest, th + d, has))
     for ue, the, has in points:
         i = np.flatnonzero(has & np.isfinite(ue))
         if i.size == 0:

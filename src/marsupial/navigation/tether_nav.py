@@ -96,16 +96,15 @@ def general_arc_length(span: float, rise: float, a: float) -> float:
     return math.hypot(rise, span * _sinhc(u))
 
 
-def paper_arc_length(span: float, rise: float) -> float:
-    """The paper's desired arc length (Eq. 18) for a target at ``span`` [m], ``rise`` [m].
-
-    The published model puts the catenary's vertex at the reel: ``rise = a (cosh(span/a) − 1)``.
-    This solves that for ``a`` (bisection on log a) and returns ``S = a sinh(span / a)``. Targets the
-    model cannot describe (at or below the reel's height, or straight above it) get the chord.
-    """
+def vertex_catenary_parameter(span: float, rise: float) -> float:
+    """Parameter ``a`` [m] of the catenary with its vertex at the reel through a point ``span``
+    [m] away horizontally and ``rise`` [m] above the reel: ``rise = a (cosh(span / a) − 1)``,
+    solved by bisection on log a. NaN for points the model cannot describe (at or below the
+    reel's height, straight above it, or not finite)."""
     span = abs(float(span))
+    rise = float(rise)
     if not (math.isfinite(span) and math.isfinite(rise)) or span < 1e-9 or rise <= 1e-9:
-        return math.hypot(span, rise)
+        return math.nan
 
     def height(a: float) -> float:
         return a * math.expm1(span / a) / 2.0 + a * math.expm1(-span / a) / 2.0  # a(cosh−1)
@@ -119,8 +118,20 @@ def paper_arc_length(span: float, rise: float) -> float:
             hi = mid
         if hi / lo < 1.0 + 1e-12:
             break
-    a = math.sqrt(lo * hi)
-    return a * math.sinh(span / a)
+    return math.sqrt(lo * hi)
+
+
+def paper_arc_length(span: float, rise: float) -> float:
+    """The paper's desired arc length (Eq. 18) for a target at ``span`` [m], ``rise`` [m].
+
+    The published model puts the catenary's vertex at the reel: ``rise = a (cosh(span/a) − 1)``
+    (:func:`vertex_catenary_parameter`); this returns ``S = a sinh(span / a)``. Targets the
+    model cannot describe (at or below the reel's height, or straight above it) get the chord.
+    """
+    a = vertex_catenary_parameter(span, rise)
+    if math.isnan(a):
+        return math.hypot(float(span), float(rise))
+    return a * math.sinh(abs(float(span)) / a)
 
 
 def vertex_arc_length(span: float, rise: float) -> float:

@@ -19,7 +19,7 @@ import numpy as np
 
 from marsupial.navigation.pid import PIDGains
 from marsupial.navigation.position_mode import SetpointCorrectorParams
-from marsupial.navigation.tether_nav import TetherNavParams
+from marsupial.navigation.tether_nav import TetherNavParams, vertex_catenary_parameter
 from marsupial.paper_experiment.defaults import (DEFAULT_KI, DEFAULT_MAX_RATE_M_S, DEFAULT_SETUP,
                                                  DEFAULT_NAV_TENSION_N, DEFAULT_SWEEP_N, DEFAULT_TENSION_N,
                                                  SETUPS)
@@ -207,23 +207,11 @@ def _weight_per_length(params: Any) -> float:
 
 def level_at_reel_tension(targets_reel: np.ndarray, weight_per_length: float) -> np.ndarray:
     """Horizontal tension [N] of the catenary through each target (reel frame [m]) whose vertex is
-    at the reel, ``Z = a (cosh(X / a) - 1)``, ``H = a w`` (``w`` the tether's weight per length
-    [N/m]); NaN for targets at or below the reel or above it."""
-    out = []
-    for p in np.asarray(targets_reel, float).reshape(-1, 3):
-        span, rise = math.hypot(p[0], p[1]), float(p[2])
-        if rise <= 1e-9 or span < 1e-9:
-            out.append(math.nan)
-            continue
-        lo, hi = span / 700.0, span * 1e6
-        for _ in range(200):
-            mid = math.sqrt(lo * hi)
-            if mid * (math.cosh(span / mid) - 1.0) > rise:
-                lo = mid
-            else:
-                hi = mid
-        out.append(math.sqrt(lo * hi) * weight_per_length)
-    return np.asarray(out)
+    at the reel, ``H = a w`` (:func:`~marsupial.navigation.tether_nav.vertex_catenary_parameter`,
+    ``w`` the tether's weight per length [N/m]); NaN for targets at or below the reel or straight
+    above it."""
+    return np.asarray([vertex_catenary_parameter(math.hypot(p[0], p[1]), p[2]) * weight_per_length
+                       for p in np.asarray(targets_reel, float).reshape(-1, 3)])
 
 
 def _localizer_seconds_per_call(method: str, estimate_fn: EstimateFn, targets: np.ndarray, h_tension: np.ndarray,
