@@ -165,7 +165,8 @@ class UavGoal:
     """A planned UAV goal sent on ``/uav/goal`` at ``t`` [s], in ``frame`` (map | odom | reel) [m]."""
 
     t: float = spec(unit="s", check="positive",
-                    doc="when the goal is sent to the planner; strictly increasing, never a target's t")
+                    doc="when the goal is sent to the planner (held until the first /uav/pose and "
+                        "/ugv/odom have arrived); strictly increasing, never a target's t")
     position: tuple[float, float, float] = spec(unit="m", high=MAX_COORD, doc="goal; reel: relative to the reel when sent")
     frame: str = spec("map", choices=TARGET_FRAMES, doc="frame of the position")
 

@@ -180,6 +180,7 @@ class MissionExecutor:
         self.next_wp = 0
         self.odom: tuple[np.ndarray, np.ndarray] | None = None
         self.estimate: np.ndarray | None = None   # the UAV centre in odom from /uav/pose [m]
+        self.pose_seen = False                     # a /uav/pose arrived (trusted or not)
         self.started = False
         self.done = False
         self.failure: str | None = None
@@ -188,6 +189,8 @@ class MissionExecutor:
         pl = mission.planner
         self.goal_trackers = [GoalTracker(pl.retries, pl.answer_timeout) for _ in mission.goals]
         self.active_goal: int | None = None
+        #: goals whose sending waits for the first /uav/pose and /ugv/odom (said once each)
+        self.goals_held: set[int] = set()
         self.hold_from_estimate = False
         # after a planned goal the UGV waits (at most RETURN_WAIT_S) until the UAV is back on target
         self.wait_for_uav = False
@@ -208,6 +211,7 @@ class MissionExecutor:
         ``covariance`` (the message's 6x6 list or 3x3 [m^2]) an estimate whose position standard
         deviation exceeds :data:`MAX_ESTIMATE_SIGMA_M` is left out (the localizer says it does not
         know where the UAV is; set points are not started from it)."""
+        self.pose_seen = True
         if covariance is not None:
             c = np.asarray(covariance, dtype=float).reshape(-1)
             cov = c.reshape(6, 6)[:3, :3] if c.size == 36 else c.reshape(3, 3)
@@ -336,7 +340,16 @@ class MissionExecutor:
     def _drive_goal(self, t: float, idx: int, reel_in_odom, out: ExecutorOutput) -> None:
         tracker = self.goal_trackers[idx]
         goal = self.mission.goals[idx]
-        if tracker.due(t):
+        if tracker.due(t) and not (self.pose_seen and self.odom is not None):
+            # the planner plans from the UAV's and the UGV's poses, which reach it on the same topics
+            # as here: sent before they arrive (start-up, a slow machine), the goal would only fail
+            # an attempt with "no /uav/pose received yet"
+            if idx not in self.goals_held:
+                self.goals_held.add(idx)
+                missing = " or ".join(n for n, seen in (("/uav/pose", self.pose_seen),
+                                                        ("/ugv/odom", self.odom is not None)) if not seen)
+                out.info.append(f"goal {idx} held at t = {t:.2f} s until {missing} arrives")
+        elif tracker.due(t):
             if goal.frame == frames.MAP:
                 out.goal = (np.asarray(goal.position, dtype=float), frames.MAP)
             else:

@@ -39,6 +39,8 @@ def test_open_loop_route_set_point_and_end() -> None:
 def test_planned_goal_retried_then_failed() -> None:
     m = parse_mission(copy.deepcopy(PLANNED), "p.yaml")
     ex = MissionExecutor(m, load_world(m.world))
+    ex.on_odom([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+    ex.on_uav_pose([0.8, 0.0, 1.4])
     out = ex.step(1.0)
     assert out.hold is not None and out.uav_cmd is None        # closed loop: target for navigation
     out = ex.step(2.0)
@@ -66,3 +68,19 @@ def test_reel_mount_from_the_carrier_moves_reel_targets() -> None:
     ex.on_odom([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
     ex.on_reel_mount([0.1, 0.0, 0.5], [0.0, 0.0, 0.0, 1.0])
     np.testing.assert_allclose(ex.step(0.5).uav_cmd, [0.7, 0.0, 1.5], atol=1e-9)
+
+
+def test_planned_goal_waits_for_the_poses_the_planner_plans_from() -> None:
+    """A goal due before the first /uav/pose and /ugv/odom is held (said once), not sent to fail
+    an attempt with "no /uav/pose received yet"; it goes out when both are there."""
+    m = parse_mission(copy.deepcopy(PLANNED), "p.yaml")
+    ex = MissionExecutor(m, load_world(m.world))
+    out = ex.step(2.0)
+    assert out.goal is None and out.info == ["goal 0 held at t = 2.00 s until /uav/pose or /ugv/odom arrives"]
+    ex.on_odom([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+    out = ex.step(2.5)
+    assert out.goal is None and out.info == []
+    ex.on_uav_pose([0.8, 0.0, 1.4])
+    out = ex.step(3.0)
+    assert out.goal is not None and "goal 0 sent to the planner (attempt 1) at t = 3.00 s" in out.info
+    assert ex.goal_trackers[0].attempts == 1
